@@ -1,0 +1,46 @@
+//! The scenarios compiled into the binary, by name. Their sources live in `scenarios/`.
+
+use crate::config::{self, ScenarioError};
+use crate::scenario::Scenario;
+
+/// (name, TOML source) of every built-in scenario, in the order `forage scenarios` lists them.
+pub const BUILTINS: &[(&str, &str)] = &[("fig3", include_str!("../scenarios/fig3.toml"))];
+
+/// The names of the built-ins.
+pub fn names() -> impl Iterator<Item = &'static str> {
+    BUILTINS.iter().map(|(name, _)| *name)
+}
+
+/// The TOML source of built-in `name`.
+pub fn source(name: &str) -> Option<&'static str> {
+    BUILTINS.iter().find(|(n, _)| *n == name).map(|(_, text)| *text)
+}
+
+/// Built-in `name`, parsed; `None` when there is no such built-in.
+pub fn load(name: &str) -> Option<Result<Scenario, ScenarioError>> {
+    source(name).map(|text| config::parse(text, &format!("built-in {name}")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_builtin_parses_and_is_named_after_itself() {
+        for (name, _) in BUILTINS {
+            let scenario = load(name).unwrap().unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(&scenario.name, name);
+            assert!(!scenario.description.is_empty(), "{name} needs a description");
+        }
+    }
+
+    #[test]
+    fn fig3_is_the_papers_main_experiment() {
+        let s = load("fig3").unwrap().unwrap();
+        let names: Vec<&str> = s.variants.iter().map(|v| v.name.as_str()).collect();
+        assert_eq!(names, ["History1", "History2", "Ratio"]);
+        assert_eq!(s.runs, 20);
+        let schedule: Vec<(u64, f64)> = s.phases.iter().map(|p| (p.steps, p.red_fraction)).collect();
+        assert_eq!(schedule, [(1000, 0.3), (1000, 0.8), (1000, 0.5)]);
+    }
+}

@@ -1,0 +1,110 @@
+//! Command-line arguments and the dispatch to each subcommand.
+
+mod output;
+mod run;
+mod source;
+mod table;
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+pub use run::execute_run;
+
+/// Simulate division of labour in robot swarms (Lee & Kim 2017): robots forage red and green
+/// pucks and choose their task from a history of what they saw.
+#[derive(Debug, Parser)]
+#[command(name = "forage", version, about, long_about = None)]
+pub struct Args {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a scenario: every variant, every run; write the outputs and print a summary table.
+    Run(RunArgs),
+    /// List the built-in scenarios.
+    Scenarios,
+    /// Print a scenario's full TOML, every default spelled out, ready to copy and edit.
+    Show {
+        /// A built-in name (see `forage scenarios`) or a path to a .toml file.
+        scenario: String,
+    },
+}
+
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// A built-in name (see `forage scenarios`) or a path to a .toml file.
+    #[arg(default_value = "fig3")]
+    pub scenario: String,
+    /// Number of runs per variant (overrides the scenario's `runs`).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub runs: Option<u64>,
+    /// Seed of the job (overrides the scenario's `seed`).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(0..=i64::MAX as u64))]
+    pub seed: Option<u64>,
+    /// Worker threads; runs execute in parallel. Default: one per core.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub threads: Option<u64>,
+    /// Output folder. Default: forage-out/<scenario name>/.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// No progress bar and no table; only errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+impl Args {
+    /// Parses the command line; bad usage prints clap's message and exits with code 2.
+    pub fn parse_or_exit() -> Args {
+        Args::parse()
+    }
+}
+
+/// An error in what the user asked for (arguments or scenario): exit code 2.
+#[derive(Debug)]
+pub struct UsageError(pub String);
+
+impl std::fmt::Display for UsageError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UsageError {}
+
+pub fn execute(args: Args) -> anyhow::Result<()> {
+    match args.command {
+        Command::Run(run_args) => execute_run(&run_args),
+        Command::Scenarios => {
+            for name in forage::builtin::names() {
+                let description = match forage::builtin::load(name) {
+                    Some(Ok(s)) => s.description,
+                    _ => String::from("(does not parse)"),
+                };
+                println!("{name:<14} {description}");
+            }
+            Ok(())
+        }
+        Command::Show { scenario } => {
+            let loaded = source::load(&scenario)?;
+            print!("{}", source::annotated_toml(&loaded));
+            Ok(())
+        }
+    }
+}
+
+/// The message printed for an error: its chain, outermost first.
+pub fn describe(error: &anyhow::Error) -> String {
+    let mut text = error.to_string();
+    for cause in error.chain().skip(1) {
+        text.push_str(&format!(": {cause}"));
+    }
+    text
+}
+
+pub fn exit_code(error: &anyhow::Error) -> u8 {
+    let usage = error.chain().any(|e| e.is::<UsageError>() || e.is::<forage::ScenarioError>());
+    if usage { 2 } else { 1 }
+}

@@ -1,0 +1,47 @@
+//! Finding a scenario by name or path and reading it.
+
+use std::path::Path;
+
+use anyhow::Result;
+use forage::{Scenario, builtin, config};
+
+use super::UsageError;
+
+/// Loads built-in `name_or_path`, or the TOML file at that path.
+pub fn load(name_or_path: &str) -> Result<Scenario> {
+    if let Some(parsed) = builtin::load(name_or_path) {
+        return Ok(parsed?);
+    }
+    let path = Path::new(name_or_path);
+    let looks_like_path = name_or_path.ends_with(".toml") || name_or_path.contains(['/', '\\']) || path.exists();
+    if !looks_like_path {
+        let names: Vec<&str> = builtin::names().collect();
+        return Err(UsageError(format!(
+            "no built-in scenario is named `{name_or_path}`; the built-ins are: {} (or give a path to a .toml file)",
+            names.join(", ")
+        ))
+        .into());
+    }
+    if path.is_dir() {
+        return Err(UsageError(format!("{name_or_path} is a directory; expected a scenario .toml file")).into());
+    }
+    let bytes =
+        std::fs::read(path).map_err(|e| UsageError(format!("cannot read scenario file {name_or_path}: {e}")))?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        UsageError(format!(
+            "{name_or_path} is not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        ))
+    })?;
+    Ok(config::parse(&text, name_or_path)?)
+}
+
+/// The resolved TOML of a scenario under a comment that says what it is.
+pub fn annotated_toml(scenario: &Scenario) -> String {
+    format!(
+        "# forage scenario `{}`, fully resolved: every key is spelled out with the value in force.\n\
+         # Run it with `forage run FILE.toml`; delete a key to get its default.\n\n{}",
+        scenario.name,
+        config::to_toml(scenario)
+    )
+}

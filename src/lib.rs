@@ -1,0 +1,43 @@
+//! forage: a simulator of division of labour in robot swarms, after Lee & Kim, "History-Based
+//! Response Threshold Model for Division of Labor in Multi-Agent Systems" (Sensors 2017).
+//!
+//! Robots in a circular arena forage red and green pucks. Each keeps a short history of the
+//! puck colours it saw, estimates the demand for each task from it and picks its task by a
+//! response threshold ([`policy::History1`], [`policy::History2`]); the ratio model of Jones &
+//! Matarić and a stochastic optimum are there to compare with.
+//!
+//! The library is the functional core: it reads no file, starts no thread and cannot fail once
+//! a [`Scenario`] has been validated. A run is a pure function of (scenario, variant, policy,
+//! seed): see [`simulate`].
+//!
+//! ```
+//! use forage::{config, policy::BuiltinPolicy, rng::RunSeed, simulate};
+//!
+//! let scenario = config::parse("[[phase]]\nsteps = 50\nred_fraction = 0.3\n", "example").unwrap();
+//! let variant = &scenario.variants[0];
+//! let policy = BuiltinPolicy::from_spec(variant.policy);
+//! let result = simulate(&scenario, variant, &policy, RunSeed::for_run(scenario.seed, 0));
+//! assert_eq!(result.steps.len(), 51);
+//! ```
+
+pub mod builtin;
+pub mod config;
+pub mod geometry;
+pub mod grid;
+pub mod history;
+pub mod measure;
+pub mod nonspatial;
+pub mod placement;
+pub mod policy;
+pub mod rng;
+pub mod scenario;
+pub mod sensor;
+pub mod sim;
+pub mod summary;
+pub mod threshold;
+
+pub use config::ScenarioError;
+pub use measure::{RobotTally, RunResult, StepMeasures};
+pub use policy::{Observation, Policy};
+pub use scenario::{Scenario, TaskIdx, Variant};
+pub use sim::{Sim, simulate};

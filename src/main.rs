@@ -1,0 +1,17 @@
+//! The `forage` command: the imperative shell around the library. It owns files, threads,
+//! the progress bar, the printed table and the exit code.
+
+mod cli;
+
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let args = cli::Args::parse_or_exit();
+    match cli::execute(args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {}", cli::describe(&error));
+            ExitCode::from(cli::exit_code(&error))
+        }
+    }
+}

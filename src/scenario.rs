@@ -1,0 +1,237 @@
+//! The validated description of an experiment: the world, the robots, the demand phases and
+//! the named variants to compare. A `Scenario` is only built by `config` from a checked file,
+//! so its invariants (listed on each type) hold by construction and the simulator never has to
+//! check them again.
+
+use std::f64::consts::PI;
+
+/// How many tasks (puck colours) there are. Every experiment of the paper has two; tasks are
+/// indices, not booleans, so that more tasks are a change of this constant and of the
+/// two-task rules (thresholds, the ratio model), not a rewrite.
+pub const N_TASKS: usize = 2;
+
+/// The names of the tasks, by index.
+pub const TASK_NAMES: [&str; N_TASKS] = ["red", "green"];
+
+/// A task, which is also the colour of the pucks it forages: an index into `TASK_NAMES`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct TaskIdx(pub u8);
+
+impl TaskIdx {
+    pub const RED: TaskIdx = TaskIdx(0);
+    pub const GREEN: TaskIdx = TaskIdx(1);
+
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+
+    /// The other task of two. Invariant: N_TASKS == 2 wherever this is used.
+    pub fn other(self) -> TaskIdx {
+        TaskIdx(1 - self.0)
+    }
+
+    pub fn name(self) -> &'static str {
+        TASK_NAMES[self.index()]
+    }
+}
+
+/// The arena and what is in it (SPEC §1).
+/// Invariants: area > 0; the robots fit (see `config`); 0 ≤ margin < arena radius.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WorldParams {
+    pub arena_area_m2: f64,
+    pub robots: usize,
+    pub pucks: usize,
+    /// A gripped puck reappears, same colour, at a random point of the puck zone.
+    pub regenerate: bool,
+    /// Pucks have bodies that robots must avoid (all but those of the robot's own task).
+    pub pucks_are_obstacles: bool,
+    /// Pucks are placed no closer than this to the wall (SPEC §1, "Why the puck zone").
+    pub puck_wall_margin_m: f64,
+    /// A puck's radius when pucks are obstacles; pucks are points otherwise.
+    pub puck_radius_m: f64,
+}
+
+impl WorldParams {
+    pub fn arena_radius_m(&self) -> f64 {
+        (self.arena_area_m2 / PI).sqrt()
+    }
+
+    pub fn puck_zone_radius_m(&self) -> f64 {
+        self.arena_radius_m() - self.puck_wall_margin_m
+    }
+}
+
+/// When a robot's observation clock ticks (SPEC §2, Observation).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VisionClock {
+    /// Only steps in which the robot moved forward count (the paper's "every 2 m").
+    Moving,
+    /// Every time step counts.
+    Steps,
+}
+
+/// A robot's body, sensors and noise (SPEC §2).
+/// Invariants: every length, speed and standard deviation is finite and ≥ 0; diameter,
+/// speed, camera range and vision period are > 0; the camera half-angle is in (0°, 180°].
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotParams {
+    pub diameter_m: f64,
+    pub speed_m_per_step: f64,
+    pub ir_range_m: f64,
+    pub ir_noise_sd_m: f64,
+    pub grip_distance_m: f64,
+    pub camera_half_angle_deg: f64,
+    pub camera_range_m: f64,
+    pub vision_period_steps: u32,
+    pub vision_clock: VisionClock,
+    pub switch_pause_steps: u32,
+    pub avoid_turn_deg: f64,
+    pub turn_noise_sd_deg: f64,
+    /// Relative: the speed actually driven is speed × (1 + N(0, sd)).
+    pub speed_noise_sd: f64,
+    pub heading_noise_sd_deg: f64,
+}
+
+impl RobotParams {
+    pub fn radius_m(&self) -> f64 {
+        self.diameter_m / 2.0
+    }
+
+    /// The farthest a robot can travel in one step: the noisy speed is capped at twice the
+    /// commanded one (a 20σ event at the default noise), which bounds neighbour searches.
+    pub fn max_step_m(&self) -> f64 {
+        2.0 * self.speed_m_per_step
+    }
+}
+
+/// Energy accounting (SPEC §5): energy = move × moving steps + grip × grips + switch × switches.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnergyParams {
+    pub move_cost: f64,
+    pub grip_cost: f64,
+    pub switch_cost: f64,
+}
+
+/// One demand phase (SPEC §4). Invariants: steps ≥ 1; 0 ≤ red_fraction ≤ 1.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Phase {
+    pub steps: u64,
+    pub red_fraction: f64,
+}
+
+/// How each robot's response thresholds are set (Eq. 5–6, §4.5).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ThresholdScheme {
+    /// θ_i,red = (i−1)/(M−1), evenly spaced over the swarm.
+    Even,
+    /// θ_i,red uniform in [0, 1], drawn at set-up.
+    Random,
+}
+
+/// How the entries of a history are weighted (Fig. 10).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Weights {
+    Uniform,
+    /// 1², 2², …, L² with the newest entry heaviest.
+    Newest,
+    /// The same reversed: the oldest entry heaviest.
+    Oldest,
+}
+
+/// When the ratio model switches once its condition holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RatioSwitch {
+    /// With probability |p̂ − r̂|.
+    Proportional,
+    /// Always.
+    Always,
+}
+
+/// What the ratio model remembers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RatioHistory {
+    /// One view history of the last L sightings, pucks and robots together.
+    Shared,
+    /// Two histories of length L, one of pucks and one of robots.
+    Separate,
+}
+
+/// A task policy and its parameters (SPEC §3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PolicySpec {
+    History1 { weights: Weights },
+    History2 { weights: Weights, estimate_weights: Weights },
+    Ratio { switch: RatioSwitch, history: RatioHistory },
+    Stochastic,
+    Fixed,
+}
+
+impl PolicySpec {
+    /// The name used in scenario files.
+    pub fn key(&self) -> &'static str {
+        match self {
+            PolicySpec::History1 { .. } => "history1",
+            PolicySpec::History2 { .. } => "history2",
+            PolicySpec::Ratio { .. } => "ratio",
+            PolicySpec::Stochastic => "stochastic",
+            PolicySpec::Fixed => "fixed",
+        }
+    }
+
+    /// Whether the policy decides by response thresholds (and so uses `thresholds`).
+    pub fn uses_thresholds(&self) -> bool {
+        matches!(self, PolicySpec::History1 { .. } | PolicySpec::History2 { .. })
+    }
+}
+
+/// One named arm of the experiment: a policy and the full parameters it runs with (the
+/// scenario's, with the variant's overrides applied).
+/// Invariant: history_length ≥ 1.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Variant {
+    pub name: String,
+    pub policy: PolicySpec,
+    pub history_length: usize,
+    pub thresholds: ThresholdScheme,
+    pub world: WorldParams,
+    pub robot: RobotParams,
+    pub energy: EnergyParams,
+    /// Which `[world]`, `[robot]` and `[energy]` keys the variant set itself, so that the
+    /// resolved scenario file writes them back as overrides.
+    pub overridden: Vec<String>,
+}
+
+/// A whole experiment. Invariants: runs ≥ 1; at least one phase and one variant; variant
+/// names are unique.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    pub name: String,
+    pub description: String,
+    pub runs: u64,
+    pub seed: u64,
+    pub world: WorldParams,
+    pub robot: RobotParams,
+    pub energy: EnergyParams,
+    pub phases: Vec<Phase>,
+    pub variants: Vec<Variant>,
+}
+
+impl Scenario {
+    pub fn total_steps(&self) -> u64 {
+        self.phases.iter().map(|p| p.steps).sum()
+    }
+
+    /// The first step of each phase, and the total as the end of the last.
+    pub fn phase_bounds(&self) -> Vec<(u64, u64)> {
+        let mut start = 0;
+        self.phases
+            .iter()
+            .map(|phase| {
+                let bounds = (start, start + phase.steps);
+                start += phase.steps;
+                bounds
+            })
+            .collect()
+    }
+}

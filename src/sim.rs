@@ -384,19 +384,21 @@ impl<'a, P: Policy> Sim<'a, P> {
             if !scratch.due[robot_idx] {
                 continue;
             }
-            let robot = &mut self.robots[robot_idx];
+            let heading_rad = self.robots[robot_idx].heading_rad;
             sensor::camera_view(
                 &view,
                 robot_idx,
-                robot.heading_rad,
+                heading_rad,
                 with_robots,
                 &mut scratch.pucks_seen,
                 &mut scratch.robots_seen,
             );
             scratch.colours_seen.clear();
             scratch.colours_seen.extend(scratch.pucks_seen.iter().map(|&(_, puck_idx)| self.pucks[puck_idx].colour));
+            // Tasks as they were before this step's decisions, which are held in `new_tasks`.
             scratch.tasks_seen.clear();
-            scratch.tasks_seen.extend(scratch.robots_seen.iter().map(|&(_, other)| scratch.new_tasks[other]));
+            scratch.tasks_seen.extend(scratch.robots_seen.iter().map(|&(_, other)| self.robots[other].task));
+            let robot = &mut self.robots[robot_idx];
             for &colour in &scratch.colours_seen {
                 robot.history.push(colour);
             }
@@ -414,7 +416,8 @@ impl<'a, P: Policy> Sim<'a, P> {
             let choice = self.policy.decide(&mut self.memories[robot_idx], &seen, &mut scratch.rngs[robot_idx]);
             // Invariant: a policy returns one of the scenario's tasks.
             assert!(choice.index() < N_TASKS, "policy returned task {choice:?}");
-            // Held back so that robots deciding later in this step still see the old task.
+            // Held back until the step ends, so that robots deciding later in this step still
+            // see the task this robot had.
             scratch.new_tasks[robot_idx] = choice;
         }
     }

@@ -4,7 +4,23 @@ use crate::config::{self, ScenarioError};
 use crate::scenario::Scenario;
 
 /// (name, TOML source) of every built-in scenario, in the order `forage scenarios` lists them.
-pub const BUILTINS: &[(&str, &str)] = &[("fig3", include_str!("../scenarios/fig3.toml"))];
+pub const BUILTINS: &[(&str, &str)] = &[
+    ("fig3", include_str!("../scenarios/fig3.toml")),
+    ("fig4", include_str!("../scenarios/fig4.toml")),
+    ("fig5", include_str!("../scenarios/fig5.toml")),
+    ("fig6", include_str!("../scenarios/fig6.toml")),
+    ("fig7", include_str!("../scenarios/fig7.toml")),
+    ("fig8", include_str!("../scenarios/fig8.toml")),
+    ("fig9", include_str!("../scenarios/fig9.toml")),
+    ("fig10", include_str!("../scenarios/fig10.toml")),
+    ("fig11", include_str!("../scenarios/fig11.toml")),
+    ("fig12", include_str!("../scenarios/fig12.toml")),
+    ("fig13", include_str!("../scenarios/fig13.toml")),
+    ("fig14", include_str!("../scenarios/fig14.toml")),
+    ("fig15", include_str!("../scenarios/fig15.toml")),
+    ("switch-cost", include_str!("../scenarios/switch-cost.toml")),
+    ("ablation", include_str!("../scenarios/ablation.toml")),
+];
 
 /// The names of the built-ins.
 pub fn names() -> impl Iterator<Item = &'static str> {

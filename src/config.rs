@@ -11,8 +11,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::placement;
 use crate::scenario::{
-    EnergyParams, Phase, PolicySpec, RatioHistory, RatioSwitch, RobotParams, Scenario, ThresholdScheme, Variant,
-    VisionClock, Weights, WorldParams,
+    EnergyParams, Phase, PolicySpec, RatioHistory, RatioSwitch, RobotParams, Scenario, Sweep, SweepPoint, SweepValue,
+    ThresholdScheme, Variant, VisionClock, Weights, WorldParams,
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -38,8 +38,22 @@ pub struct ScenarioFile {
     pub energy: Option<EnergyFile>,
     #[serde(rename = "phase", skip_serializing_if = "Option::is_none")]
     pub phases: Option<Vec<PhaseFile>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sweep: Option<SweepFile>,
     #[serde(rename = "variant", skip_serializing_if = "Option::is_none")]
     pub variants: Option<Vec<VariantFile>>,
+}
+
+/// `[sweep]`: one variant key over a list of values, crossed with every variant.
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub key: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub values: Option<Vec<toml::Value>>,
 }
 
 #[derive(Clone, Debug, Default, Deserialize, Serialize)]
@@ -139,6 +153,9 @@ pub struct VariantFile {
     pub robot: Option<RobotFile>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub energy: Option<EnergyFile>,
+    /// The variant's own demand schedule, replacing the scenario's.
+    #[serde(rename = "phase", skip_serializing_if = "Option::is_none")]
+    pub phases: Option<Vec<PhaseFile>>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
@@ -312,6 +329,7 @@ const MAX_ROBOTS: i64 = 100_000_000;
 const MAX_PUCKS: i64 = 100_000_000;
 const MAX_RUNS: i64 = 1_000_000;
 const MAX_PHASE_STEPS: i64 = 1_000_000_000;
+const MAX_TOTAL_STEPS: u64 = 10_000_000_000;
 const MAX_HISTORY_LENGTH: i64 = 100_000;
 const MAX_ARENA_AREA_M2: f64 = 1e12;
 
@@ -379,36 +397,41 @@ fn resolve(file: &ScenarioFile, origin: &str) -> Result<Scenario, Problem> {
     apply_energy(&mut energy, file.energy.as_ref(), &[Seg::Key("energy")])?;
     check_fit(&world, &robot, &[], file.world.as_ref(), None)?;
 
-    let phases = match &file.phases {
-        None => default_phases(),
-        Some(phases) if phases.is_empty() => {
-            return Err(problem(vec![Seg::Key("phase")], "expected at least one [[phase]]"));
-        }
-        Some(phases) => phases.iter().enumerate().map(|(i, p)| resolve_phase(p, i)).collect::<Result<_, _>>()?,
+    let phase_files: Vec<PhaseFile> = match &file.phases {
+        None => default_phases().iter().map(PhaseFile::from).collect(),
+        Some(phases) => phases.clone(),
     };
-    let total_steps: u64 = phases.iter().map(|p: &Phase| p.steps).sum();
-    if total_steps > MAX_PHASE_STEPS as u64 * 10 {
-        return Err(problem(
-            vec![Seg::Key("phase")],
-            format!("the phases add up to {total_steps} steps; at most {} are allowed", MAX_PHASE_STEPS * 10),
-        ));
-    }
+    let phases = resolve_phases(&phase_files, &[Seg::Key("phase")])?;
+    let sweep = file.sweep.as_ref().map(resolve_sweep).transpose()?;
 
     let variant_files = match &file.variants {
         None => default_variants(),
         Some(v) if v.is_empty() => return Err(problem(vec![Seg::Key("variant")], "expected at least one [[variant]]")),
         Some(v) => v.clone(),
     };
+    let context = VariantContext {
+        world: &world,
+        robot: &robot,
+        energy: &energy,
+        phases: &phases,
+        world_file: file.world.as_ref(),
+    };
     let mut variants: Vec<Variant> = Vec::with_capacity(variant_files.len());
     for (idx, vf) in variant_files.iter().enumerate() {
-        let variant = resolve_variant(vf, idx, &world, &robot, &energy, file.world.as_ref())?;
-        if variants.iter().any(|v| v.name == variant.name) {
-            return Err(problem(
-                vec![Seg::Key("variant"), Seg::Index(idx), Seg::Key("name")],
-                format!("the variant name \"{}\" is used twice; names must be unique", variant.name),
-            ));
+        let base = resolve_variant(vf, idx, &context)?;
+        let expanded = match &sweep {
+            None => vec![base],
+            Some(sweep) => expand_sweep(sweep, vf, idx, &base, &phase_files, &context)?,
+        };
+        for variant in expanded {
+            if variants.iter().any(|v| v.name == variant.name) {
+                return Err(problem(
+                    vec![Seg::Key("variant"), Seg::Index(idx), Seg::Key("name")],
+                    format!("the variant name \"{}\" is used twice; names must be unique", variant.name),
+                ));
+            }
+            variants.push(variant);
         }
-        variants.push(variant);
     }
     Ok(Scenario {
         name,
@@ -419,7 +442,169 @@ fn resolve(file: &ScenarioFile, origin: &str) -> Result<Scenario, Problem> {
         robot,
         energy,
         phases,
+        sweep,
         variants,
+    })
+}
+
+/// The scenario-level values a variant starts from.
+struct VariantContext<'a> {
+    world: &'a WorldParams,
+    robot: &'a RobotParams,
+    energy: &'a EnergyParams,
+    phases: &'a [Phase],
+    world_file: Option<&'a WorldFile>,
+}
+
+fn resolve_phases(files: &[PhaseFile], prefix: &[Seg]) -> Result<Vec<Phase>, Problem> {
+    if files.is_empty() {
+        return Err(problem(prefix.to_vec(), "expected at least one [[phase]]"));
+    }
+    let phases: Vec<Phase> =
+        files.iter().enumerate().map(|(i, p)| resolve_phase(p, prefix, i)).collect::<Result<_, _>>()?;
+    let total_steps: u64 = phases.iter().map(|p| p.steps).sum();
+    if total_steps > MAX_TOTAL_STEPS {
+        return Err(problem(
+            prefix.to_vec(),
+            format!("the phases add up to {total_steps} steps; at most {MAX_TOTAL_STEPS} are allowed"),
+        ));
+    }
+    Ok(phases)
+}
+
+/// Checks a `[sweep]` table: a key of the right shape, a non-empty list of distinct scalars.
+fn resolve_sweep(file: &SweepFile) -> Result<Sweep, Problem> {
+    let key_path = vec![Seg::Key("sweep"), Seg::Key("key")];
+    let Some(key) = &file.key else {
+        return Err(problem(
+            vec![Seg::Key("sweep")],
+            "a [sweep] needs `key`, the variant key to vary (e.g. \"history_length\")",
+        ));
+    };
+    let segments: Vec<&str> = key.split('.').collect();
+    let shape_ok = match segments.as_slice() {
+        [k] => !k.is_empty() && !matches!(*k, "name" | "policy" | "world" | "robot" | "energy" | "phase"),
+        [table, field] => matches!(*table, "world" | "robot" | "energy" | "phase") && !field.is_empty(),
+        _ => false,
+    };
+    if !shape_ok {
+        return Err(problem(
+            key_path,
+            format!(
+                "cannot sweep `{key}`: expected a variant key such as `history_length`, `thresholds`, \
+                 `robot.vision_period_steps`, `world.pucks` or `phase.red_fraction` (every phase)"
+            ),
+        ));
+    }
+    let Some(raw_values) = &file.values else {
+        return Err(problem(vec![Seg::Key("sweep")], "a [sweep] needs `values`, a list of the values to run"));
+    };
+    if raw_values.is_empty() {
+        return Err(problem(vec![Seg::Key("sweep"), Seg::Key("values")], "expected at least one value to sweep"));
+    }
+    let mut values = Vec::with_capacity(raw_values.len());
+    for (i, raw) in raw_values.iter().enumerate() {
+        let value = match raw {
+            toml::Value::Integer(v) => SweepValue::Integer(*v),
+            toml::Value::Float(v) => SweepValue::Float(*v),
+            toml::Value::Boolean(v) => SweepValue::Bool(*v),
+            toml::Value::String(v) => SweepValue::Text(v.clone()),
+            other => {
+                return Err(problem(
+                    vec![Seg::Key("sweep"), Seg::Key("values")],
+                    format!("value {} is a {}; expected numbers, booleans or strings", i + 1, other.type_str()),
+                ));
+            }
+        };
+        if values.contains(&value) {
+            return Err(problem(
+                vec![Seg::Key("sweep"), Seg::Key("values")],
+                format!("the value {value} appears twice"),
+            ));
+        }
+        values.push(value);
+    }
+    let label = match &file.label {
+        Some(label) if label.trim().is_empty() => {
+            return Err(problem(vec![Seg::Key("sweep"), Seg::Key("label")], "expected a non-empty label"));
+        }
+        Some(label) => label.clone(),
+        None => segments.last().map_or_else(String::new, |s| s.to_string()),
+    };
+    Ok(Sweep { key: key.clone(), label, values })
+}
+
+fn sweep_value_to_toml(value: &SweepValue) -> toml::Value {
+    match value {
+        SweepValue::Integer(v) => toml::Value::Integer(*v),
+        SweepValue::Float(v) => toml::Value::Float(*v),
+        SweepValue::Bool(v) => toml::Value::Boolean(*v),
+        SweepValue::Text(v) => toml::Value::String(v.clone()),
+    }
+}
+
+/// The variants that `sweep` makes of variant file `file` (already resolved as `base`).
+fn expand_sweep(
+    sweep: &Sweep,
+    file: &VariantFile,
+    idx: usize,
+    base: &Variant,
+    scenario_phases: &[PhaseFile],
+    context: &VariantContext<'_>,
+) -> Result<Vec<Variant>, Problem> {
+    let mut out = Vec::with_capacity(sweep.values.len());
+    for (value_idx, value) in sweep.values.iter().enumerate() {
+        let at_value = || vec![Seg::Key("sweep"), Seg::Key("values")];
+        let swept = with_swept_value(file, &sweep.key, value, scenario_phases).map_err(|(unknown_key, message)| {
+            let path = if unknown_key { vec![Seg::Key("sweep"), Seg::Key("key")] } else { at_value() };
+            problem(path, message)
+        })?;
+        let mut variant = resolve_variant(&swept, idx, context).map_err(|p| {
+            problem(at_value(), format!("with `{}` = {value} in variant \"{}\": {}", sweep.key, base.name, p.message))
+        })?;
+        variant.name = format!("{} {}={value}", base.name, sweep.label);
+        variant.sweep = Some(SweepPoint { base: base.name.clone(), value_idx, value: value.clone() });
+        out.push(variant);
+    }
+    Ok(out)
+}
+
+/// `file` with `key` set to `value`. Errors say whether the key itself is unknown.
+fn with_swept_value(
+    file: &VariantFile,
+    key: &str,
+    value: &SweepValue,
+    scenario_phases: &[PhaseFile],
+) -> Result<VariantFile, (bool, String)> {
+    let mut table = toml::Table::try_from(file).map_err(|e| (false, e.to_string()))?;
+    let value = sweep_value_to_toml(value);
+    match key.split_once('.') {
+        None => {
+            table.insert(key.to_string(), value);
+        }
+        Some(("phase", field)) => {
+            let phases = file.phases.as_deref().unwrap_or(scenario_phases);
+            let list: Vec<toml::Value> = phases
+                .iter()
+                .map(|phase| {
+                    let mut t = toml::Table::try_from(phase).unwrap_or_default();
+                    t.insert(field.to_string(), value.clone());
+                    toml::Value::Table(t)
+                })
+                .collect();
+            table.insert("phase".into(), toml::Value::Array(list));
+        }
+        Some((section, field)) => {
+            let entry = table.entry(section.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            if let toml::Value::Table(t) = entry {
+                t.insert(field.to_string(), value);
+            }
+        }
+    }
+    table.try_into::<VariantFile>().map_err(|e| {
+        let message = tidy_toml_message(e.message());
+        let unknown = message.contains("unknown field");
+        (unknown, format!("cannot sweep `{key}`: {message}"))
     })
 }
 
@@ -653,8 +838,9 @@ fn check_fit(
     Ok(())
 }
 
-fn resolve_phase(file: &PhaseFile, idx: usize) -> Result<Phase, Problem> {
-    let base = vec![Seg::Key("phase"), Seg::Index(idx)];
+fn resolve_phase(file: &PhaseFile, prefix: &[Seg], idx: usize) -> Result<Phase, Problem> {
+    let mut base = prefix.to_vec();
+    base.push(Seg::Index(idx));
     let Some(steps) = file.steps else {
         return Err(problem(with(&base, "steps"), "every [[phase]] needs `steps`, a whole number of steps"));
     };
@@ -666,14 +852,13 @@ fn resolve_phase(file: &PhaseFile, idx: usize) -> Result<Phase, Problem> {
     Ok(Phase { steps, red_fraction })
 }
 
-fn resolve_variant(
-    file: &VariantFile,
-    idx: usize,
-    world: &WorldParams,
-    robot: &RobotParams,
-    energy: &EnergyParams,
-    scenario_world_file: Option<&WorldFile>,
-) -> Result<Variant, Problem> {
+impl From<&Phase> for PhaseFile {
+    fn from(p: &Phase) -> PhaseFile {
+        PhaseFile { steps: Some(p.steps as i64), red_fraction: Some(p.red_fraction) }
+    }
+}
+
+fn resolve_variant(file: &VariantFile, idx: usize, context: &VariantContext<'_>) -> Result<Variant, Problem> {
     let base = vec![Seg::Key("variant"), Seg::Index(idx)];
     let policy_name = file.policy.unwrap_or(PolicyName::History1);
     let key = |k| with(&base, k);
@@ -737,13 +922,17 @@ fn resolve_variant(
         ThresholdName::Random => ThresholdScheme::Random,
     };
 
-    let mut v_world = world.clone();
-    let mut v_robot = robot.clone();
-    let mut v_energy = energy.clone();
+    let mut v_world = context.world.clone();
+    let mut v_robot = context.robot.clone();
+    let mut v_energy = context.energy.clone();
     apply_world(&mut v_world, file.world.as_ref(), &with(&base, "world"))?;
     apply_robot(&mut v_robot, file.robot.as_ref(), &with(&base, "robot"))?;
     apply_energy(&mut v_energy, file.energy.as_ref(), &with(&base, "energy"))?;
-    check_fit(&v_world, &v_robot, &base, file.world.as_ref(), scenario_world_file)?;
+    check_fit(&v_world, &v_robot, &base, file.world.as_ref(), context.world_file)?;
+    let phases = match &file.phases {
+        None => context.phases.to_vec(),
+        Some(files) => resolve_phases(files, &with(&base, "phase"))?,
+    };
     Ok(Variant {
         name,
         policy,
@@ -752,7 +941,9 @@ fn resolve_variant(
         world: v_world,
         robot: v_robot,
         energy: v_energy,
+        phases,
         overridden: overridden_keys(file),
+        sweep: None,
     })
 }
 
@@ -982,8 +1173,27 @@ fn variant_file(v: &Variant) -> VariantFile {
 }
 
 /// The fully resolved scenario as a file: every key spelled out, so that parsing it gives the
-/// same scenario back.
+/// same scenario back. A swept scenario is written as its base variants and its `[sweep]`.
 pub fn to_toml(scenario: &Scenario) -> String {
+    let mut variants = Vec::new();
+    for (idx, v) in scenario.variants.iter().enumerate() {
+        let first_of_its_base = match (&v.sweep, idx.checked_sub(1).map(|i| &scenario.variants[i].sweep)) {
+            (Some(point), Some(Some(previous))) => previous.base != point.base,
+            _ => true,
+        };
+        if !first_of_its_base {
+            continue;
+        }
+        let mut f = variant_file(v);
+        if let Some(point) = &v.sweep {
+            // The swept key keeps this value in the file; the sweep replaces it in every copy.
+            f.name = Some(point.base.clone());
+        }
+        if v.phases != scenario.phases {
+            f.phases = Some(v.phases.iter().map(PhaseFile::from).collect());
+        }
+        variants.push(f);
+    }
     let file = ScenarioFile {
         name: Some(scenario.name.clone()),
         description: Some(scenario.description.clone()),
@@ -992,14 +1202,13 @@ pub fn to_toml(scenario: &Scenario) -> String {
         world: Some((&scenario.world).into()),
         robot: Some((&scenario.robot).into()),
         energy: Some((&scenario.energy).into()),
-        phases: Some(
-            scenario
-                .phases
-                .iter()
-                .map(|p| PhaseFile { steps: Some(p.steps as i64), red_fraction: Some(p.red_fraction) })
-                .collect(),
-        ),
-        variants: Some(scenario.variants.iter().map(variant_file).collect()),
+        phases: Some(scenario.phases.iter().map(PhaseFile::from).collect()),
+        sweep: scenario.sweep.as_ref().map(|s| SweepFile {
+            key: Some(s.key.clone()),
+            label: Some(s.label.clone()),
+            values: Some(s.values.iter().map(sweep_value_to_toml).collect()),
+        }),
+        variants: Some(variants),
     };
     // Invariant: every field is a plain TOML value, so serialisation cannot fail.
     toml::to_string(&file).expect("a resolved scenario serialises")
@@ -1056,6 +1265,43 @@ mod tests {
         assert_eq!(second.variants[1].robot.camera_half_angle_deg, 30.0);
     }
 
+    #[test]
+    fn a_sweep_crosses_every_variant_with_every_value() {
+        let text = r#"
+            [sweep]
+            key = "history_length"
+            label = "L"
+            values = [5, 10]
+            [[variant]]
+            name = "History1"
+            [[variant]]
+            name = "History2"
+            policy = "history2"
+        "#;
+        let s = parse(text, "sweep.toml").unwrap();
+        let names: Vec<&str> = s.variants.iter().map(|v| v.name.as_str()).collect();
+        assert_eq!(names, ["History1 L=5", "History1 L=10", "History2 L=5", "History2 L=10"]);
+        assert_eq!(s.variants[1].history_length, 10);
+        assert_eq!(s.variants[3].sweep.as_ref().unwrap().base, "History2");
+        let again = parse(&to_toml(&s), "sweep.toml").unwrap();
+        assert_eq!(s, again, "{}", to_toml(&s));
+    }
+
+    #[test]
+    fn sweeps_reach_robot_world_and_phase_keys() {
+        let check = |key: &str, values: &str, probe: &dyn Fn(&Variant) -> f64, want: &[f64]| {
+            let text = format!("[sweep]\nkey = \"{key}\"\nvalues = {values}\n[[variant]]\nname = \"H\"\n");
+            let s = parse(&text, "t").unwrap_or_else(|e| panic!("{e}"));
+            let got: Vec<f64> = s.variants.iter().map(probe).collect();
+            assert_eq!(got, want, "{key}");
+            assert_eq!(parse(&to_toml(&s), "t").unwrap(), s, "{key} round trip");
+        };
+        check("robot.vision_period_steps", "[2, 3]", &|v| v.robot.vision_period_steps.into(), &[2.0, 3.0]);
+        check("world.pucks", "[10, 150]", &|v| v.world.pucks as f64, &[10.0, 150.0]);
+        check("phase.red_fraction", "[0.1, 0.9]", &|v| v.phases[2].red_fraction, &[0.1, 0.9]);
+        check("robot.camera_half_angle_deg", "[10, 30.0]", &|v| v.robot.camera_half_angle_deg, &[10.0, 30.0]);
+    }
+
     /// (scenario text, expected line, expected key, words the message must contain)
     #[test]
     fn bad_input_is_located() {
@@ -1090,6 +1336,23 @@ mod tests {
             ("[robot]\nir_range_m = nan\n", Some(2), "robot.ir_range_m", "found NaN"),
             ("[robot]\ncamera_range_m = inf\n", Some(2), "robot.camera_range_m", "found inf"),
             ("runs = = 3\n", Some(1), "", "invalid"),
+            ("[sweep]\nkey = \"robot.nope\"\nvalues = [1]\n", Some(2), "sweep.key", "unknown field"),
+            ("[sweep]\nkey = \"policy\"\nvalues = [\"ratio\"]\n", Some(2), "sweep.key", "cannot sweep"),
+            (
+                "[sweep]\nkey = \"history_length\"\nvalues = [5, 0]\n",
+                Some(3),
+                "sweep.values",
+                "with `history_length` = 0",
+            ),
+            ("[sweep]\nkey = \"history_length\"\nvalues = []\n", Some(3), "sweep.values", "at least one"),
+            ("[sweep]\nkey = \"history_length\"\nvalues = [5, 5]\n", Some(3), "sweep.values", "twice"),
+            ("[sweep]\nvalues = [5]\n", Some(1), "sweep", "needs `key`"),
+            (
+                "[sweep]\nkey = \"history_length\"\nvalues = [5]\nlabels = \"L\"\n",
+                Some(4),
+                "sweep.labels",
+                "unknown field",
+            ),
         ];
         for &(text, line, key, words) in cases {
             let e = err(text);

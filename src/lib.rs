@@ -21,10 +21,12 @@
 //! ```
 
 pub mod builtin;
+pub mod claims;
 pub mod config;
 pub mod geometry;
 pub mod grid;
 pub mod history;
+pub mod meanfield;
 pub mod measure;
 pub mod nonspatial;
 pub mod placement;

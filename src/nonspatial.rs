@@ -4,6 +4,8 @@
 //! sightings of the same pucks and the robots' own foraging do to the estimates.
 
 use crate::history::PuckHistory;
+#[cfg(test)]
+use crate::meanfield::history1_red_share;
 use crate::policy::{Observation, Policy};
 use crate::rng::{self, RunSeed};
 use crate::scenario::{N_TASKS, TaskIdx, ThresholdScheme};
@@ -80,46 +82,6 @@ pub fn run<P: Policy>(settings: &NonSpatial, policy: &P, seed: RunSeed) -> NonSp
         red_share_sd: variance.sqrt(),
         switches_per_observation: switches as f64 / (rounds.max(1) * n as u64) as f64,
     }
-}
-
-/// The long-run share of robots on red that History1 with uniform weights and `even`
-/// thresholds reaches in this setting, from the binomial distribution of a full history:
-/// robot i is red with probability P(Bin(L, p)/L > θ_i). Two robots are exceptions because of
-/// the tie rule: the one with θ_red = 0 never leaves red once there (S_red = 0 is a tie, which
-/// keeps its task), and the one with θ_red = 1 never leaves green, so with 0 < p < 1 they end
-/// red and green for good.
-pub fn history1_red_share(red_fraction: f64, n_robots: usize, history_length: usize) -> f64 {
-    let pmf = binomial_pmf(history_length, red_fraction);
-    let mut total = 0.0;
-    for robot_idx in 0..n_robots {
-        let theta = threshold::thresholds(ThresholdScheme::Even, robot_idx, n_robots, &mut RunSeed(0).setup())[0];
-        let p_red: f64 = if theta <= 0.0 && red_fraction > 0.0 {
-            1.0
-        } else if theta >= 1.0 && red_fraction < 1.0 {
-            0.0
-        } else {
-            pmf.iter()
-                .enumerate()
-                .filter(|&(k, _)| k as f64 / history_length as f64 > theta + 1e-12)
-                .map(|(_, q)| q)
-                .sum()
-        };
-        total += p_red;
-    }
-    total / n_robots as f64
-}
-
-/// P(Bin(n, p) = k) for k = 0..=n.
-pub fn binomial_pmf(n: usize, p: f64) -> Vec<f64> {
-    let mut pmf = vec![0.0; n + 1];
-    let mut coefficient = 1.0;
-    for (k, slot) in pmf.iter_mut().enumerate() {
-        if k > 0 {
-            coefficient *= (n - k + 1) as f64 / k as f64;
-        }
-        *slot = coefficient * p.powi(k as i32) * (1.0 - p).powi((n - k) as i32);
-    }
-    pmf
 }
 
 #[cfg(test)]

@@ -186,8 +186,8 @@ impl PolicySpec {
 }
 
 /// One named arm of the experiment: a policy and the full parameters it runs with (the
-/// scenario's, with the variant's overrides applied).
-/// Invariant: history_length ≥ 1.
+/// scenario's, with the variant's overrides and its sweep value applied).
+/// Invariants: history_length ≥ 1; at least one phase.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Variant {
     pub name: String,
@@ -197,9 +197,75 @@ pub struct Variant {
     pub world: WorldParams,
     pub robot: RobotParams,
     pub energy: EnergyParams,
+    /// The demand schedule: the scenario's, unless the variant (or its sweep) sets its own.
+    pub phases: Vec<Phase>,
     /// Which `[world]`, `[robot]` and `[energy]` keys the variant set itself, so that the
     /// resolved scenario file writes them back as overrides.
     pub overridden: Vec<String>,
+    /// Where the variant sits in the scenario's sweep, if it has one.
+    pub sweep: Option<SweepPoint>,
+}
+
+impl Variant {
+    pub fn total_steps(&self) -> u64 {
+        total_steps(&self.phases)
+    }
+
+    pub fn phase_bounds(&self) -> Vec<(u64, u64)> {
+        phase_bounds(&self.phases)
+    }
+}
+
+/// One value of a sweep: a TOML scalar.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(untagged)]
+pub enum SweepValue {
+    Integer(i64),
+    Float(f64),
+    Bool(bool),
+    Text(String),
+}
+
+impl SweepValue {
+    /// The value as a number, for plotting against it (text values have none).
+    pub fn as_f64(&self) -> Option<f64> {
+        match self {
+            SweepValue::Integer(i) => Some(*i as f64),
+            SweepValue::Float(f) => Some(*f),
+            SweepValue::Bool(_) | SweepValue::Text(_) => None,
+        }
+    }
+}
+
+impl std::fmt::Display for SweepValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SweepValue::Integer(i) => write!(f, "{i}"),
+            SweepValue::Float(x) => write!(f, "{x}"),
+            SweepValue::Bool(b) => write!(f, "{b}"),
+            SweepValue::Text(t) => f.write_str(t),
+        }
+    }
+}
+
+/// A scenario's sweep: one key of every variant takes each of `values` in turn, and every
+/// (variant, value) pair becomes a variant of its own, named `"{variant} {label}={value}"`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Sweep {
+    /// The key as a variant would write it: `history_length`, `robot.vision_period_steps`,
+    /// `world.pucks`, `phase.red_fraction` (every phase), …
+    pub key: String,
+    pub label: String,
+    pub values: Vec<SweepValue>,
+}
+
+/// A swept variant's place in the sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepPoint {
+    /// The name of the variant before the sweep.
+    pub base: String,
+    pub value_idx: usize,
+    pub value: SweepValue,
 }
 
 /// A whole experiment. Invariants: runs ≥ 1; at least one phase and one variant; variant
@@ -213,25 +279,32 @@ pub struct Scenario {
     pub world: WorldParams,
     pub robot: RobotParams,
     pub energy: EnergyParams,
+    /// The scenario's demand schedule; each variant holds the one it runs with.
     pub phases: Vec<Phase>,
+    pub sweep: Option<Sweep>,
     pub variants: Vec<Variant>,
 }
 
 impl Scenario {
+    /// The length of the scenario's schedule (a variant may run its own: `Variant::total_steps`).
     pub fn total_steps(&self) -> u64 {
-        self.phases.iter().map(|p| p.steps).sum()
+        total_steps(&self.phases)
     }
+}
 
-    /// The first step of each phase, and the total as the end of the last.
-    pub fn phase_bounds(&self) -> Vec<(u64, u64)> {
-        let mut start = 0;
-        self.phases
-            .iter()
-            .map(|phase| {
-                let bounds = (start, start + phase.steps);
-                start += phase.steps;
-                bounds
-            })
-            .collect()
-    }
+fn total_steps(phases: &[Phase]) -> u64 {
+    phases.iter().map(|p| p.steps).sum()
+}
+
+/// The first step of each phase, and the first step of the next as its end.
+fn phase_bounds(phases: &[Phase]) -> Vec<(u64, u64)> {
+    let mut start = 0;
+    phases
+        .iter()
+        .map(|phase| {
+            let bounds = (start, start + phase.steps);
+            start += phase.steps;
+            bounds
+        })
+        .collect()
 }

@@ -100,9 +100,10 @@ fn puck_cell_m(body: &Body) -> f64 {
 }
 
 impl<'a, P: Policy> Sim<'a, P> {
-    /// Sets up run `seed` of `variant`: robots at random non-overlapping places with random
-    /// headings, a random half of them red, pucks at random in the puck zone.
-    pub fn new(scenario: &'a Scenario, variant: &'a Variant, policy: &'a P, seed: RunSeed) -> Sim<'a, P> {
+    /// Sets up run `seed` of `variant` (of `_scenario`; a variant holds every parameter it
+    /// runs with): robots at random non-overlapping places with random headings, a random half
+    /// of them red, pucks at random in the puck zone.
+    pub fn new(_scenario: &'a Scenario, variant: &'a Variant, policy: &'a P, seed: RunSeed) -> Sim<'a, P> {
         let world = &variant.world;
         let body = Body::new(world, &variant.robot);
         let mut rng = seed.setup();
@@ -130,7 +131,7 @@ impl<'a, P: Policy> Sim<'a, P> {
             .collect();
         let tallies = thresholds.iter().map(|t| RobotTally { theta_red: t[0], ..RobotTally::default() }).collect();
 
-        let n_red = red_target(scenario.phases[0].red_fraction, world.pucks);
+        let n_red = red_target(variant.phases[0].red_fraction, world.pucks);
         let pucks = (0..world.pucks)
             .map(|puck_idx| Puck {
                 position: placement::puck_position(&mut rng, world.puck_zone_radius_m()),
@@ -141,7 +142,7 @@ impl<'a, P: Policy> Sim<'a, P> {
 
         let mut sim = Sim {
             variant,
-            phases: &scenario.phases,
+            phases: &variant.phases,
             policy,
             seed,
             robot_grid: Grid::new(body.arena_radius_m, robot_cell_m(&body), n_robots),
@@ -555,7 +556,7 @@ fn noisy_speed(params: &crate::scenario::RobotParams, rng: &mut Rng) -> f64 {
 /// Runs `variant` of `scenario` once with `policy`, from set-up to the last step.
 pub fn simulate<P: Policy>(scenario: &Scenario, variant: &Variant, policy: &P, seed: RunSeed) -> RunResult {
     let mut sim = Sim::new(scenario, variant, policy, seed);
-    let total = scenario.total_steps();
+    let total = variant.total_steps();
     let mut steps = Vec::with_capacity(total as usize + 1);
     steps.push(*sim.measures());
     for _ in 0..total {
@@ -644,7 +645,7 @@ mod tests {
             let policy = BuiltinPolicy::from_spec(variant.policy);
             let mut sim = Sim::new(&s, variant, &policy, RunSeed(seed));
             check_invariants(&sim, pucks, regenerate);
-            for _ in 0..s.total_steps() {
+            for _ in 0..variant.total_steps() {
                 sim.step();
                 check_invariants(&sim, pucks, regenerate);
             }

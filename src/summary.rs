@@ -4,7 +4,7 @@
 use serde::Serialize;
 
 use crate::measure::{RunResult, StepMeasures};
-use crate::scenario::{Scenario, TaskIdx};
+use crate::scenario::{Scenario, Sweep, SweepValue, TaskIdx};
 
 /// A mean and sample standard deviation (n − 1 in the denominator; 0 for a single run).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -63,6 +63,13 @@ pub struct TotalSummary {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct VariantSummary {
     pub name: String,
+    /// For a swept variant: the variant it was made from, and its value of the swept key.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub base: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sweep_value: Option<SweepValue>,
+    /// The variant's own number of steps (its schedule may differ from the scenario's).
+    pub steps: u64,
     pub phases: Vec<PhaseSummary>,
     pub total: TotalSummary,
 }
@@ -74,6 +81,8 @@ pub struct Summary {
     pub seed: u64,
     pub runs: u64,
     pub steps: u64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sweep: Option<Sweep>,
     pub variants: Vec<VariantSummary>,
 }
 
@@ -90,7 +99,7 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
         .zip(results)
         .map(|(variant, runs)| {
             let n_robots = variant.world.robots as f64;
-            let phases = scenario
+            let phases = variant
                 .phase_bounds()
                 .into_iter()
                 .map(|(start, end)| {
@@ -122,6 +131,9 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
             let energy = &variant.energy;
             VariantSummary {
                 name: variant.name.clone(),
+                base: variant.sweep.as_ref().map(|p| p.base.clone()),
+                sweep_value: variant.sweep.as_ref().map(|p| p.value.clone()),
+                steps: variant.total_steps(),
                 phases,
                 total: TotalSummary {
                     foraged_red: last(&|m| m.foraged[RED] as f64),
@@ -146,6 +158,7 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
         seed: scenario.seed,
         runs: scenario.runs,
         steps: scenario.total_steps(),
+        sweep: scenario.sweep.clone(),
         variants,
     }
 }

@@ -1,6 +1,9 @@
 //! Command-line arguments and the dispatch to each subcommand.
 
+mod load;
 mod output;
+mod plot;
+mod reproduce;
 mod run;
 mod source;
 mod table;
@@ -31,6 +34,14 @@ pub enum Command {
         /// A built-in name (see `forage scenarios`) or a path to a .toml file.
         scenario: String,
     },
+    /// Run the paper's experiments (all, or those named), draw their figures and write
+    /// REPRODUCTION.md with each claim, its numbers and a computed verdict.
+    Reproduce(ReproduceArgs),
+    /// Redraw the figures of a finished output folder without rerunning.
+    Plot {
+        /// An output folder written by `forage run`.
+        dir: PathBuf,
+    },
 }
 
 #[derive(Debug, clap::Args)]
@@ -51,6 +62,24 @@ pub struct RunArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// No progress bar and no table; only errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ReproduceArgs {
+    /// Experiment ids (fig3 … fig15, switch-cost, ablation); none: all of them.
+    pub ids: Vec<String>,
+    /// Runs per variant (overrides the paper's 20, for a quick look).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub runs: Option<u64>,
+    /// Worker threads. Default: one per core.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub threads: Option<u64>,
+    /// Output folder. Default: forage-out/reproduce/.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// No progress bar and no verdict list; only errors.
     #[arg(long, short)]
     pub quiet: bool,
 }
@@ -77,6 +106,7 @@ impl std::error::Error for UsageError {}
 pub fn execute(args: Args) -> anyhow::Result<()> {
     match args.command {
         Command::Run(run_args) => execute_run(&run_args),
+        Command::Reproduce(reproduce_args) => reproduce::execute_reproduce(&reproduce_args),
         Command::Scenarios => {
             for name in forage::builtin::names() {
                 let description = match forage::builtin::load(name) {
@@ -84,6 +114,14 @@ pub fn execute(args: Args) -> anyhow::Result<()> {
                     _ => String::from("(does not parse)"),
                 };
                 println!("{name:<14} {description}");
+            }
+            Ok(())
+        }
+        Command::Plot { dir } => {
+            let (scenario, results) = load::load_job(&dir)?;
+            let summary = forage::summary::summarise(&scenario, &results);
+            for path in plot::draw_all(&dir, &scenario, &results, &summary)? {
+                println!("wrote {}", path.display());
             }
             Ok(())
         }

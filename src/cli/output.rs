@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 
 use forage::summary::Summary;
-use forage::{RunResult, Scenario, config};
+use forage::{RunResult, Scenario, Variant, config};
 
 use super::UsageError;
 
@@ -46,22 +46,21 @@ pub fn prepare_dir(dir: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Writes every output file; returns their paths in the order written.
-pub fn write_all(
-    dir: &Path,
-    scenario: &Scenario,
-    results: &[Vec<RunResult>],
-    summary: &Summary,
-) -> Result<Vec<PathBuf>> {
-    let mut written = Vec::new();
-    written.push(write_atomic(dir, SCENARIO_FILE, |w| Ok(w.write_all(config::to_toml(scenario).as_bytes())?))?);
-    written.push(write_atomic(dir, TIMESERIES_FILE, |w| write_timeseries(w, scenario, results))?);
-    written.push(write_atomic(dir, ROBOTS_FILE, |w| write_robots(w, scenario, results))?);
-    written.push(write_atomic(dir, SUMMARY_FILE, |w| {
+/// Writes the data files of a job (everything but `summary.json`); returns their paths.
+pub fn write_data(dir: &Path, scenario: &Scenario, results: &[Vec<RunResult>]) -> Result<Vec<PathBuf>> {
+    Ok(vec![
+        write_atomic(dir, SCENARIO_FILE, |w| Ok(w.write_all(config::to_toml(scenario).as_bytes())?))?,
+        write_atomic(dir, TIMESERIES_FILE, |w| write_timeseries(w, scenario, results))?,
+        write_atomic(dir, ROBOTS_FILE, |w| write_robots(w, scenario, results))?,
+    ])
+}
+
+/// Writes `summary.json`, the mark of a finished job: call it last.
+pub fn write_summary(dir: &Path, summary: &Summary) -> Result<PathBuf> {
+    write_atomic(dir, SUMMARY_FILE, |w| {
         serde_json::to_writer_pretty(&mut *w, summary)?;
         Ok(w.write_all(b"\n")?)
-    })?);
-    Ok(written)
+    })
 }
 
 /// Writes `name` in `dir` through `fill` into a temporary file, then renames it into place.
@@ -84,13 +83,33 @@ fn write_atomic(dir: &Path, name: &str, fill: impl FnOnce(&mut BufWriter<File>) 
     Ok(path)
 }
 
+/// The columns a swept scenario adds at the end of both CSV files.
+pub const SWEEP_COLUMNS: [&str; 2] = ["base_variant", "sweep_value"];
+
+/// A variant's values for `SWEEP_COLUMNS`, or nothing when the scenario has no sweep.
+fn sweep_cells(scenario: &Scenario, variant: &Variant) -> Vec<String> {
+    match (&scenario.sweep, &variant.sweep) {
+        (Some(_), Some(point)) => vec![point.base.clone(), point.value.to_string()],
+        _ => Vec::new(),
+    }
+}
+
+fn header(columns: &[&str], scenario: &Scenario) -> Vec<String> {
+    let mut header: Vec<String> = columns.iter().map(|c| c.to_string()).collect();
+    if scenario.sweep.is_some() {
+        header.extend(SWEEP_COLUMNS.iter().map(|c| c.to_string()));
+    }
+    header
+}
+
 fn write_timeseries(w: &mut impl Write, scenario: &Scenario, results: &[Vec<RunResult>]) -> Result<()> {
     let mut csv = csv::Writer::from_writer(w);
-    csv.write_record(TIMESERIES_COLUMNS)?;
+    csv.write_record(header(&TIMESERIES_COLUMNS, scenario))?;
     for (variant, runs) in scenario.variants.iter().zip(results) {
+        let sweep = sweep_cells(scenario, variant);
         for (run_idx, run) in runs.iter().enumerate() {
             for m in &run.steps {
-                csv.write_record([
+                let cells = [
                     variant.name.clone(),
                     run_idx.to_string(),
                     m.step.to_string(),
@@ -103,7 +122,8 @@ fn write_timeseries(w: &mut impl Write, scenario: &Scenario, results: &[Vec<RunR
                     m.wandering_steps.to_string(),
                     m.blocked.to_string(),
                     m.decisions.to_string(),
-                ])?;
+                ];
+                csv.write_record(cells.iter().chain(&sweep))?;
             }
         }
     }
@@ -113,11 +133,12 @@ fn write_timeseries(w: &mut impl Write, scenario: &Scenario, results: &[Vec<RunR
 
 fn write_robots(w: &mut impl Write, scenario: &Scenario, results: &[Vec<RunResult>]) -> Result<()> {
     let mut csv = csv::Writer::from_writer(w);
-    csv.write_record(ROBOTS_COLUMNS)?;
+    csv.write_record(header(&ROBOTS_COLUMNS, scenario))?;
     for (variant, runs) in scenario.variants.iter().zip(results) {
+        let sweep = sweep_cells(scenario, variant);
         for (run_idx, run) in runs.iter().enumerate() {
             for (robot_idx, tally) in run.robots.iter().enumerate() {
-                csv.write_record([
+                let cells = [
                     variant.name.clone(),
                     run_idx.to_string(),
                     robot_idx.to_string(),
@@ -126,7 +147,8 @@ fn write_robots(w: &mut impl Write, scenario: &Scenario, results: &[Vec<RunResul
                     tally.foraged[1].to_string(),
                     tally.switches_to[0].to_string(),
                     tally.switches_to[1].to_string(),
-                ])?;
+                ];
+                csv.write_record(cells.iter().chain(&sweep))?;
             }
         }
     }

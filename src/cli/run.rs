@@ -14,7 +14,7 @@ use forage::rng::RunSeed;
 use forage::summary::{self, Summary};
 use forage::{RunResult, Scenario, simulate};
 
-use super::{RunArgs, UsageError, output, source, table};
+use super::{RunArgs, UsageError, output, plot, source, table};
 
 pub fn execute_run(args: &RunArgs) -> Result<()> {
     let mut scenario = source::load(&args.scenario)?;
@@ -25,18 +25,14 @@ pub fn execute_run(args: &RunArgs) -> Result<()> {
         scenario.seed = seed;
     }
     let out_dir = args.out.clone().unwrap_or_else(|| PathBuf::from("forage-out").join(&scenario.name));
-    let threads = match args.threads {
-        Some(t) => t as usize,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
-    output::prepare_dir(&out_dir)?;
-
+    let threads = default_threads(args.threads);
     let started = Instant::now();
-    let progress = progress_bar(&scenario, args.quiet);
-    let results = run_all(&scenario, threads, &progress)?;
+    let progress = progress_bar(scenario.runs * scenario.variants.len() as u64, &scenario.name, args.quiet);
+    let pool = thread_pool(threads)?;
+    output::prepare_dir(&out_dir)?;
+    let results = run_all(&scenario, &pool, &progress);
     progress.finish_and_clear();
-    let summary = summary::summarise(&scenario, &results);
-    let written = output::write_all(&out_dir, &scenario, &results, &summary)?;
+    let (summary, written) = write_job(&out_dir, &scenario, &results)?;
     let elapsed = started.elapsed();
 
     if !args.quiet {
@@ -45,8 +41,36 @@ pub fn execute_run(args: &RunArgs) -> Result<()> {
     Ok(())
 }
 
-fn progress_bar(scenario: &Scenario, quiet: bool) -> ProgressBar {
-    let total = scenario.runs * scenario.variants.len() as u64;
+/// Writes a finished job's data files, figures and (last) its summary; returns the summary and
+/// the paths written.
+pub fn write_job(
+    dir: &std::path::Path,
+    scenario: &Scenario,
+    results: &[Vec<RunResult>],
+) -> Result<(Summary, Vec<PathBuf>)> {
+    let summary = summary::summarise(scenario, results);
+    let mut written = output::write_data(dir, scenario, results)?;
+    written.extend(plot::draw_all(dir, scenario, results, &summary)?);
+    written.push(output::write_summary(dir, &summary)?);
+    Ok((summary, written))
+}
+
+pub fn thread_pool(threads: usize) -> Result<rayon::ThreadPool> {
+    Ok(rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| UsageError(format!("cannot start {threads} worker threads: {e}")))?)
+}
+
+pub fn default_threads(requested: Option<u64>) -> usize {
+    match requested {
+        Some(t) => t as usize,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    }
+}
+
+/// A progress bar over `total` runs on stderr, hidden when stderr is not a terminal.
+pub fn progress_bar(total: u64, message: &str, quiet: bool) -> ProgressBar {
     if quiet || !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }
@@ -57,17 +81,13 @@ fn progress_bar(scenario: &Scenario, quiet: bool) -> ProgressBar {
             .expect("valid progress template")
             .progress_chars("=> ");
     bar.set_style(style);
-    bar.set_message(scenario.name.clone());
+    bar.set_message(message.to_string());
     bar
 }
 
-/// Runs every (variant, run) pair on `threads` workers; results come back ordered by variant,
-/// then run, whatever order the workers finish in.
-fn run_all(scenario: &Scenario, threads: usize, progress: &ProgressBar) -> Result<Vec<Vec<RunResult>>> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| UsageError(format!("cannot start {threads} worker threads: {e}")))?;
+/// Runs every (variant, run) pair on the pool's workers; results come back ordered by
+/// variant, then run, whatever order the workers finish in.
+pub fn run_all(scenario: &Scenario, pool: &rayon::ThreadPool, progress: &ProgressBar) -> Vec<Vec<RunResult>> {
     let jobs: Vec<(usize, u64)> = (0..scenario.variants.len())
         .flat_map(|variant_idx| (0..scenario.runs).map(move |run_idx| (variant_idx, run_idx)))
         .collect();
@@ -83,12 +103,8 @@ fn run_all(scenario: &Scenario, threads: usize, progress: &ProgressBar) -> Resul
             .collect()
     });
     let runs = scenario.runs as usize;
-    let mut by_variant: Vec<Vec<RunResult>> = Vec::with_capacity(scenario.variants.len());
     let mut flat = flat.into_iter();
-    for _ in 0..scenario.variants.len() {
-        by_variant.push(flat.by_ref().take(runs).collect());
-    }
-    Ok(by_variant)
+    (0..scenario.variants.len()).map(|_| flat.by_ref().take(runs).collect()).collect()
 }
 
 fn print_report(scenario: &Scenario, summary: &Summary, written: &[PathBuf], threads: usize, seconds: f64) {
@@ -97,7 +113,7 @@ fn print_report(scenario: &Scenario, summary: &Summary, written: &[PathBuf], thr
         scenario.name,
         scenario.variants.len(),
         scenario.runs,
-        scenario.total_steps(),
+        scenario.variants.iter().map(|v| v.total_steps()).max().unwrap_or(0),
         scenario.seed,
         seconds
     );

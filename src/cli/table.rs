@@ -11,8 +11,8 @@ fn pm(stat: Stat, decimals: usize) -> String {
 pub fn summary_table(scenario: &Scenario, summary: &Summary) -> String {
     let header = ["variant", "steps", "target red", "red robots", "foraged red", "foraged green", "switches"];
     let mut rows: Vec<[String; 7]> = Vec::new();
-    for variant in &summary.variants {
-        for (phase, spec) in variant.phases.iter().zip(&scenario.phases) {
+    for (variant_idx, variant) in summary.variants.iter().enumerate() {
+        for (phase, spec) in variant.phases.iter().zip(&scenario.variants[variant_idx].phases) {
             rows.push([
                 variant.name.clone(),
                 format!("{}-{}", phase.start, phase.end),

@@ -193,6 +193,26 @@ impl<'a, P: Policy> Sim<'a, P> {
         &self.body
     }
 
+    pub fn variant(&self) -> &Variant {
+        self.variant
+    }
+
+    /// Each robot's response thresholds, by task.
+    pub fn thresholds(&self) -> &[[f64; N_TASKS]] {
+        &self.thresholds
+    }
+
+    /// What each robot did in the last step (empty before the first step).
+    pub fn actions(&self) -> &[Action] {
+        &self.scratch.actions
+    }
+
+    /// Which robots observed (and so pushed to their history and decided) in the last step
+    /// (empty before the first step).
+    pub fn observed(&self) -> &[bool] {
+        &self.scratch.due
+    }
+
     /// Advances the run by one step.
     pub fn step(&mut self) {
         self.begin_phase_if_due();
@@ -554,13 +574,27 @@ fn noisy_speed(params: &crate::scenario::RobotParams, rng: &mut Rng) -> f64 {
 
 /// Runs `variant` of `scenario` once with `policy`, from set-up to the last step.
 pub fn simulate<P: Policy>(scenario: &Scenario, variant: &Variant, policy: &P, seed: RunSeed) -> RunResult {
+    simulate_with(scenario, variant, policy, seed, |_| {})
+}
+
+/// `simulate`, calling `on_step` with the state after set-up and after every step. The hook
+/// only reads the state (a recorder, say), so the run is the same with or without it.
+pub fn simulate_with<P: Policy>(
+    scenario: &Scenario,
+    variant: &Variant,
+    policy: &P,
+    seed: RunSeed,
+    mut on_step: impl FnMut(&Sim<'_, P>),
+) -> RunResult {
     let mut sim = Sim::new(scenario, variant, policy, seed);
     let total = scenario.total_steps();
     let mut steps = Vec::with_capacity(total as usize + 1);
     steps.push(*sim.measures());
+    on_step(&sim);
     for _ in 0..total {
         sim.step();
         steps.push(*sim.measures());
+        on_step(&sim);
     }
     RunResult { steps, robots: sim.tallies().to_vec() }
 }

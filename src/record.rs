@@ -1,0 +1,278 @@
+//! A run's trajectory for the replay viewer: robots' poses, tasks and behaviours at sampled
+//! steps, the pucks as events (they appear, move, change colour and are gripped), the puck
+//! histories at each observation, and the measures of every step.
+//!
+//! `Recording::record` reads a `Sim` after set-up and after every step (see
+//! `sim::simulate_with`); it only reads, so a recorded run is the same run. Encoding the
+//! recording into a file is the binary's business.
+
+use crate::geometry::Vec2;
+use crate::history::history_estimate;
+use crate::measure::StepMeasures;
+use crate::policy::Policy;
+use crate::scenario::{PolicySpec, TaskIdx, Weights};
+use crate::sensor::Puck;
+use crate::sim::{Action, Sim};
+
+/// What a robot did in the step that led to a frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Behaviour {
+    /// The initial state: no step taken yet.
+    Start = 0,
+    /// Standing still after a task switch.
+    Pause = 1,
+    /// Turning away from an obstacle.
+    Avoid = 2,
+    /// Gripping a puck.
+    Grip = 3,
+    /// Moving toward a puck of its own colour.
+    Approach = 4,
+    /// Moving straight on.
+    Wander = 5,
+}
+
+impl Behaviour {
+    pub const NAMES: [&'static str; 6] = ["start", "pause", "avoid", "grip", "approach", "wander"];
+
+    pub fn of(action: &Action) -> Behaviour {
+        match action {
+            Action::Pause => Behaviour::Pause,
+            Action::Turn { .. } => Behaviour::Avoid,
+            Action::Grip { .. } => Behaviour::Grip,
+            Action::Move { wandering: false, .. } => Behaviour::Approach,
+            Action::Move { wandering: true, .. } => Behaviour::Wander,
+        }
+    }
+
+    pub fn from_code(code: u8) -> Option<Behaviour> {
+        [Behaviour::Start, Behaviour::Pause, Behaviour::Avoid, Behaviour::Grip, Behaviour::Approach, Behaviour::Wander]
+            .get(code as usize)
+            .copied()
+    }
+}
+
+/// One robot in one frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobotPose {
+    pub position: Vec2,
+    pub heading_rad: f64,
+    pub task: TaskIdx,
+    pub behaviour: Behaviour,
+}
+
+/// The robots after step `step`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    pub step: u64,
+    pub robots: Vec<RobotPose>,
+}
+
+/// Puck `puck_idx` is in this state after step `step` (step 0: the initial placement).
+/// A gripped puck that regenerates shows as a move to its new place.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PuckEvent {
+    pub step: u64,
+    pub puck_idx: usize,
+    pub puck: Puck,
+}
+
+/// Robot `robot_idx` observed in step `step`; its puck history is now `history` (oldest
+/// first), and History1's estimate of the red demand from it is `red_estimate`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HistoryEvent {
+    pub step: u64,
+    pub robot_idx: usize,
+    pub history: Vec<TaskIdx>,
+    pub red_estimate: Option<f64>,
+}
+
+/// The geometry the viewer draws, fixed for a run.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Geometry {
+    pub arena_radius_m: f64,
+    pub robot_radius_m: f64,
+    pub camera_half_angle_rad: f64,
+    pub camera_range_m: f64,
+    pub ir_range_m: f64,
+}
+
+/// A whole run's trajectory. Frames are kept every `every` steps and at the last step;
+/// everything else is kept for every step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Recording {
+    pub every: u64,
+    pub total_steps: u64,
+    pub geometry: Geometry,
+    pub history_length: usize,
+    pub n_pucks: usize,
+    /// θ_red of each robot (θ_green = 1 − θ_red).
+    pub thresholds_red: Vec<f64>,
+    pub frames: Vec<Frame>,
+    pub puck_events: Vec<PuckEvent>,
+    pub histories: Vec<HistoryEvent>,
+    /// The measures after each step, step 0 first.
+    pub measures: Vec<StepMeasures>,
+    /// The pucks at the last recorded step, to find what changed.
+    last_pucks: Vec<Puck>,
+}
+
+impl Recording {
+    /// An empty recording of a run of `total_steps` steps that keeps a frame every `every`
+    /// steps. Invariant: every ≥ 1.
+    pub fn new(every: u64, total_steps: u64) -> Recording {
+        assert!(every >= 1, "a recording keeps at least every step");
+        Recording {
+            every,
+            total_steps,
+            geometry: Geometry::default(),
+            history_length: 0,
+            n_pucks: 0,
+            thresholds_red: Vec::new(),
+            frames: Vec::new(),
+            puck_events: Vec::new(),
+            histories: Vec::new(),
+            measures: Vec::new(),
+            last_pucks: Vec::new(),
+        }
+    }
+
+    /// Records the state of `sim`; called after set-up and after every step, in order.
+    pub fn record<P: Policy>(&mut self, sim: &Sim<'_, P>) {
+        let step = sim.step_count();
+        if step == 0 {
+            self.start(sim);
+        }
+        self.measures.push(*sim.measures());
+        if step % self.every == 0 || step == self.total_steps {
+            let actions = sim.actions();
+            let robots = sim
+                .robot_positions()
+                .iter()
+                .zip(sim.robots())
+                .enumerate()
+                .map(|(robot_idx, (&position, robot))| RobotPose {
+                    position,
+                    heading_rad: robot.heading_rad,
+                    task: robot.task,
+                    behaviour: actions.get(robot_idx).map_or(Behaviour::Start, Behaviour::of),
+                })
+                .collect();
+            self.frames.push(Frame { step, robots });
+        }
+        for (puck_idx, (puck, last)) in sim.pucks().iter().zip(&mut self.last_pucks).enumerate() {
+            if step == 0 || puck != last {
+                self.puck_events.push(PuckEvent { step, puck_idx, puck: *puck });
+                *last = *puck;
+            }
+        }
+        let weights = match sim.variant().policy {
+            PolicySpec::History1 { weights } | PolicySpec::History2 { weights, .. } => weights,
+            _ => Weights::Uniform,
+        };
+        for (robot_idx, &observed) in sim.observed().iter().enumerate() {
+            if observed {
+                let history = &sim.robots()[robot_idx].history;
+                self.histories.push(HistoryEvent {
+                    step,
+                    robot_idx,
+                    history: history.iter().collect(),
+                    red_estimate: history_estimate(history, weights).map(|e| e[0]),
+                });
+            }
+        }
+    }
+
+    fn start<P: Policy>(&mut self, sim: &Sim<'_, P>) {
+        let body = sim.body();
+        let variant = sim.variant();
+        self.geometry = Geometry {
+            arena_radius_m: body.arena_radius_m,
+            robot_radius_m: body.robot_radius_m,
+            camera_half_angle_rad: variant.robot.camera_half_angle_deg.to_radians(),
+            camera_range_m: body.camera_range_m,
+            ir_range_m: body.ir_range_m,
+        };
+        self.history_length = variant.history_length;
+        self.n_pucks = sim.pucks().len();
+        self.thresholds_red = sim.thresholds().iter().map(|t| t[0]).collect();
+        self.last_pucks = sim.pucks().to_vec();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config;
+    use crate::policy::BuiltinPolicy;
+    use crate::rng::RunSeed;
+    use crate::sim::{simulate, simulate_with};
+
+    const TEXT: &str = "[world]\nrobots = 12\npucks = 30\n[[phase]]\nsteps = 60\nred_fraction = 0.3\n\
+                        [[phase]]\nsteps = 45\nred_fraction = 0.8\n[[variant]]\npolicy = \"history1\"\n";
+
+    fn recorded(every: u64) -> (crate::Scenario, Recording) {
+        let s = config::parse(TEXT, "test").unwrap();
+        let variant = &s.variants[0];
+        let policy = BuiltinPolicy::from_spec(variant.policy);
+        let mut recording = Recording::new(every, s.total_steps());
+        simulate_with(&s, variant, &policy, RunSeed(4), |sim| recording.record(sim));
+        (s, recording)
+    }
+
+    #[test]
+    fn recording_does_not_change_the_run() {
+        let s = config::parse(TEXT, "test").unwrap();
+        let variant = &s.variants[0];
+        let policy = BuiltinPolicy::from_spec(variant.policy);
+        let mut recording = Recording::new(1, s.total_steps());
+        let with = simulate_with(&s, variant, &policy, RunSeed(4), |sim| recording.record(sim));
+        assert_eq!(with, simulate(&s, variant, &policy, RunSeed(4)));
+        assert_eq!(recording.measures, with.steps);
+    }
+
+    #[test]
+    fn frames_are_sampled_and_the_last_step_is_kept() {
+        let (_, every_step) = recorded(1);
+        assert_eq!(every_step.frames.len(), 106);
+        let (_, sampled) = recorded(10);
+        let steps: Vec<u64> = sampled.frames.iter().map(|f| f.step).collect();
+        assert_eq!(steps, [0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 105]);
+        assert!(sampled.frames[0].robots.iter().all(|r| r.behaviour == Behaviour::Start));
+        assert!(sampled.frames[1].robots.iter().all(|r| r.behaviour != Behaviour::Start));
+        // Sampling changes only which frames are kept.
+        assert_eq!(sampled.frames[3], every_step.frames[30]);
+        assert_eq!(sampled.puck_events, every_step.puck_events);
+    }
+
+    #[test]
+    fn puck_events_replay_to_the_final_pucks() {
+        let s = config::parse(TEXT, "test").unwrap();
+        let variant = &s.variants[0];
+        let policy = BuiltinPolicy::from_spec(variant.policy);
+        let mut recording = Recording::new(7, s.total_steps());
+        let mut final_pucks = Vec::new();
+        let mut final_histories = Vec::new();
+        simulate_with(&s, variant, &policy, RunSeed(4), |sim| {
+            recording.record(sim);
+            final_pucks = sim.pucks().to_vec();
+            final_histories = sim.robots().iter().map(|r| r.history.iter().collect::<Vec<_>>()).collect();
+        });
+        let initial = recording.puck_events.iter().filter(|e| e.step == 0).count();
+        assert_eq!(initial, 30);
+        let mut pucks = vec![None; 30];
+        for event in &recording.puck_events {
+            pucks[event.puck_idx] = Some(event.puck);
+        }
+        let pucks: Vec<Puck> = pucks.into_iter().map(Option::unwrap).collect();
+        assert_eq!(pucks, final_pucks);
+        // The last history event of each robot is its history at the end.
+        assert!(!recording.histories.is_empty());
+        for (robot_idx, history) in final_histories.iter().enumerate() {
+            let last = recording.histories.iter().rev().find(|e| e.robot_idx == robot_idx);
+            assert_eq!(last.map_or(&Vec::new(), |e| &e.history), history, "robot {robot_idx}");
+        }
+        assert_eq!(recording.thresholds_red.len(), 12);
+        assert_eq!(recording.thresholds_red[11], 1.0);
+    }
+}

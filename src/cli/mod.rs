@@ -1,9 +1,12 @@
 //! Command-line arguments and the dispatch to each subcommand.
 
 mod output;
+mod raster;
+mod record;
 mod run;
 mod source;
 mod table;
+mod view;
 
 use std::path::PathBuf;
 
@@ -31,6 +34,27 @@ pub enum Command {
         /// A built-in name (see `forage scenarios`) or a path to a .toml file.
         scenario: String,
     },
+    /// Write DIR/replay.html, a self-contained replay of the run recorded in DIR
+    /// (`forage run --record`); optionally also an animated GIF or PNG frames of it.
+    View(ViewArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ViewArgs {
+    /// An output folder holding a recording.json.
+    pub dir: PathBuf,
+    /// Also render the replay to this animated GIF.
+    #[arg(long)]
+    pub gif: Option<PathBuf>,
+    /// Also render the replay to PNG frames in this folder (frame-00000.png, ...).
+    #[arg(long)]
+    pub frames: Option<PathBuf>,
+    /// For --gif and --frames: draw every Nth recorded frame. Default: at most 300 frames.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub stride: Option<u64>,
+    /// For --gif: hundredths of a second per frame.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u16).range(1..))]
+    pub delay: u16,
 }
 
 #[derive(Debug, clap::Args)]
@@ -53,6 +77,17 @@ pub struct RunArgs {
     /// No progress bar and no table; only errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Record one run's trajectory into recording.json: VARIANT:RUN (runs count from 0),
+    /// VARIANT (its run 0), or nothing (the first variant's run 0).
+    #[arg(long, value_name = "VARIANT:RUN", num_args = 0..=1, default_missing_value = "")]
+    pub record: Option<String>,
+    /// Keep the robots' positions every N steps only (pucks, histories and measures are kept
+    /// for every step).
+    #[arg(long, value_name = "N", requires = "record", value_parser = clap::value_parser!(u64).range(1..))]
+    pub record_every: Option<u64>,
+    /// With --record: also write replay.html (as `forage view`) and print its path.
+    #[arg(long, requires = "record")]
+    pub view: bool,
 }
 
 impl Args {
@@ -92,6 +127,7 @@ pub fn execute(args: Args) -> anyhow::Result<()> {
             print!("{}", source::annotated_toml(&loaded));
             Ok(())
         }
+        Command::View(view_args) => view::execute_view(&view_args),
     }
 }
 

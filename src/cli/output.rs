@@ -36,12 +36,15 @@ pub const TIMESERIES_COLUMNS: [&str; 12] = [
 pub const ROBOTS_COLUMNS: [&str; 8] =
     ["variant", "run", "robot", "theta_red", "foraged_red", "foraged_green", "switches_to_red", "switches_to_green"];
 
-/// Creates the output folder and removes a previous job's completion marker from it.
+/// Creates the output folder and removes a previous job's completion marker from it, and its
+/// recording and replay, which would otherwise sit beside outputs of another job.
 pub fn prepare_dir(dir: &Path) -> Result<()> {
     fs::create_dir_all(dir).map_err(|e| UsageError(format!("cannot create output folder {}: {e}", dir.display())))?;
-    let summary = dir.join(SUMMARY_FILE);
-    if summary.exists() {
-        fs::remove_file(&summary).with_context(|| format!("cannot remove the old {}", summary.display()))?;
+    for name in [SUMMARY_FILE, super::record::RECORDING_FILE, super::view::REPLAY_FILE] {
+        let old = dir.join(name);
+        if old.exists() {
+            fs::remove_file(&old).with_context(|| format!("cannot remove the old {}", old.display()))?;
+        }
     }
     Ok(())
 }
@@ -65,7 +68,11 @@ pub fn write_all(
 }
 
 /// Writes `name` in `dir` through `fill` into a temporary file, then renames it into place.
-fn write_atomic(dir: &Path, name: &str, fill: impl FnOnce(&mut BufWriter<File>) -> Result<()>) -> Result<PathBuf> {
+pub(crate) fn write_atomic(
+    dir: &Path,
+    name: &str,
+    fill: impl FnOnce(&mut BufWriter<File>) -> Result<()>,
+) -> Result<PathBuf> {
     let path = dir.join(name);
     let temp = dir.join(format!(".{name}.tmp"));
     let result = (|| -> Result<()> {

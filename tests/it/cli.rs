@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// A short scenario: two variants, two phases, a few steps.
-const SHORT: &str = r#"
+pub(crate) const SHORT: &str = r#"
 name = "short"
 runs = 3
 seed = 11
@@ -23,41 +23,41 @@ policy = "ratio"
 ratio_switch = "always"
 "#;
 
-struct Run {
+pub(crate) struct Run {
     output: Output,
 }
 
 impl Run {
-    fn stdout(&self) -> String {
+    pub(crate) fn stdout(&self) -> String {
         String::from_utf8_lossy(&self.output.stdout).into_owned()
     }
 
-    fn stderr(&self) -> String {
+    pub(crate) fn stderr(&self) -> String {
         String::from_utf8_lossy(&self.output.stderr).into_owned()
     }
 
-    fn code(&self) -> i32 {
+    pub(crate) fn code(&self) -> i32 {
         self.output.status.code().expect("forage was not killed by a signal")
     }
 }
 
-fn forage(dir: &Path, args: &[&str]) -> Run {
+pub(crate) fn forage(dir: &Path, args: &[&str]) -> Run {
     let output = Command::new(env!("CARGO_BIN_EXE_forage")).args(args).current_dir(dir).output().expect("forage runs");
     Run { output }
 }
 
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+pub(crate) fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let path = dir.join(name);
     std::fs::write(&path, text).unwrap();
     path
 }
 
-fn read(path: impl AsRef<Path>) -> String {
+pub(crate) fn read(path: impl AsRef<Path>) -> String {
     std::fs::read_to_string(path.as_ref()).unwrap_or_else(|e| panic!("{}: {e}", path.as_ref().display()))
 }
 
 /// Checks that a failing command exits with `code` and that its stderr holds every word.
-fn check_error(run: &Run, code: i32, words: &[&str]) {
+pub(crate) fn check_error(run: &Run, code: i32, words: &[&str]) {
     let stderr = run.stderr();
     assert_eq!(run.code(), code, "stderr: {stderr}");
     for word in words {

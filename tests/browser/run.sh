@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# End-to-end test of the replay page (`forage view`) in headless Chromium with playwright-core.
+# Installs what it needs itself: Debian's chromium if /usr/bin/chromium is missing, and the
+# pinned playwright-core from package-lock.json (never a browser download). Then it builds
+# forage, makes a replay of fig3 with the CLI in a temporary folder and runs the node test.
+# The screenshot is left in $ARTEFACT_DIR (default target/browser/replay.png).
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+
+if [ ! -x /usr/bin/chromium ]; then
+  apt-get update
+  DEBIAN_FRONTEND=noninteractive apt-get install -y chromium
+fi
+(cd "$here" && npm ci --no-audit --no-fund)
+
+cd "$root"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+cargo run --quiet -- run fig3 --runs 1 --record History1:0 --view --out "$tmp/fig3" --quiet
+export REPLAY_DIR="$tmp/fig3"
+export ARTEFACT_DIR="${ARTEFACT_DIR:-$root/target/browser}"
+node --test --test-reporter=spec "$here/replay.test.mjs"

@@ -11,17 +11,13 @@ import os from "node:os";
 import path from "node:path";
 import { pathToFileURL } from "node:url";
 import { chromium } from "playwright-core";
+import { CHROMIUM_ARGS } from "./chromium.mjs";
 
 const replayDir = process.env.REPLAY_DIR;
 const artefactDir = process.env.ARTEFACT_DIR ?? os.tmpdir();
 assert.ok(replayDir, "set REPLAY_DIR to a folder made by `forage run --record --view`");
 const recording = JSON.parse(fs.readFileSync(path.join(replayDir, "recording.json"), "utf8"));
 
-// The launch flags Chromium needs on this closed network, with a fresh profile each run.
-export const CHROMIUM_ARGS = [
-  "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-quic",
-  "--no-first-run", "--disable-component-update", "--disable-sync",
-];
 
 /// Robot `r` of frame `f`, decoded here independently of the page.
 function recordedRobot(f, r) {

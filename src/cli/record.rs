@@ -118,8 +118,14 @@ pub fn parse_target(scenario: &Scenario, text: &str) -> Result<Target, UsageErro
 
 fn unknown_variant(scenario: &Scenario, name: &str) -> UsageError {
     let names: Vec<String> = scenario.variants.iter().map(|v| format!("`{}`", v.name)).collect();
+    // `forage run --record fig3` reads `fig3` as the variant; say how to mean the scenario.
+    let hint = if forage::builtin::load(name).is_some() || name.ends_with(".toml") {
+        format!("; to record a run of scenario `{name}`, put it before --record")
+    } else {
+        String::new()
+    };
     UsageError(format!(
-        "--record: no variant is named `{name}`; the variants are {} (give VARIANT or VARIANT:RUN)",
+        "--record: no variant is named `{name}`; the variants are {} (give VARIANT or VARIANT:RUN){hint}",
         names.join(", ")
     ))
 }

@@ -17,7 +17,7 @@ fi
 cd "$root"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
-cargo run --quiet -- run fig3 --runs 1 --record History1:0 --view --out "$tmp/fig3" --quiet
+cargo run --quiet --locked -- run fig3 --runs 1 --record History1:0 --view --out "$tmp/fig3" --quiet
 export REPLAY_DIR="$tmp/fig3"
 export ARTEFACT_DIR="${ARTEFACT_DIR:-$root/target/browser}"
 node --test --test-reporter=spec "$here/replay.test.mjs"

@@ -10,11 +10,13 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
 use forage::policy::BuiltinPolicy;
+use forage::record::Recording;
 use forage::rng::RunSeed;
 use forage::summary::{self, Summary};
-use forage::{RunResult, Scenario, simulate};
+use forage::{RunResult, Scenario, simulate, simulate_with};
 
-use super::{RunArgs, UsageError, output, plot, source, table};
+use super::record::Target;
+use super::{RunArgs, UsageError, output, plot, record, source, table, view};
 
 pub fn execute_run(args: &RunArgs) -> Result<()> {
     let mut scenario = source::load(&args.scenario)?;
@@ -26,17 +28,34 @@ pub fn execute_run(args: &RunArgs) -> Result<()> {
     }
     let out_dir = args.out.clone().unwrap_or_else(|| PathBuf::from("forage-out").join(&scenario.name));
     let threads = default_threads(args.threads);
+    let target = args.record.as_deref().map(|text| record::parse_target(&scenario, text)).transpose()?;
     let started = Instant::now();
     let progress = progress_bar(scenario.runs * scenario.variants.len() as u64, &scenario.name, args.quiet);
     let pool = thread_pool(threads)?;
     output::prepare_dir(&out_dir)?;
-    let results = run_all(&scenario, &pool, &progress);
+    let record_every = args.record_every.unwrap_or(1);
+    let (results, recording) = run_recorded(&scenario, &pool, &progress, target.map(|t| (t, record_every)));
     progress.finish_and_clear();
-    let (summary, written) = write_job(&out_dir, &scenario, &results)?;
+    // The recording goes first, so that summary.json stays the last file written.
+    let mut written = Vec::new();
+    let mut replay = None;
+    if let (Some(target), Some(recording)) = (target, recording) {
+        let file = record::encode(&scenario, target, &recording);
+        written.push(record::write(&out_dir, &file)?);
+        if args.view {
+            replay = Some(view::write_html(&out_dir, &file)?);
+        }
+    }
+    let (summary, job_files) = write_job(&out_dir, &scenario, &results)?;
+    written.extend(job_files);
     let elapsed = started.elapsed();
 
     if !args.quiet {
         print_report(&scenario, &summary, &written, threads, elapsed.as_secs_f64());
+    }
+    if let Some(path) = replay {
+        // The replay's path is what --view asked for, so it is printed even when quiet.
+        println!("replay: {}", path.display());
     }
     Ok(())
 }
@@ -88,23 +107,51 @@ pub fn progress_bar(total: u64, message: &str, quiet: bool) -> ProgressBar {
 /// Runs every (variant, run) pair on the pool's workers; results come back ordered by
 /// variant, then run, whatever order the workers finish in.
 pub fn run_all(scenario: &Scenario, pool: &rayon::ThreadPool, progress: &ProgressBar) -> Vec<Vec<RunResult>> {
+    run_recorded(scenario, pool, progress, None).0
+}
+
+/// As `run_all`; the run `record` names, if any, is also recorded (keeping a frame every so
+/// many steps) and its recording returned.
+fn run_recorded(
+    scenario: &Scenario,
+    pool: &rayon::ThreadPool,
+    progress: &ProgressBar,
+    record: Option<(Target, u64)>,
+) -> (Vec<Vec<RunResult>>, Option<Recording>) {
     let jobs: Vec<(usize, u64)> = (0..scenario.variants.len())
         .flat_map(|variant_idx| (0..scenario.runs).map(move |run_idx| (variant_idx, run_idx)))
         .collect();
-    let flat: Vec<RunResult> = pool.install(|| {
+    let flat: Vec<(RunResult, Option<Recording>)> = pool.install(|| {
         jobs.par_iter()
             .map(|&(variant_idx, run_idx)| {
                 let variant = &scenario.variants[variant_idx];
                 let policy = BuiltinPolicy::from_spec(variant.policy);
-                let result = simulate(scenario, variant, &policy, RunSeed::for_run(scenario.seed, run_idx));
+                let seed = RunSeed::for_run(scenario.seed, run_idx);
+                let result = match record {
+                    Some((target, every)) if target == (Target { variant_idx, run_idx }) => {
+                        let mut recording = Recording::new(every, variant.total_steps());
+                        let result = simulate_with(scenario, variant, &policy, seed, |sim| recording.record(sim));
+                        (result, Some(recording))
+                    }
+                    _ => (simulate(scenario, variant, &policy, seed), None),
+                };
                 progress.inc(1);
                 result
             })
             .collect()
     });
+    let mut recording = None;
+    let flat: Vec<RunResult> = flat
+        .into_iter()
+        .map(|(result, recorded)| {
+            recording = recording.take().or(recorded);
+            result
+        })
+        .collect();
     let runs = scenario.runs as usize;
     let mut flat = flat.into_iter();
-    (0..scenario.variants.len()).map(|_| flat.by_ref().take(runs).collect()).collect()
+    let by_variant = (0..scenario.variants.len()).map(|_| flat.by_ref().take(runs).collect()).collect();
+    (by_variant, recording)
 }
 
 fn print_report(scenario: &Scenario, summary: &Summary, written: &[PathBuf], threads: usize, seconds: f64) {

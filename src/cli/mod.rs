@@ -7,8 +7,11 @@ mod raster;
 mod record;
 mod reproduce;
 mod run;
+mod shard;
+mod slurm;
 mod source;
 mod table;
+mod units;
 mod view;
 
 use std::path::PathBuf;
@@ -40,6 +43,20 @@ pub enum Command {
     /// Run the paper's experiments (all, or those named), draw their figures and write
     /// REPRODUCTION.md with each claim, its numbers and a computed verdict.
     Reproduce(ReproduceArgs),
+    /// Merge shard folders (`forage run --shard`) into the usual outputs, byte-identical to
+    /// running the whole job on one machine.
+    Merge {
+        /// The output folder to write.
+        out: PathBuf,
+        /// The shard folders, in any order.
+        shards: Vec<PathBuf>,
+        /// Print only errors.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Write sbatch scripts that run a job as a Slurm job array (one shard per task) and a
+    /// merge job after it; with --submit, submit both.
+    Slurm(SlurmArgs),
     /// Redraw the figures of a finished output folder without rerunning.
     Plot {
         /// An output folder written by `forage run`.
@@ -88,6 +105,10 @@ pub struct RunArgs {
     /// No progress bar and no table; only errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Run only the I-th of N cost-balanced slices of the job's (variant, run) units into a
+    /// shard folder, for `forage merge` (see `forage slurm`).
+    #[arg(long, value_name = "I/N", conflicts_with = "record")]
+    pub shard: Option<String>,
     /// Record one run's trajectory into recording.json: VARIANT:RUN (runs count from 0),
     /// VARIANT (its run 0), or nothing (the first variant's run 0).
     #[arg(long, value_name = "VARIANT:RUN", num_args = 0..=1, default_missing_value = "")]
@@ -99,6 +120,37 @@ pub struct RunArgs {
     /// With --record: also write replay.html (as `forage view`) and print its path.
     #[arg(long, requires = "record")]
     pub view: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct SlurmArgs {
+    /// A built-in name (see `forage scenarios`) or a path to a .toml file.
+    pub scenario: String,
+    /// Number of array tasks (shards).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub tasks: u64,
+    /// Slurm partition (sbatch --partition).
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Time limit per task (sbatch --time, e.g. 01:00:00).
+    #[arg(long)]
+    pub time: Option<String>,
+    /// CPUs per task; each task runs its shard on that many threads.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub cpus_per_task: u64,
+    /// Runs per variant (overrides the scenario's `runs`).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub runs: Option<u64>,
+    /// Seed of the job (overrides the scenario's `seed`).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(0..=i64::MAX as u64))]
+    pub seed: Option<u64>,
+    /// The merged output folder (default forage-out/<scenario name>/); scripts, shards and logs
+    /// go into its slurm/ subfolder. It must be on a file system every node sees.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Submit the array and the merge job with sbatch and print their ids.
+    #[arg(long)]
+    pub submit: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -142,6 +194,8 @@ pub fn execute(args: Args) -> anyhow::Result<()> {
     match args.command {
         Command::Run(run_args) => execute_run(&run_args),
         Command::Reproduce(reproduce_args) => reproduce::execute_reproduce(&reproduce_args),
+        Command::Merge { out, shards, quiet } => shard::merge(&out, &shards, quiet),
+        Command::Slurm(slurm_args) => slurm::execute_slurm(&slurm_args),
         Command::Scenarios => {
             for name in forage::builtin::names() {
                 let description = match forage::builtin::load(name) {

@@ -16,7 +16,7 @@ use forage::summary::{self, Summary};
 use forage::{RunResult, Scenario, simulate, simulate_with};
 
 use super::record::Target;
-use super::{RunArgs, UsageError, output, plot, record, source, table, view};
+use super::{RunArgs, UsageError, output, plot, record, shard, source, table, view};
 
 pub fn execute_run(args: &RunArgs) -> Result<()> {
     let mut scenario = source::load(&args.scenario)?;
@@ -28,6 +28,17 @@ pub fn execute_run(args: &RunArgs) -> Result<()> {
     }
     let out_dir = args.out.clone().unwrap_or_else(|| PathBuf::from("forage-out").join(&scenario.name));
     let threads = default_threads(args.threads);
+    if let Some(spec) = &args.shard {
+        let shard = shard::parse_shard(spec)?;
+        let units = scenario.runs * scenario.variants.len() as u64;
+        if shard.count as u64 > units {
+            return Err(UsageError(format!("--shard {spec}: the job has only {units} runs to share out")).into());
+        }
+        let dir = args.out.clone().unwrap_or_else(|| {
+            PathBuf::from("forage-out").join(format!("{}-shard-{}-of-{}", scenario.name, shard.index, shard.count))
+        });
+        return shard::run_shard(&scenario, shard, threads, &dir, args.quiet);
+    }
     let target = args.record.as_deref().map(|text| record::parse_target(&scenario, text)).transpose()?;
     let started = Instant::now();
     let progress = progress_bar(scenario.runs * scenario.variants.len() as u64, &scenario.name, args.quiet);

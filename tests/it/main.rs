@@ -5,3 +5,4 @@ mod claims;
 mod cli;
 mod fidelity;
 mod replay;
+mod shards;

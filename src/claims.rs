@@ -307,7 +307,7 @@ fn fig3(o: &Outcome<'_>) -> Option<Vec<Check>> {
             format!("History2 switches less than History1: {} vs {}", pm(switches(h2)), pm(switches(h1))),
         ),
         check(
-            switches(ratio).mean >= FAR_MORE * switches(h1).mean,
+            switches(h1).mean > 0.0 && switches(ratio).mean >= FAR_MORE * switches(h1).mean,
             format!(
                 "Ratio switches far more (≥ {FAR_MORE}×) than History1: {} vs {} ({:.1}×)",
                 pm(switches(ratio)),
@@ -333,6 +333,9 @@ fn fig4(o: &Outcome<'_>) -> Option<Vec<Check>> {
     for name in ["History1", "History2"] {
         let (idx, _) = variant(o, name)?;
         let n = o.scenario.variants[idx].world.robots;
+        if n < 4 {
+            return None;
+        }
         let low = (robot_red_share(o, idx, 0) + robot_red_share(o, idx, 1)) / 2.0;
         let high = (robot_red_share(o, idx, n - 1) + robot_red_share(o, idx, n - 2)) / 2.0;
         checks.push(check(
@@ -351,7 +354,8 @@ fn fig4(o: &Outcome<'_>) -> Option<Vec<Check>> {
     let shares: Vec<f64> = (0..n).map(|r| robot_red_share(o, idx, r)).collect();
     let spread = Stat::of(shares.iter().copied()).sd;
     let (h1_idx, _) = variant(o, "History1")?;
-    let h1_spread = Stat::of((0..n).map(|r| robot_red_share(o, h1_idx, r))).sd;
+    let h1_robots = o.scenario.variants[h1_idx].world.robots;
+    let h1_spread = Stat::of((0..h1_robots).map(|r| robot_red_share(o, h1_idx, r))).sd;
     checks.push(check(
         spread < 0.1 && spread < h1_spread / 3.0,
         format!(
@@ -368,6 +372,7 @@ fn fig5(o: &Outcome<'_>) -> Option<Vec<Check>> {
     let (t1, over1) = response(o, i1);
     let (t2, over2) = response(o, i2);
     let (h1_react, h2_react, ratio_react) = (half_way_time(o, i1), half_way_time(o, i2), half_way_time(o, ir));
+    let (_, over_ratio) = response(o, ir);
     let minor_over = ratio.phases.iter().all(|p| {
         let target = p.red_puck_fraction.mean;
         let share = p.red_robot_fraction.mean;
@@ -401,6 +406,10 @@ fn fig5(o: &Outcome<'_>) -> Option<Vec<Check>> {
             format!(
                 "Ratio reacts fastest: half way to a new demand in {ratio_react:.0} steps vs History1 {h1_react:.0}, History2 {h2_react:.0}"
             ),
+        ),
+        check(
+            over_ratio > over1 && over_ratio > over2,
+            format!("Ratio overshoots most: {over_ratio:.3} vs History1 {over1:.3}, History2 {over2:.3}"),
         ),
         check(
             minor_over,
@@ -438,7 +447,7 @@ fn fig6(o: &Outcome<'_>) -> Option<Vec<Check>> {
             ),
         ),
         check(
-            switches(st).mean >= TENS_OF_TIMES * switches(h2).mean,
+            switches(h2).mean > 0.0 && switches(st).mean >= TENS_OF_TIMES * switches(h2).mean,
             format!(
                 "tens of times the switches (≥ {TENS_OF_TIMES}× History2): {} vs {} ({:.0}×)",
                 pm(switches(st)),
@@ -472,7 +481,8 @@ fn fig7(o: &Outcome<'_>) -> Option<Vec<Check>> {
         forage_spread = forage_spread.max(spread(&f));
         wander_spread = wander_spread.max(spread(&w));
         h1_above_h2 += usize::from(switches(h1[k].1).mean > switches(h2[k].1).mean);
-        ratio_far += usize::from(switches(ratio[k].1).mean >= FAR_MORE * switches(h1[k].1).mean);
+        ratio_far +=
+            usize::from(switches(h1[k].1).mean > 0.0 && switches(ratio[k].1).mean >= FAR_MORE * switches(h1[k].1).mean);
     }
     let n = h1.len();
     let ratios: Vec<String> =
@@ -660,7 +670,7 @@ fn fig13(o: &Outcome<'_>, reference: Option<&Outcome<'_>>) -> Option<Vec<Check>>
         ));
     }
     checks.push(check(
-        switches(ratio).mean >= FAR_MORE * switches(h1).mean,
+        switches(h1).mean > 0.0 && switches(ratio).mean >= FAR_MORE * switches(h1).mean,
         format!(
             "switches far below Ratio's (Ratio ≥ {FAR_MORE}× History1): History1 {}, History2 {}, Ratio {}",
             pm(switches(h1)),

@@ -516,7 +516,7 @@ fn resolve_sweep(file: &SweepFile) -> Result<Sweep, Problem> {
                 ));
             }
         };
-        if values.contains(&value) {
+        if values.iter().any(|v: &SweepValue| v.to_string() == value.to_string()) {
             return Err(problem(
                 vec![Seg::Key("sweep"), Seg::Key("values")],
                 format!("the value {value} appears twice"),

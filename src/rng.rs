@@ -23,6 +23,7 @@ pub struct RunSeed(pub u64);
 const LABEL_SETUP: u64 = 1;
 const LABEL_ROBOT_STEP: u64 = 2;
 const LABEL_WORLD_STEP: u64 = 3;
+const LABEL_PUCK_PLACEMENT: u64 = 4;
 
 impl RunSeed {
     /// The seed of run `run_idx` of a job seeded with `job_seed`. Variants share run seeds, so
@@ -44,6 +45,12 @@ impl RunSeed {
     /// The stream for world events in step `step` (the recolouring at a phase change).
     pub fn world_step(self, step: u64) -> Rng {
         self.stream(LABEL_WORLD_STEP, step, 0)
+    }
+
+    /// The stream for moving regenerated pucks off robots' bodies at the end of step `step`
+    /// (pucks as obstacles only), apart from the phase recolouring of the same step.
+    pub fn puck_placement(self, step: u64) -> Rng {
+        self.stream(LABEL_PUCK_PLACEMENT, step, 0)
     }
 
     fn stream(self, label: u64, a: u64, b: u64) -> Rng {

@@ -461,7 +461,7 @@ impl<'a, P: Policy> Sim<'a, P> {
             puck.present = true;
         }
         if self.variant.world.pucks_are_obstacles && !self.scratch.regenerations.is_empty() {
-            let mut rng = self.seed.world_step(self.step);
+            let mut rng = self.seed.puck_placement(self.step);
             self.move_pucks_off_robots(&mut rng);
         }
         self.step += 1;

@@ -199,11 +199,15 @@ impl FigureData {
                 }
             })
             .collect();
-        let phase_starts = scenario.phases.iter().scan(0u64, |start, p| {
-            *start += p.steps;
-            Some(*start as f64)
-        });
-        FigureData { variants, phase_starts: phase_starts.collect(), total_steps: total_steps as f64 }
+        // Demand changes are marked where every variant has them; variants with schedules of
+        // their own get none, rather than lines in the wrong place.
+        let first = &scenario.variants[0].phases;
+        let phase_starts = if scenario.variants.iter().all(|v| &v.phases == first) {
+            scenario.variants[0].phase_bounds().iter().map(|&(_, end)| end as f64).collect()
+        } else {
+            Vec::new()
+        };
+        FigureData { variants, phase_starts, total_steps: total_steps as f64 }
     }
 }
 
@@ -579,6 +583,7 @@ fn draw_sweep<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &SweepDat
             .configure_mesh()
             .x_desc(data.label.as_str())
             .y_desc(*y_label)
+            .y_label_formatter(&|y| if y_max > 5.0 { format!("{y:.0}") } else { format!("{y:.2}") })
             .label_style(font(13))
             .axis_desc_style(font(14))
             .light_line_style(WHITE.mix(0.0))

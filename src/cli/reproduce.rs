@@ -41,6 +41,11 @@ pub fn execute_reproduce(args: &ReproduceArgs) -> Result<()> {
     } else {
         known.iter().copied().filter(|k| args.ids.iter().any(|i| i == k)).collect()
     };
+    let mut ids = ids;
+    // fig13's claim compares with fig3's even thresholds, so fig3 runs too.
+    if ids.contains(&"fig13") && !ids.contains(&"fig3") {
+        ids.insert(0, "fig3");
+    }
     let mut scenarios = Vec::new();
     for id in &ids {
         let name = EXPERIMENTS.iter().find(|e| e.id == *id).map_or(*id, |e| e.scenario);

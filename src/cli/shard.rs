@@ -83,9 +83,17 @@ pub fn run_shard(scenario: &Scenario, shard: Shard, threads: usize, dir: &Path, 
     let units = assign(scenario, shard.count).swap_remove(shard.index - 1);
     std::fs::create_dir_all(dir)
         .map_err(|e| UsageError(format!("cannot create shard folder {}: {e}", dir.display())))?;
+    // A folder reused for another job or split must not keep the old units: they carry the
+    // old job's hash and would be refused at merge.
+    let hash = units::scenario_hash(scenario);
+    let previous =
+        std::fs::read_to_string(dir.join(SHARD_FILE)).ok().and_then(|t| serde_json::from_str::<ShardInfo>(&t).ok());
+    if previous.is_none_or(|p| p.scenario_hash != hash || p.count != shard.count || p.index != shard.index) {
+        units::clear(dir)?;
+    }
     let info = ShardInfo {
         scenario: scenario.name.clone(),
-        scenario_hash: units::scenario_hash(scenario),
+        scenario_hash: hash.clone(),
         index: shard.index,
         count: shard.count,
         units: units.clone(),
@@ -100,7 +108,7 @@ pub fn run_shard(scenario: &Scenario, shard: Shard, threads: usize, dir: &Path, 
             let variant = &scenario.variants[variant_idx];
             let policy = BuiltinPolicy::from_spec(variant.policy);
             let result = simulate(scenario, variant, &policy, RunSeed::for_run(scenario.seed, run_idx));
-            units::save(dir, variant_idx, run_idx, &result)?;
+            units::save(dir, &hash, variant_idx, run_idx, &result)?;
             progress.inc(1);
             Ok(())
         })
@@ -164,8 +172,12 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf], quiet: bool) -> Result<()> {
     let mut problems = Vec::new();
     let mut found: Vec<(usize, u64, &Path)> = Vec::new();
     for (v, r) in job_units(&scenario) {
-        let holders: Vec<&Path> =
-            shard_dirs.iter().filter(|d| units::unit_path(d, v, r).is_file()).map(|d| d.as_path()).collect();
+        let holders: Vec<&Path> = shard_dirs
+            .iter()
+            .zip(&infos)
+            .filter(|(d, info)| units::unit_path(d, v, r).is_file() && info.units.contains(&(v, r)))
+            .map(|(d, _)| d.as_path())
+            .collect();
         let name = &scenario.variants[v].name;
         match holders.as_slice() {
             [one] => found.push((v, r, one)),
@@ -210,8 +222,11 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf], quiet: bool) -> Result<()> {
     }
     let mut results: Vec<Vec<RunResult>> = (0..scenario.variants.len()).map(|_| Vec::new()).collect();
     for (v, r, dir) in found {
-        let result =
-            units::load(dir, v, r)?.with_context(|| format!("unit {v}-{r} vanished from {}", dir.display()))?;
+        let variant = &scenario.variants[v];
+        let expect = (variant.total_steps() as usize + 1, variant.world.robots);
+        let result = units::load(dir, &first.scenario_hash, v, r, expect)
+            .map_err(|e| UsageError(format!("cannot merge: {e:#}")))?
+            .with_context(|| format!("unit {v}-{r} vanished from {}", dir.display()))?;
         results[v].push(result);
     }
     output::prepare_dir(out)?;

@@ -10,7 +10,7 @@ use anyhow::{Context, Result, bail};
 
 use forage::{RobotTally, RunResult, Scenario, StepMeasures, config};
 
-const MAGIC: &[u8; 8] = b"FORAGEU1";
+const MAGIC: &[u8; 8] = b"FORAGEU2";
 
 /// A 64-bit FNV-1a hash of the fully resolved scenario text, in hex: two jobs with the same
 /// hash run the same scenario.
@@ -27,11 +27,16 @@ pub fn unit_path(dir: &Path, variant_idx: usize, run_idx: u64) -> PathBuf {
     dir.join(format!("unit-{variant_idx}-{run_idx}.bin"))
 }
 
-/// Writes unit (variant_idx, run_idx) into `dir`, through a temporary file.
-pub fn save(dir: &Path, variant_idx: usize, run_idx: u64, result: &RunResult) -> Result<()> {
-    let mut bytes = Vec::with_capacity(16 + result.steps.len() * 96 + result.robots.len() * 48);
+/// Writes unit (variant_idx, run_idx) of the job whose scenario hashes to `hash` into `dir`,
+/// through a temporary file. The header names the job and the unit, so that a stale file left
+/// by another job is recognised instead of merged.
+pub fn save(dir: &Path, hash: &str, variant_idx: usize, run_idx: u64, result: &RunResult) -> Result<()> {
+    let mut bytes = Vec::with_capacity(48 + result.steps.len() * 88 + result.robots.len() * 40);
     bytes.extend_from_slice(MAGIC);
     let mut put = |v: u64| bytes.extend_from_slice(&v.to_le_bytes());
+    put(u64::from_str_radix(hash, 16).unwrap_or(0));
+    put(variant_idx as u64);
+    put(run_idx);
     put(result.steps.len() as u64);
     put(result.robots.len() as u64);
     for m in &result.steps {
@@ -65,22 +70,46 @@ pub fn save(dir: &Path, variant_idx: usize, run_idx: u64, result: &RunResult) ->
     Ok(())
 }
 
-/// Reads unit (variant_idx, run_idx) from `dir`; `None` when it is not there.
-pub fn load(dir: &Path, variant_idx: usize, run_idx: u64) -> Result<Option<RunResult>> {
+/// Reads unit (variant_idx, run_idx) of the job `hash` from `dir`; `None` when it is not there.
+/// A file of another job or unit, or one of the wrong size for `expect` = (steps, robots), is an
+/// error that names the file.
+pub fn load(
+    dir: &Path,
+    hash: &str,
+    variant_idx: usize,
+    run_idx: u64,
+    expect: (usize, usize),
+) -> Result<Option<RunResult>> {
     let path = unit_path(dir, variant_idx, run_idx);
     let bytes = match std::fs::read(&path) {
         Ok(bytes) => bytes,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
         Err(e) => return Err(e).with_context(|| format!("cannot read {}", path.display())),
     };
-    if bytes.len() < 24 || &bytes[..8] != MAGIC || (bytes.len() - 8) % 8 != 0 {
+    if bytes.len() < 48 || &bytes[..8] != MAGIC || (bytes.len() - 8) % 8 != 0 {
         bail!("{} is not a forage unit file", path.display());
     }
     let mut words = bytes[8..].chunks_exact(8).map(|c| u64::from_le_bytes(c.try_into().unwrap_or([0; 8])));
     let mut next = || words.next().with_context(|| format!("{} is truncated", path.display()));
+    let header = (next()?, next()?, next()?);
+    if header != (u64::from_str_radix(hash, 16).unwrap_or(0), variant_idx as u64, run_idx) {
+        bail!(
+            "{} belongs to another job or unit (scenario hash {:016x}, unit {}-{}); remove it and rerun its shard",
+            path.display(),
+            header.0,
+            header.1,
+            header.2
+        );
+    }
     let (n_steps, n_robots) = (next()? as usize, next()? as usize);
-    if (bytes.len() - 24) != (n_steps * 11 + n_robots * 5) * 8 {
-        bail!("{} has the wrong length for {n_steps} steps and {n_robots} robots", path.display());
+    let expected_len = n_steps.checked_mul(11).and_then(|a| n_robots.checked_mul(5).and_then(|b| a.checked_add(b)));
+    if (n_steps, n_robots) != expect || expected_len.and_then(|w| w.checked_mul(8)) != Some(bytes.len() - 48) {
+        bail!(
+            "{} holds {n_steps} steps and {n_robots} robots; the scenario needs {} and {}",
+            path.display(),
+            expect.0,
+            expect.1
+        );
     }
     let mut steps = Vec::with_capacity(n_steps);
     for _ in 0..n_steps {
@@ -105,4 +134,18 @@ pub fn load(dir: &Path, variant_idx: usize, run_idx: u64) -> Result<Option<RunRe
         });
     }
     Ok(Some(RunResult { steps, robots }))
+}
+
+/// Removes every unit file (and temporary) from `dir`, for a folder that starts a new job.
+pub fn clear(dir: &Path) -> Result<()> {
+    let Ok(entries) = std::fs::read_dir(dir) else { return Ok(()) };
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if (name.starts_with("unit-") && name.ends_with(".bin"))
+            || (name.starts_with(".unit-") && name.ends_with(".tmp"))
+        {
+            std::fs::remove_file(entry.path()).with_context(|| format!("cannot remove {}", entry.path().display()))?;
+        }
+    }
+    Ok(())
 }

@@ -98,3 +98,28 @@ fn slurm_writes_commented_array_and_merge_scripts() {
     assert!(run.stdout().contains("afterok"), "the submit commands are printed: {}", run.stdout());
     check_error(&forage(tmp.path(), &["slurm", "short.toml", "--tasks", "7"]), 2, &["--tasks 7", "6 runs"]);
 }
+
+#[test]
+fn a_reused_shard_folder_drops_the_old_jobs_units() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "short.toml", SHORT);
+    assert_eq!(forage(tmp.path(), &["run", "short.toml", "--shard", "1/2", "--out", "s1", "-q"]).code(), 0);
+    assert_eq!(forage(tmp.path(), &["run", "short.toml", "--shard", "2/2", "--out", "s2", "-q"]).code(), 0);
+    // Shard 2 again, for another seed: its folder must not keep seed 11's units.
+    assert_eq!(
+        forage(tmp.path(), &["run", "short.toml", "--seed", "5", "--shard", "2/2", "--out", "s2", "-q"]).code(),
+        0
+    );
+    check_error(&forage(tmp.path(), &["merge", "m", "s1", "s2"]), 2, &["another job"]);
+    // A stale unit file of the seed-5 job copied by hand into a shard of this job is refused.
+    let unit = std::fs::read_dir(tmp.path().join("s2"))
+        .unwrap()
+        .flatten()
+        .find(|e| e.file_name().to_string_lossy().starts_with("unit-"))
+        .unwrap();
+    let stale = std::fs::read(unit.path()).unwrap();
+    assert_eq!(forage(tmp.path(), &["run", "short.toml", "--shard", "2/2", "--out", "s2", "-q"]).code(), 0);
+    assert_eq!(forage(tmp.path(), &["merge", "m", "s1", "s2", "-q"]).code(), 0);
+    std::fs::write(unit.path(), stale).unwrap();
+    check_error(&forage(tmp.path(), &["merge", "m2", "s1", "s2"]), 2, &["belongs to another job or unit"]);
+}

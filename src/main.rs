@@ -10,8 +10,14 @@ fn main() -> ExitCode {
     match cli::execute(args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("error: {}", cli::describe(&error));
-            ExitCode::from(cli::exit_code(&error))
+            let code = cli::exit_code(&error);
+            if code == cli::interrupt::EXIT_CODE {
+                // Not an error: the message says what was kept and how to go on.
+                eprintln!("{}", cli::describe(&error));
+            } else {
+                eprintln!("error: {}", cli::describe(&error));
+            }
+            ExitCode::from(code)
         }
     }
 }

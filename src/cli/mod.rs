@@ -1,5 +1,7 @@
 //! Command-line arguments and the dispatch to each subcommand.
 
+mod guard;
+pub mod interrupt;
 mod load;
 mod output;
 mod plot;
@@ -9,6 +11,7 @@ mod reproduce;
 mod run;
 mod source;
 mod table;
+mod units;
 mod view;
 
 use std::path::PathBuf;
@@ -99,6 +102,27 @@ pub struct RunArgs {
     /// With --record: also write replay.html (as `forage view`) and print its path.
     #[arg(long, requires = "record")]
     pub view: bool,
+    /// Go on with the job an interrupted run of the same command left in the output folder:
+    /// runs already finished (kept in OUT/units/) are not run again.
+    #[arg(long)]
+    pub resume: bool,
+    /// Refuse to start when the outputs (timeseries.csv and robots.csv) would exceed this many GB.
+    #[arg(long, value_name = "GB", default_value_t = guard::DEFAULT_MAX_OUTPUT_GB, value_parser = positive_gb)]
+    pub max_output_gb: f64,
+    /// Refuse to start when the job would need more than this many GB of memory.
+    #[arg(long, value_name = "GB", default_value_t = guard::DEFAULT_MAX_MEMORY_GB, value_parser = positive_gb)]
+    pub max_memory_gb: f64,
+    /// Start even when the output or memory estimate exceeds its limit.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// A limit in GB: a finite number above 0.
+fn positive_gb(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("expected a number of GB above 0, found `{text}`")),
+    }
 }
 
 #[derive(Debug, clap::Args)]
@@ -139,6 +163,9 @@ impl std::fmt::Display for UsageError {
 impl std::error::Error for UsageError {}
 
 pub fn execute(args: Args) -> anyhow::Result<()> {
+    if matches!(args.command, Command::Run(_) | Command::Reproduce(_)) {
+        interrupt::install();
+    }
     match args.command {
         Command::Run(run_args) => execute_run(&run_args),
         Command::Reproduce(reproduce_args) => reproduce::execute_reproduce(&reproduce_args),
@@ -179,6 +206,9 @@ pub fn describe(error: &anyhow::Error) -> String {
 }
 
 pub fn exit_code(error: &anyhow::Error) -> u8 {
+    if error.chain().any(|e| e.is::<interrupt::Interrupted>()) {
+        return interrupt::EXIT_CODE;
+    }
     let usage = error.chain().any(|e| e.is::<UsageError>() || e.is::<forage::ScenarioError>());
     if usage { 2 } else { 1 }
 }

@@ -63,7 +63,7 @@ pub fn execute_reproduce(args: &ReproduceArgs) -> Result<()> {
         progress.set_message(id.clone());
         let dir = out_dir.join(&id);
         output::prepare_dir(&dir)?;
-        let results = run_all(&scenario, &pool, &progress);
+        let results = run_all(&scenario, &pool, &progress)?;
         let (summary, _) = write_job(&dir, &scenario, &results)?;
         done.push(Done { id, scenario, summary, results });
     }

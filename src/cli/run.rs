@@ -1,8 +1,10 @@
 //! `forage run`: runs every (variant, run) of a scenario in parallel, gathers the results in
-//! run order, and writes the outputs.
+//! run order, and writes the outputs. Each finished run is kept in the unit store
+//! (`OUT/units/`, see `units`) as soon as it is done, so that Ctrl-C loses no finished run and
+//! `--resume` runs only the others; the store is removed once `summary.json` is written.
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Result;
@@ -13,10 +15,12 @@ use forage::policy::BuiltinPolicy;
 use forage::record::Recording;
 use forage::rng::RunSeed;
 use forage::summary::{self, Summary};
-use forage::{RunResult, Scenario, simulate, simulate_with};
+use forage::{Policy, RunResult, Scenario, Sim, Variant};
 
+use super::interrupt::{self, Interrupted};
 use super::record::Target;
-use super::{RunArgs, UsageError, output, plot, record, source, table, view};
+use super::units::{self, Unit};
+use super::{RunArgs, UsageError, guard, output, plot, record, source, table, view};
 
 pub fn execute_run(args: &RunArgs) -> Result<()> {
     let mut scenario = source::load(&args.scenario)?;
@@ -29,13 +33,19 @@ pub fn execute_run(args: &RunArgs) -> Result<()> {
     let out_dir = args.out.clone().unwrap_or_else(|| PathBuf::from("forage-out").join(&scenario.name));
     let threads = default_threads(args.threads);
     let target = args.record.as_deref().map(|text| record::parse_target(&scenario, text)).transpose()?;
+    if !args.force {
+        guard::check(&scenario, threads, args.max_output_gb, args.max_memory_gb)?;
+    }
     let started = Instant::now();
-    let progress = progress_bar(scenario.runs * scenario.variants.len() as u64, &scenario.name, args.quiet);
     let pool = thread_pool(threads)?;
     output::prepare_dir(&out_dir)?;
+    let store = units::store_dir(&out_dir);
+    open_store(&store, &scenario, args.resume, args.quiet)?;
+    let progress = progress_bar(scenario.runs * scenario.variants.len() as u64, &scenario.name, args.quiet);
     let record_every = args.record_every.unwrap_or(1);
-    let (results, recording) = run_recorded(&scenario, &pool, &progress, target.map(|t| (t, record_every)));
+    let ran = run_recorded(&scenario, &pool, &progress, target.map(|t| (t, record_every)), Some(&store));
     progress.finish_and_clear();
+    let (results, recording) = ran?;
     // The recording goes first, so that summary.json stays the last file written.
     let mut written = Vec::new();
     let mut replay = None;
@@ -46,8 +56,21 @@ pub fn execute_run(args: &RunArgs) -> Result<()> {
             replay = Some(view::write_html(&out_dir, &file)?);
         }
     }
-    let (summary, job_files) = write_job(&out_dir, &scenario, &results)?;
+    let (summary, job_files) = write_job(&out_dir, &scenario, &results).map_err(|e| {
+        if e.is::<Interrupted>() {
+            anyhow::Error::new(Interrupted(format!(
+                "interrupted while writing the outputs: all {} runs are finished and kept in {}; no summary.json \
+                 was written; run the same command with --resume to write the outputs",
+                units::job_units(&scenario).len(),
+                store.display()
+            )))
+        } else {
+            e
+        }
+    })?;
     written.extend(job_files);
+    // The job is complete and marked by summary.json, so its units are no longer needed.
+    units::clear(&store)?;
     let elapsed = started.elapsed();
 
     if !args.quiet {
@@ -70,8 +93,45 @@ pub fn write_job(
     let summary = summary::summarise(scenario, results);
     let mut written = output::write_data(dir, scenario, results)?;
     written.extend(plot::draw_all(dir, scenario, results, &summary)?);
+    // After Ctrl-C the job must not be marked finished, even though its files are complete.
+    if interrupt::requested() {
+        return Err(Interrupted(format!("interrupted before {} was written", output::SUMMARY_FILE)).into());
+    }
     written.push(output::write_summary(dir, &summary)?);
     Ok((summary, written))
+}
+
+/// Makes `store` ready for the job: a new, empty store, or with `resume` the store of the
+/// same scenario left by an interrupted job (a store of another scenario is refused).
+fn open_store(store: &Path, scenario: &Scenario, resume: bool, quiet: bool) -> Result<()> {
+    if !resume {
+        return units::create(store, scenario);
+    }
+    let hash = units::scenario_hash(scenario);
+    match units::stored_hash(store) {
+        None => {
+            if !quiet {
+                eprintln!("nothing to resume in {} (no unit store); running every run", store.display());
+            }
+            units::create(store, scenario)
+        }
+        Some(stored) if stored == hash => {
+            if !quiet {
+                let total = units::job_units(scenario).len();
+                let done = units::finished(store).len().min(total);
+                eprintln!("resuming: {done} of {total} runs are already finished in {}", store.display());
+            }
+            Ok(())
+        }
+        Some(stored) => Err(UsageError(format!(
+            "cannot resume: {} holds runs of another scenario (hash {stored}; this one is {hash}): the scenario \
+             file, --runs or --seed changed since; run without --resume to start over, or compare with the \
+             scenario it holds, {}",
+            store.display(),
+            store.join(units::SCENARIO_FILE).display()
+        ))
+        .into()),
+    }
 }
 
 pub fn thread_pool(threads: usize) -> Result<rayon::ThreadPool> {
@@ -105,44 +165,77 @@ pub fn progress_bar(total: u64, message: &str, quiet: bool) -> ProgressBar {
 }
 
 /// Runs every (variant, run) pair on the pool's workers; results come back ordered by
-/// variant, then run, whatever order the workers finish in.
-pub fn run_all(scenario: &Scenario, pool: &rayon::ThreadPool, progress: &ProgressBar) -> Vec<Vec<RunResult>> {
-    run_recorded(scenario, pool, progress, None).0
+/// variant, then run, whatever order the workers finish in. Ctrl-C stops it with `Interrupted`.
+pub fn run_all(scenario: &Scenario, pool: &rayon::ThreadPool, progress: &ProgressBar) -> Result<Vec<Vec<RunResult>>> {
+    Ok(run_recorded(scenario, pool, progress, None, None)?.0)
 }
 
 /// As `run_all`; the run `record` names, if any, is also recorded (keeping a frame every so
-/// many steps) and its recording returned.
+/// many steps) and its recording returned. With a unit `store`, runs found there are loaded
+/// instead of run, and every run finished is saved there at once.
 fn run_recorded(
     scenario: &Scenario,
     pool: &rayon::ThreadPool,
     progress: &ProgressBar,
     record: Option<(Target, u64)>,
-) -> (Vec<Vec<RunResult>>, Option<Recording>) {
-    let jobs: Vec<(usize, u64)> = (0..scenario.variants.len())
-        .flat_map(|variant_idx| (0..scenario.runs).map(move |run_idx| (variant_idx, run_idx)))
-        .collect();
-    let flat: Vec<(RunResult, Option<Recording>)> = pool.install(|| {
+    store: Option<&Path>,
+) -> Result<(Vec<Vec<RunResult>>, Option<Recording>)> {
+    let jobs = units::job_units(scenario);
+    let keep_going = || !interrupt::requested();
+    let flat: Vec<Option<(RunResult, Option<Recording>)>> = pool.install(|| {
         jobs.par_iter()
-            .map(|&(variant_idx, run_idx)| {
+            .map(|&unit| -> Result<_> {
+                if interrupt::requested() {
+                    return Ok(None);
+                }
+                let Unit { variant_idx, run_idx } = unit;
                 let variant = &scenario.variants[variant_idx];
                 let policy = BuiltinPolicy::from_spec(variant.policy);
                 let seed = RunSeed::for_run(scenario.seed, run_idx);
-                let result = match record {
+                let outcome = match record {
+                    // The recorded run is always run again: its recording is not in the store.
                     Some((target, every)) if target == (Target { variant_idx, run_idx }) => {
                         let mut recording = Recording::new(every, variant.total_steps());
-                        let result = simulate_with(scenario, variant, &policy, seed, |sim| recording.record(sim));
-                        (result, Some(recording))
+                        simulate_while(scenario, variant, &policy, seed, |sim| recording.record(sim), &keep_going)
+                            .map(|result| (result, Some(recording)))
                     }
-                    _ => (simulate(scenario, variant, &policy, seed), None),
+                    _ => match store.and_then(|dir| units::load(dir, unit)) {
+                        Some(result) => Some((result, None)),
+                        None => simulate_while(scenario, variant, &policy, seed, |_| {}, &keep_going)
+                            .map(|result| (result, None)),
+                    },
                 };
-                progress.inc(1);
-                result
+                if let (Some((result, _)), Some(dir)) = (&outcome, store) {
+                    units::save(dir, unit, result)?;
+                }
+                if outcome.is_some() {
+                    progress.inc(1);
+                }
+                Ok(outcome)
             })
-            .collect()
-    });
+            .collect::<Result<_>>()
+    })?;
+    let finished = flat.iter().filter(|o| o.is_some()).count();
+    if finished < jobs.len() {
+        let kept = match store {
+            Some(dir) => format!(
+                "are kept in {}; no summary.json was written; run the same command with --resume to run the other {}",
+                dir.display(),
+                jobs.len() - finished
+            ),
+            None => String::from("were finished; no output was written for it"),
+        };
+        return Err(Interrupted(format!(
+            "interrupted: {finished} of {} runs of `{}` {kept}",
+            jobs.len(),
+            scenario.name
+        ))
+        .into());
+    }
     let mut recording = None;
     let flat: Vec<RunResult> = flat
         .into_iter()
+        .flatten()
         .map(|(result, recorded)| {
             recording = recording.take().or(recorded);
             result
@@ -151,7 +244,33 @@ fn run_recorded(
     let runs = scenario.runs as usize;
     let mut flat = flat.into_iter();
     let by_variant = (0..scenario.variants.len()).map(|_| flat.by_ref().take(runs).collect()).collect();
-    (by_variant, recording)
+    Ok((by_variant, recording))
+}
+
+/// `forage::simulate_with` that checks `keep_going` before every step and gives up (`None`)
+/// when it says no, so that Ctrl-C stops a long run within a step. Same steps, same result.
+fn simulate_while<P: Policy>(
+    scenario: &Scenario,
+    variant: &Variant,
+    policy: &P,
+    seed: RunSeed,
+    mut on_step: impl FnMut(&Sim<'_, P>),
+    keep_going: &dyn Fn() -> bool,
+) -> Option<RunResult> {
+    let mut sim = Sim::new(scenario, variant, policy, seed);
+    let total = variant.total_steps();
+    let mut steps = Vec::with_capacity(total as usize + 1);
+    steps.push(*sim.measures());
+    on_step(&sim);
+    for _ in 0..total {
+        if !keep_going() {
+            return None;
+        }
+        sim.step();
+        steps.push(*sim.measures());
+        on_step(&sim);
+    }
+    Some(RunResult { steps, robots: sim.tallies().to_vec() })
 }
 
 fn print_report(scenario: &Scenario, summary: &Summary, written: &[PathBuf], threads: usize, seconds: f64) {
@@ -168,5 +287,27 @@ fn print_report(scenario: &Scenario, summary: &Summary, written: &[PathBuf], thr
     println!();
     for path in written {
         println!("wrote {}", path.display());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_cancellable_loop_gives_the_library_result_or_nothing() {
+        let scenario = forage::config::parse("[[phase]]\nsteps = 60\nred_fraction = 0.3\n", "t").unwrap();
+        for variant in &scenario.variants {
+            let policy = BuiltinPolicy::from_spec(variant.policy);
+            let seed = RunSeed::for_run(scenario.seed, 3);
+            let full = simulate_while(&scenario, variant, &policy, seed, |_| {}, &|| true);
+            assert_eq!(full, Some(forage::simulate(&scenario, variant, &policy, seed)));
+            let calls = std::cell::Cell::new(0);
+            let stopped = simulate_while(&scenario, variant, &policy, seed, |_| {}, &|| {
+                calls.set(calls.get() + 1);
+                calls.get() < 10
+            });
+            assert_eq!(stopped, None);
+        }
     }
 }

@@ -365,8 +365,33 @@ pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
     })
 }
 
+/// The TOML reader's message in the file's terms rather than Rust's (`i64`, `struct WorldFile`).
 fn tidy_toml_message(message: &str) -> String {
-    message.trim().replace('\n', " ")
+    let mut text = message.trim().replace('\n', " ");
+    if text.contains(" as i128, expected i64") {
+        text = text.replace("invalid type: integer", "the integer").replace(
+            " as i128, expected i64",
+            " is too large; expected a whole number from -9223372036854775808 to 9223372036854775807",
+        );
+    }
+    text = text.replace("expected i64", "expected a whole number");
+    for (rust, file) in [
+        ("struct ScenarioFile", "a scenario table"),
+        ("struct WorldFile", "a table of world keys ([world])"),
+        ("struct RobotFile", "a table of robot keys ([robot])"),
+        ("struct EnergyFile", "a table of energy keys ([energy])"),
+        ("struct PhaseFile", "a table of phase keys ([[phase]])"),
+        ("struct VariantFile", "a table of variant keys ([[variant]])"),
+        ("struct SweepFile", "a table of sweep keys ([sweep])"),
+    ] {
+        text = text.replace(rust, file);
+    }
+    text
+}
+
+/// A number as an error message shows it: exponent notation when very large or small.
+fn number_text(v: f64) -> String {
+    if v.is_finite() && v != 0.0 && !(1e-6..1e9).contains(&v.abs()) { format!("{v:e}") } else { format!("{v}") }
 }
 
 /// 1-based line and column of a byte offset.
@@ -643,7 +668,7 @@ fn float_in(
     let low_ok = if min_open { v > min } else { v >= min };
     if !v.is_finite() || !low_ok || v > max {
         let low = if min_open { format!("greater than {min}") } else { format!("at least {min}") };
-        return Err(problem(path, format!("expected {what} {low} and at most {max}, found {v}")));
+        return Err(problem(path, format!("expected {what} {low} and at most {max}, found {}", number_text(v))));
     }
     Ok(v)
 }

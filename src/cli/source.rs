@@ -28,9 +28,17 @@ pub fn load(name_or_path: &str) -> Result<Scenario> {
     let bytes =
         std::fs::read(path).map_err(|e| UsageError(format!("cannot read scenario file {name_or_path}: {e}")))?;
     let text = String::from_utf8(bytes).map_err(|e| {
+        let offset = e.utf8_error().valid_up_to();
+        let bytes = e.as_bytes();
+        let before = &bytes[..offset];
+        let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+        let line_start = before.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        // Invariant: the bytes before `valid_up_to` are valid UTF-8.
+        let column = std::str::from_utf8(&before[line_start..]).map_or(1, |s| s.chars().count() + 1);
         UsageError(format!(
-            "{name_or_path} is not UTF-8 text (invalid byte at offset {})",
-            e.utf8_error().valid_up_to()
+            "{name_or_path}:{line}:{column}: {name_or_path} is not UTF-8 text (byte 0x{:02x} at offset {offset}); \
+             expected a scenario file saved as UTF-8",
+            bytes[offset]
         ))
     })?;
     Ok(config::parse(&text, name_or_path)?)

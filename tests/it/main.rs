@@ -1,7 +1,12 @@
 //! The integration tests: one binary that runs the real `forage` command in temporary folders
 //! and checks the paper's claims on reduced runs through the library, and the replay viewer's files.
 
+mod bad_input;
 mod claims;
 mod cli;
+mod extreme;
 mod fidelity;
+mod fuzz_check;
+mod reliability;
 mod replay;
+mod scenario_props;

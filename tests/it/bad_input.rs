@@ -1,0 +1,190 @@
+//! The bad-input matrix: every way of handing `forage` something wrong that we know of, run
+//! through the real command with RUST_BACKTRACE=1. Each must exit with its code, say where
+//! the problem is and what was expected, and never panic.
+
+use std::path::Path;
+use std::process::Command;
+
+/// (scenario text, line, key, words the message must contain). The file is `case-N.toml`;
+/// the message must start with `case-N.toml:LINE:` and name the key when there is one.
+const SCENARIOS: &[(&str, usize, &str, &[&str])] = &[
+    // TOML syntax.
+    ("runs = = 3\n", 1, "", &["invalid TOML"]),
+    ("[world\nrobots = 3\n", 1, "", &["invalid TOML"]),
+    ("name = \"unterminated\n", 1, "", &["invalid TOML"]),
+    ("runs = 1\nruns = 2\n", 2, "", &["invalid TOML", "duplicate key"]),
+    // Unknown keys at every level.
+    ("runz = 3\n", 1, "runz", &["unknown field `runz`", "expected one of", "runs"]),
+    ("[world]\nrobotz = 3\n", 2, "world.robotz", &["unknown field", "robots"]),
+    ("[robot]\ncamera_angle = 3\n", 2, "robot.camera_angle", &["unknown field", "camera_half_angle_deg"]),
+    ("[energy]\nmove = 1\n", 2, "energy.move", &["unknown field", "move_cost"]),
+    ("[[phase]]\nsteps = 10\nred = 0.5\n", 3, "phase[1].red", &["unknown field", "red_fraction"]),
+    ("[[variant]]\nhistory = 5\n", 2, "variant[1].history", &["unknown field", "history_length"]),
+    ("[[variant]]\n[variant.robot]\nspeed = 1\n", 3, "variant[1].robot.speed", &["unknown field", "speed_m_per_step"]),
+    ("[[variant]]\n[variant.world]\nbots = 1\n", 3, "variant[1].world.bots", &["unknown field", "robots"]),
+    ("[sweep]\nkey = \"history_length\"\nvalues = [5]\nlabels = \"L\"\n", 4, "sweep.labels", &["unknown field"]),
+    ("[sweep]\nkey = \"robot.nope\"\nvalues = [1]\n", 2, "sweep.key", &["unknown field `nope`"]),
+    // Wrong types.
+    ("runs = \"five\"\n", 1, "runs", &["invalid type", "expected a whole number"]),
+    ("[world]\nrobots = 2.5\n", 2, "world.robots", &["invalid type", "expected a whole number"]),
+    ("[world]\nregenerate = \"yes\"\n", 2, "world.regenerate", &["invalid type", "boolean"]),
+    ("world = 3\n", 1, "world", &["invalid type", "expected a table"]),
+    ("[robot]\ndiameter_m = \"big\"\n", 2, "robot.diameter_m", &["invalid type"]),
+    ("[robot]\nvision_clock = \"sometimes\"\n", 2, "robot.vision_clock", &["unknown variant", "moving"]),
+    // Counts: negative, zero, too large, overflowing.
+    ("[world]\nrobots = -5\n", 2, "world.robots", &["expected a number of robots from 1 to", "found -5"]),
+    ("[world]\nrobots = 0\n", 2, "world.robots", &["from 1 to"]),
+    ("[world]\nrobots = 99999999999999999999\n", 2, "world.robots", &["too large", "whole number"]),
+    ("[world]\npucks = -1\n", 2, "world.pucks", &["from 0 to"]),
+    ("runs = 0\n", 1, "runs", &["from 1 to"]),
+    ("runs = 2000000\n", 1, "runs", &["from 1 to 1000000"]),
+    ("seed = -1\n", 1, "seed", &["from 0 to 9223372036854775807"]),
+    ("seed = 99999999999999999999\n", 1, "seed", &["too large"]),
+    ("[[phase]]\nsteps = 0\nred_fraction = 0.5\n", 2, "phase[1].steps", &["from 1 to"]),
+    ("[[phase]]\nsteps = -10\nred_fraction = 0.5\n", 2, "phase[1].steps", &["from 1 to"]),
+    ("[[phase]]\nsteps = 1000000001\nred_fraction = 0.5\n", 2, "phase[1].steps", &["from 1 to 1000000000"]),
+    ("[[phase]]\nsteps = 10\n", 1, "phase[1].red_fraction", &["needs `red_fraction`"]),
+    ("[[variant]]\nhistory_length = 0\n", 2, "variant[1].history_length", &["from 1 to"]),
+    ("[[variant]]\nhistory_length = 1000000\n", 2, "variant[1].history_length", &["from 1 to 100000"]),
+    ("[robot]\nvision_period_steps = 0\n", 2, "robot.vision_period_steps", &["from 1 to"]),
+    ("[robot]\nswitch_pause_steps = -1\n", 2, "robot.switch_pause_steps", &["from 0 to"]),
+    // Angles, ranges, fractions: out of range, NaN, infinite, absurd.
+    ("[robot]\ncamera_half_angle_deg = 181.0\n", 2, "robot.camera_half_angle_deg", &["at most 180", "found 181"]),
+    ("[robot]\ncamera_half_angle_deg = 0.0\n", 2, "robot.camera_half_angle_deg", &["greater than 0"]),
+    ("[robot]\ncamera_half_angle_deg = -30.0\n", 2, "robot.camera_half_angle_deg", &["greater than 0"]),
+    ("[robot]\ncamera_range_m = inf\n", 2, "robot.camera_range_m", &["found inf"]),
+    ("[robot]\nir_range_m = nan\n", 2, "robot.ir_range_m", &["found NaN"]),
+    ("[robot]\nspeed_m_per_step = -inf\n", 2, "robot.speed_m_per_step", &["found -inf"]),
+    ("[robot]\nspeed_noise_sd = 2.0\n", 2, "robot.speed_noise_sd", &["at most 1"]),
+    ("[robot]\ndiameter_m = 0.0\n", 2, "robot.diameter_m", &["greater than 0"]),
+    ("[[phase]]\nsteps = 10\nred_fraction = 1.5\n", 3, "phase[1].red_fraction", &["a fraction", "at most 1"]),
+    ("[[phase]]\nsteps = 10\nred_fraction = -0.1\n", 3, "phase[1].red_fraction", &["at least 0"]),
+    ("[[phase]]\nsteps = 10\nred_fraction = nan\n", 3, "phase[1].red_fraction", &["found NaN"]),
+    ("[world]\narena_area_m2 = 0.0\n", 2, "world.arena_area_m2", &["greater than 0"]),
+    ("[world]\narena_area_m2 = 1e300\n", 2, "world.arena_area_m2", &["at most 1000000000000", "found 1e300"]),
+    ("[energy]\nmove_cost = -1.0\n", 2, "energy.move_cost", &["at least 0"]),
+    // Worlds that cannot exist.
+    ("[world]\narena_area_m2 = 20.0\nrobots = 400\n", 3, "world.robots", &["do not fit", "at most"]),
+    ("[world]\narena_area_m2 = 0.01\n", 2, "world.arena_area_m2", &["cannot hold a robot"]),
+    ("[world]\npuck_wall_margin_m = 50.0\n", 2, "world.puck_wall_margin_m", &["below the arena radius"]),
+    ("[[variant]]\nname = \"big\"\n[variant.world]\nrobots = 100000\n", 4, "variant[1].world.robots", &["do not fit"]),
+    // Lists and names.
+    ("variant = []\n", 1, "variant", &["at least one [[variant]]"]),
+    ("phase = []\n", 1, "phase", &["at least one [[phase]]"]),
+    ("[[variant]]\nname = \"a\"\n[[variant]]\nname = \"a\"\n", 4, "variant[2].name", &["used twice"]),
+    ("name = \"\"\n", 1, "name", &["non-empty name"]),
+    ("[[variant]]\npolicy = \"greedy\"\n", 2, "variant[1].policy", &["unknown variant `greedy`", "history1"]),
+    ("[[variant]]\nweights = \"heavy\"\n", 2, "variant[1].weights", &["unknown variant `heavy`", "uniform"]),
+    ("[[variant]]\npolicy = \"ratio\"\nthresholds = \"even\"\n", 3, "variant[1].thresholds", &["applies only"]),
+    ("[[variant]]\n[[variant.phase]]\nsteps = 0\nred_fraction = 0.5\n", 3, "variant[1].phase[1].steps", &["from 1 to"]),
+    ("[sweep]\nkey = \"history_length\"\nvalues = []\n", 3, "sweep.values", &["at least one value"]),
+    ("[sweep]\nkey = \"history_length\"\nvalues = [5, 5]\n", 3, "sweep.values", &["twice"]),
+    ("[sweep]\nkey = \"history_length\"\nvalues = [5, 0]\n", 3, "sweep.values", &["with `history_length` = 0"]),
+];
+
+/// (arguments, exit code, words stderr must contain). Run in a folder holding `ok.toml` (a
+/// valid scenario), `afile` (a regular file), `adir.toml/` (a folder), `latin1.toml` (not
+/// UTF-8), `huge-output.toml` and `huge-memory.toml`.
+const ARGS: &[(&[&str], i32, &[&str])] = &[
+    (&["run", "missing.toml"], 2, &["cannot read scenario file missing.toml", "No such file"]),
+    (&["run", "adir.toml"], 2, &["adir.toml is a directory", "expected a scenario .toml file"]),
+    (&["run", "latin1.toml"], 2, &["latin1.toml:1:12:", "not UTF-8", "byte 0xe9 at offset 11"]),
+    (&["run", "no-such-builtin"], 2, &["no built-in scenario is named `no-such-builtin`", "fig3"]),
+    (&["run", "ok.toml", "--out", "afile/sub"], 2, &["cannot create output folder afile/sub"]),
+    (&["run", "ok.toml", "--out", "afile"], 2, &["cannot create output folder afile"]),
+    (&["run", "ok.toml", "--threads", "0"], 2, &["--threads", "0 is not in 1..=1024"]),
+    (&["run", "ok.toml", "--threads", "100000"], 2, &["100000 is not in 1..=1024"]),
+    (&["run", "ok.toml", "--threads", "99999999999999999999999"], 2, &["--threads", "too large"]),
+    (&["run", "ok.toml", "--threads", "two"], 2, &["invalid value 'two'"]),
+    (&["run", "ok.toml", "--runs", "0"], 2, &["--runs", "0 is not in 1..=1000000"]),
+    (&["run", "ok.toml", "--seed", "9223372036854775808"], 2, &["--seed", "not in 0..=9223372036854775807"]),
+    (&["run", "ok.toml", "--seed", "99999999999999999999"], 2, &["--seed", "too large"]),
+    (&["run", "ok.toml", "--seed=-1"], 2, &["--seed", "invalid value '-1'"]),
+    (&["run", "ok.toml", "--record", "Nope:3"], 2, &["no variant is named `Nope`"]),
+    (&["run", "ok.toml", "--record", "History1:99"], 2, &["run 99 is out of range"]),
+    (&["run", "ok.toml", "--record", "--record-every", "0"], 2, &["--record-every", "0 is not in 1.."]),
+    (&["run", "ok.toml", "--max-output-gb", "0"], 2, &["--max-output-gb", "above 0"]),
+    (&["run", "ok.toml", "--max-memory-gb", "nan"], 2, &["--max-memory-gb", "above 0"]),
+    (&["run", "ok.toml", "--bogus"], 2, &["unexpected argument '--bogus'"]),
+    (&["run", "huge-output.toml"], 2, &["refusing to start", "timeseries.csv", "--max-output-gb", "--force"]),
+    (&["run", "huge-memory.toml"], 2, &["refusing to start", "of memory", "--max-memory-gb", "--force"]),
+    (&["show", "missing.toml"], 2, &["cannot read scenario file missing.toml"]),
+    (&["plot", "nowhere"], 2, &["no finished job"]),
+    (&["view", "nowhere"], 2, &["no recording.json"]),
+    (&["reproduce", "fig99"], 2, &["no experiment is named `fig99`"]),
+];
+
+const OK: &str = "runs = 1\n[[phase]]\nsteps = 5\nred_fraction = 0.5\n";
+
+fn forage(dir: &Path, args: &[&str]) -> (i32, String) {
+    let output = Command::new(env!("CARGO_BIN_EXE_forage"))
+        .args(args)
+        .current_dir(dir)
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .expect("forage runs");
+    let code = output.status.code().expect("forage was not killed by a signal");
+    (code, String::from_utf8_lossy(&output.stderr).into_owned())
+}
+
+fn assert_clean_failure(what: &str, code: i32, want_code: i32, stderr: &str, words: &[&str]) {
+    assert_eq!(code, want_code, "{what}: exit code; stderr: {stderr}");
+    for word in words {
+        assert!(stderr.contains(word), "{what}: stderr lacks {word:?}: {stderr}");
+    }
+    for bad in ["panicked", "stack backtrace", "RUST_BACKTRACE"] {
+        assert!(!stderr.contains(bad), "{what}: stderr holds {bad:?}: {stderr}");
+    }
+}
+
+#[test]
+fn every_bad_scenario_is_refused_with_its_place() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (n, &(text, line, key, words)) in SCENARIOS.iter().enumerate() {
+        let file = format!("case-{n}.toml");
+        std::fs::write(tmp.path().join(&file), text).unwrap();
+        let (code, stderr) = forage(tmp.path(), &["run", &file, "--quiet", "--out", "out"]);
+        let what = format!("{file} {text:?}");
+        assert_clean_failure(&what, code, 2, &stderr, words);
+        assert!(stderr.starts_with(&format!("error: {file}:{line}:")), "{what}: wrong place: {stderr}");
+        if !key.is_empty() {
+            assert!(stderr.contains(&format!("`{key}`: ")), "{what}: key `{key}` not named: {stderr}");
+        }
+        assert!(!tmp.path().join("out").join("summary.json").exists(), "{what}: nothing may be written");
+    }
+}
+
+#[test]
+fn every_bad_command_line_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    std::fs::write(dir.join("ok.toml"), OK).unwrap();
+    std::fs::write(dir.join("afile"), "a regular file").unwrap();
+    std::fs::create_dir(dir.join("adir.toml")).unwrap();
+    std::fs::write(dir.join("latin1.toml"), b"name = \"caf\xe9\"\n").unwrap();
+    std::fs::write(dir.join("huge-output.toml"), "runs = 1000\n[[phase]]\nsteps = 1000000\nred_fraction = 0.5\n")
+        .unwrap();
+    std::fs::write(
+        dir.join("huge-memory.toml"),
+        "runs = 1\n[world]\narena_area_m2 = 1e12\nrobots = 100000000\n[[phase]]\nsteps = 1\nred_fraction = 0.5\n",
+    )
+    .unwrap();
+    for &(args, want_code, words) in ARGS {
+        let (code, stderr) = forage(dir, args);
+        assert_clean_failure(&format!("{args:?}"), code, want_code, &stderr, words);
+    }
+    assert!(!dir.join("forage-out").exists(), "a refused job writes nothing");
+}
+
+#[test]
+fn the_matrix_has_at_least_forty_distinct_inputs() {
+    let mut texts: Vec<&str> = SCENARIOS.iter().map(|c| c.0).collect();
+    texts.sort();
+    texts.dedup();
+    let mut args: Vec<&[&str]> = ARGS.iter().map(|c| c.0).collect();
+    args.sort();
+    args.dedup();
+    assert_eq!(texts.len(), SCENARIOS.len(), "a scenario case is listed twice");
+    assert_eq!(args.len(), ARGS.len(), "an argument case is listed twice");
+    assert!(texts.len() + args.len() >= 40);
+}

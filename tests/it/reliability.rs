@@ -1,0 +1,155 @@
+//! Interruptions and resume through the real command: Ctrl-C (SIGINT) stops a job with exit
+//! code 130 and leaves no file that looks complete; `--resume` finishes it with outputs byte
+//! for byte those of an uninterrupted job; `kill -9` leaves at most temporary files.
+
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// Long enough to be interrupted in its middle: 2 variants × 24 runs × 2000 steps.
+const LONG: &str = r#"
+name = "long"
+runs = 24
+seed = 5
+[[phase]]
+steps = 1000
+red_fraction = 0.3
+[[phase]]
+steps = 1000
+red_fraction = 0.8
+[[variant]]
+name = "History1"
+[[variant]]
+name = "Ratio"
+policy = "ratio"
+"#;
+
+const OUTPUTS: [&str; 4] = ["scenario.toml", "timeseries.csv", "robots.csv", "summary.json"];
+
+fn spawn(dir: &Path, args: &[&str]) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_forage"))
+        .args(args)
+        .current_dir(dir)
+        .env("RUST_BACKTRACE", "1")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("forage starts")
+}
+
+fn unit_files(units: &Path) -> Vec<String> {
+    let Ok(entries) = std::fs::read_dir(units) else { return Vec::new() };
+    entries
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".bin"))
+        .collect()
+}
+
+/// Waits until the job has finished a run (a unit file exists), or has ended.
+fn wait_for_a_unit(child: &mut Child, units: &Path) {
+    // A safety net against a hang, not a timing assertion: the job normally has a unit in 0.1 s.
+    let deadline = Instant::now() + Duration::from_secs(120);
+    while unit_files(units).is_empty() && child.try_wait().unwrap().is_none() && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+fn signal(child: &Child, name: &str) {
+    let status = Command::new("kill").args([name, &child.id().to_string()]).status().expect("kill runs");
+    assert!(status.success());
+}
+
+fn run(dir: &Path, args: &[&str]) -> (i32, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_forage")).args(args).current_dir(dir).output().unwrap();
+    (out.status.code().unwrap(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+/// Starts the long job in `out` and interrupts it once it has finished a run.
+fn interrupted_job(dir: &Path, out: &str) -> (i32, String) {
+    let mut child = spawn(dir, &["run", "long.toml", "--quiet", "--threads", "2", "--out", out]);
+    wait_for_a_unit(&mut child, &dir.join(out).join("units"));
+    signal(&child, "-INT");
+    let output = child.wait_with_output().unwrap();
+    (output.status.code().expect("exited, not killed"), String::from_utf8_lossy(&output.stderr).into_owned())
+}
+
+#[test]
+fn ctrl_c_stops_a_job_and_resume_finishes_it_byte_for_byte() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    std::fs::write(dir.join("long.toml"), LONG).unwrap();
+    let (code, stderr) = run(dir, &["run", "long.toml", "--quiet", "--out", "clean"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(!dir.join("clean/units").exists(), "a finished job removes its unit store");
+
+    let (code, stderr) = interrupted_job(dir, "cut");
+    assert_eq!(code, 130, "{stderr}");
+    assert!(stderr.contains("interrupted: ") && stderr.contains("of 48 runs"), "{stderr}");
+    assert!(stderr.contains("cut/units") && stderr.contains("--resume"), "{stderr}");
+    assert!(!stderr.contains("panicked") && !stderr.contains("error:"), "{stderr}");
+    let cut = dir.join("cut");
+    for name in OUTPUTS {
+        assert!(!cut.join(name).exists(), "an interrupted job must not leave {name}");
+    }
+    let kept = unit_files(&cut.join("units"));
+    assert!(!kept.is_empty() && kept.len() < 48, "{kept:?}");
+
+    // A changed scenario is not resumed.
+    let (code, stderr) = run(dir, &["run", "long.toml", "--quiet", "--out", "cut", "--resume", "--seed", "6"]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("cannot resume") && stderr.contains("another scenario"), "{stderr}");
+
+    // A lost unit and a damaged one are simply run again.
+    let mut kept = kept;
+    kept.sort();
+    std::fs::remove_file(cut.join("units").join(&kept[0])).unwrap();
+    if let Some(second) = kept.get(1) {
+        let path = cut.join("units").join(second);
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
+    }
+    let (code, stderr) = run(dir, &["run", "long.toml", "--out", "cut", "--resume", "--threads", "1"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stderr.contains("resuming: "), "{stderr}");
+    for name in OUTPUTS {
+        let clean = std::fs::read(dir.join("clean").join(name)).unwrap();
+        let resumed = std::fs::read(cut.join(name)).unwrap();
+        assert!(clean == resumed, "{name} differs after resume");
+    }
+    assert!(!cut.join("units").exists(), "the store is removed once summary.json is written");
+}
+
+#[test]
+fn kill_9_leaves_at_most_temporary_files_and_the_job_resumes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    std::fs::write(dir.join("long.toml"), LONG).unwrap();
+    let mut child = spawn(dir, &["run", "long.toml", "--quiet", "--out", "killed"]);
+    let units = dir.join("killed/units");
+    wait_for_a_unit(&mut child, &units);
+    signal(&child, "-KILL");
+    let _ = child.wait();
+    let out = dir.join("killed");
+    for name in OUTPUTS {
+        assert!(!out.join(name).exists(), "{name} after kill -9");
+    }
+    for entry in std::fs::read_dir(&units).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        let allowed = name.ends_with(".bin") || name == "hash" || name == "scenario.toml" || name.ends_with(".tmp");
+        assert!(allowed, "unexpected file {name} after kill -9");
+    }
+    let (code, stderr) = run(dir, &["run", "long.toml", "--quiet", "--out", "killed", "--resume"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(out.join("summary.json").is_file());
+}
+
+#[test]
+fn resume_with_nothing_to_resume_runs_the_whole_job() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("s.toml"), "runs = 2\n[[phase]]\nsteps = 20\nred_fraction = 0.5\n").unwrap();
+    let (code, stderr) = run(tmp.path(), &["run", "s.toml", "--out", "o", "--resume"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stderr.contains("nothing to resume"), "{stderr}");
+    assert!(tmp.path().join("o/summary.json").is_file());
+}

@@ -11,10 +11,10 @@ pub const DEFAULT_MAX_OUTPUT_GB: f64 = 10.0;
 pub const DEFAULT_MAX_MEMORY_GB: f64 = 16.0;
 
 const GB: f64 = 1e9;
-/// Bytes of a CSV row besides the variant's name and sweep cells (measured: 35–60 on fig3;
-/// rounded up so that the estimate errs high).
-const TIMESERIES_ROW_BYTES: f64 = 70.0;
-const ROBOTS_ROW_BYTES: f64 = 60.0;
+/// Bytes of a CSV row besides the variant's name and sweep cells (measured on 3000-step jobs:
+/// about 40 and 33; rounded up, since counts, and so their digits, grow with longer runs).
+const TIMESERIES_ROW_BYTES: f64 = 45.0;
+const ROBOTS_ROW_BYTES: f64 = 40.0;
 /// A robot's state besides its history (pose, task, thresholds, memory, scratch and grid cells).
 const ROBOT_STATE_BYTES: f64 = 400.0;
 /// Bytes of one history entry (a colour and its bookkeeping).
@@ -65,8 +65,8 @@ pub fn check(scenario: &Scenario, threads: usize, max_output_gb: f64, max_memory
     let memory_gb = e.memory_bytes / GB;
     if output_gb > max_output_gb {
         return Err(UsageError(format!(
-            "refusing to start: the outputs of `{}` would take about {} (timeseries.csv: {:.3e} rows, robots.csv: \
-             {:.3e} rows), above the limit of {max_output_gb} GB; lower runs, steps or robots, or raise the limit with \
+            "refusing to start: the outputs of `{}` would take about {} (timeseries.csv: {:.0} rows, robots.csv: \
+             {:.0} rows), above the limit of {max_output_gb} GB; lower runs, steps or robots, or raise the limit with \
              `--max-output-gb {}` (or `--force` to skip the guards)",
             scenario.name,
             gb_text(output_gb),

@@ -107,7 +107,11 @@ const ARGS: &[(&[&str], i32, &[&str])] = &[
     (&["run", "ok.toml", "--max-memory-gb", "nan"], 2, &["--max-memory-gb", "above 0"]),
     (&["run", "ok.toml", "--bogus"], 2, &["unexpected argument '--bogus'"]),
     (&["run", "huge-output.toml"], 2, &["refusing to start", "timeseries.csv", "--max-output-gb", "--force"]),
-    (&["run", "huge-memory.toml"], 2, &["refusing to start", "of memory", "--max-memory-gb", "--force"]),
+    (
+        &["run", "huge-memory.toml", "--max-output-gb", "1000"],
+        2,
+        &["refusing to start", "of memory", "--max-memory-gb", "--force"],
+    ),
     (&["show", "missing.toml"], 2, &["cannot read scenario file missing.toml"]),
     (&["plot", "nowhere"], 2, &["no finished job"]),
     (&["view", "nowhere"], 2, &["no recording.json"]),

@@ -24,7 +24,8 @@ pub fn check(text: &str) {
         }
     };
     let written = config::to_toml(&scenario);
-    let again = config::parse(&written, "fuzz").unwrap_or_else(|e| panic!("the resolved file must parse: {e}\n{written}"));
+    let again =
+        config::parse(&written, "fuzz").unwrap_or_else(|e| panic!("the resolved file must parse: {e}\n{written}"));
     assert!(again == scenario, "the resolved file must give the same scenario:\n{written}");
     for variant in scenario.variants.iter().take(4) {
         let world = &variant.world;

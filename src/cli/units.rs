@@ -85,10 +85,16 @@ fn unit_name(unit: Unit) -> String {
     format!("{}-{}.{UNIT_EXT}", unit.variant_idx, unit.run_idx)
 }
 
-/// Writes a finished run into the store (temporary name, then rename).
+/// Writes a finished run into the store (temporary name, then rename). Unlike the outputs, a
+/// unit is not synced to disk: it must survive the process (Ctrl-C, `kill -9`), and after a
+/// power loss a torn unit fails its checksum and is run again, so a sync per run would only
+/// slow every job down.
 pub fn save(dir: &Path, unit: Unit, result: &RunResult) -> Result<()> {
-    let bytes = encode(unit, result);
-    write_atomic(dir, &unit_name(unit), |w| Ok(std::io::Write::write_all(w, &bytes)?))?;
+    let name = unit_name(unit);
+    let path = dir.join(&name);
+    let temp = dir.join(format!(".{name}.tmp"));
+    fs::write(&temp, encode(unit, result)).with_context(|| format!("cannot write {}", temp.display()))?;
+    fs::rename(&temp, &path).with_context(|| format!("cannot move {} into place", path.display()))?;
     Ok(())
 }
 

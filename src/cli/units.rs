@@ -21,6 +21,7 @@ use anyhow::{Context, Result};
 use forage::measure::{RobotTally, StepMeasures};
 use forage::{RunResult, Scenario, config};
 
+use super::UsageError;
 use super::output::write_atomic;
 
 /// The store's folder name inside a job's output folder.
@@ -67,7 +68,7 @@ pub fn store_dir(out_dir: &Path) -> PathBuf {
 /// Creates an empty store for `scenario` in `dir`, removing the units of any earlier job.
 pub fn create(dir: &Path, scenario: &Scenario) -> Result<()> {
     clear(dir)?;
-    fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    fs::create_dir_all(dir).map_err(|e| UsageError(format!("cannot create the unit store {}: {e}", dir.display())))?;
     write_atomic(dir, SCENARIO_FILE, |w| Ok(std::io::Write::write_all(w, config::to_toml(scenario).as_bytes())?))?;
     // The hash goes last: a store with a hash file is complete and describes its scenario.
     write_atomic(dir, HASH_FILE, |w| {

@@ -83,8 +83,8 @@ const SCENARIOS: &[(&str, usize, &str, &[&str])] = &[
 ];
 
 /// (arguments, exit code, words stderr must contain). Run in a folder holding `ok.toml` (a
-/// valid scenario), `afile` (a regular file), `adir.toml/` (a folder), `latin1.toml` (not
-/// UTF-8), `huge-output.toml` and `huge-memory.toml`.
+/// valid scenario), `afile` (a regular file), `adir.toml/` (a folder), `blocked/units` (a
+/// file where the unit store goes), `latin1.toml` (not UTF-8), `huge-output.toml` and `huge-memory.toml`.
 const ARGS: &[(&[&str], i32, &[&str])] = &[
     (&["run", "missing.toml"], 2, &["cannot read scenario file missing.toml", "No such file"]),
     (&["run", "adir.toml"], 2, &["adir.toml is a directory", "expected a scenario .toml file"]),
@@ -92,6 +92,7 @@ const ARGS: &[(&[&str], i32, &[&str])] = &[
     (&["run", "no-such-builtin"], 2, &["no built-in scenario is named `no-such-builtin`", "fig3"]),
     (&["run", "ok.toml", "--out", "afile/sub"], 2, &["cannot create output folder afile/sub"]),
     (&["run", "ok.toml", "--out", "afile"], 2, &["cannot create output folder afile"]),
+    (&["run", "ok.toml", "--out", "blocked"], 2, &["cannot create the unit store blocked/units"]),
     (&["run", "ok.toml", "--threads", "0"], 2, &["--threads", "0 is not in 1..=1024"]),
     (&["run", "ok.toml", "--threads", "100000"], 2, &["100000 is not in 1..=1024"]),
     (&["run", "ok.toml", "--threads", "99999999999999999999999"], 2, &["--threads", "too large"]),
@@ -165,6 +166,8 @@ fn every_bad_command_line_is_refused() {
     std::fs::write(dir.join("ok.toml"), OK).unwrap();
     std::fs::write(dir.join("afile"), "a regular file").unwrap();
     std::fs::create_dir(dir.join("adir.toml")).unwrap();
+    std::fs::create_dir(dir.join("blocked")).unwrap();
+    std::fs::write(dir.join("blocked/units"), "a file where the unit store would go").unwrap();
     std::fs::write(dir.join("latin1.toml"), b"name = \"caf\xe9\"\n").unwrap();
     std::fs::write(dir.join("huge-output.toml"), "runs = 1000\n[[phase]]\nsteps = 1000000\nred_fraction = 0.5\n")
         .unwrap();

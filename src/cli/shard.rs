@@ -14,7 +14,8 @@ use forage::rng::RunSeed;
 use forage::{RunResult, Scenario, config, simulate};
 
 use super::run::{progress_bar, thread_pool, write_job};
-use super::{UsageError, output, units};
+use super::units::{self, Unit};
+use super::{UsageError, output};
 
 /// Which slice of the job a shard runs: `index` of `count`, counting from 1.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -83,14 +84,10 @@ pub fn run_shard(scenario: &Scenario, shard: Shard, threads: usize, dir: &Path, 
     let units = assign(scenario, shard.count).swap_remove(shard.index - 1);
     std::fs::create_dir_all(dir)
         .map_err(|e| UsageError(format!("cannot create shard folder {}: {e}", dir.display())))?;
-    // A folder reused for another job or split must not keep the old units: they carry the
-    // old job's hash and would be refused at merge.
+    // A shard folder is a unit store made afresh: a folder reused for another job or split
+    // keeps none of the old units.
     let hash = units::scenario_hash(scenario);
-    let previous =
-        std::fs::read_to_string(dir.join(SHARD_FILE)).ok().and_then(|t| serde_json::from_str::<ShardInfo>(&t).ok());
-    if previous.is_none_or(|p| p.scenario_hash != hash || p.count != shard.count || p.index != shard.index) {
-        units::clear(dir)?;
-    }
+    units::create(dir, scenario)?;
     let info = ShardInfo {
         scenario: scenario.name.clone(),
         scenario_hash: hash.clone(),
@@ -99,7 +96,6 @@ pub fn run_shard(scenario: &Scenario, shard: Shard, threads: usize, dir: &Path, 
         units: units.clone(),
         log: std::env::var("FORAGE_SHARD_LOG").ok(),
     };
-    std::fs::write(dir.join(output::SCENARIO_FILE), config::to_toml(scenario))?;
     std::fs::write(dir.join(SHARD_FILE), serde_json::to_string_pretty(&info)? + "\n")?;
     let pool = thread_pool(threads)?;
     let progress = progress_bar(units.len() as u64, &format!("shard {}/{}", shard.index, shard.count), quiet);
@@ -108,7 +104,7 @@ pub fn run_shard(scenario: &Scenario, shard: Shard, threads: usize, dir: &Path, 
             let variant = &scenario.variants[variant_idx];
             let policy = BuiltinPolicy::from_spec(variant.policy);
             let result = simulate(scenario, variant, &policy, RunSeed::for_run(scenario.seed, run_idx));
-            units::save(dir, &hash, variant_idx, run_idx, &result)?;
+            units::save(dir, Unit { variant_idx, run_idx }, &result)?;
             progress.inc(1);
             Ok(())
         })
@@ -144,7 +140,11 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf], quiet: bool) -> Result<()> {
     }
     let first = &infos[0];
     for (dir, info) in shard_dirs.iter().zip(&infos) {
-        if info.scenario_hash != first.scenario_hash || info.count != first.count {
+        let stored = units::stored_hash(dir);
+        if info.scenario_hash != first.scenario_hash
+            || info.count != first.count
+            || stored.as_ref() != Some(&info.scenario_hash)
+        {
             return Err(UsageError(format!(
                 "{} belongs to another job (scenario {} hash {}, {} shards) than {} (scenario {} hash {}, {} shards)",
                 dir.display(),
@@ -169,14 +169,17 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf], quiet: bool) -> Result<()> {
 
     // Every unit must be in exactly one shard folder.
     let expected = assign(&scenario, first.count);
+    let finished: Vec<Vec<Unit>> = shard_dirs.iter().map(|d| units::finished(d)).collect();
     let mut problems = Vec::new();
     let mut found: Vec<(usize, u64, &Path)> = Vec::new();
     for (v, r) in job_units(&scenario) {
+        let unit = Unit { variant_idx: v, run_idx: r };
         let holders: Vec<&Path> = shard_dirs
             .iter()
             .zip(&infos)
-            .filter(|(d, info)| units::unit_path(d, v, r).is_file() && info.units.contains(&(v, r)))
-            .map(|(d, _)| d.as_path())
+            .zip(&finished)
+            .filter(|((_, info), done)| done.contains(&unit) && info.units.contains(&(v, r)))
+            .map(|((d, _), _)| d.as_path())
             .collect();
         let name = &scenario.variants[v].name;
         match holders.as_slice() {
@@ -224,9 +227,15 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf], quiet: bool) -> Result<()> {
     for (v, r, dir) in found {
         let variant = &scenario.variants[v];
         let expect = (variant.total_steps() as usize + 1, variant.world.robots);
-        let result = units::load(dir, &first.scenario_hash, v, r, expect)
-            .map_err(|e| UsageError(format!("cannot merge: {e:#}")))?
-            .with_context(|| format!("unit {v}-{r} vanished from {}", dir.display()))?;
+        let result = units::load(dir, Unit { variant_idx: v, run_idx: r })
+            .filter(|result| (result.steps.len(), result.robots.len()) == expect)
+            .ok_or_else(|| {
+                UsageError(format!(
+                    "cannot merge: the file of variant \"{}\" run {r} in {} is damaged or of another size; rerun that shard",
+                    variant.name,
+                    dir.display()
+                ))
+            })?;
         results[v].push(result);
     }
     output::prepare_dir(out)?;

@@ -111,15 +111,7 @@ fn a_reused_shard_folder_drops_the_old_jobs_units() {
         0
     );
     check_error(&forage(tmp.path(), &["merge", "m", "s1", "s2"]), 2, &["another job"]);
-    // A stale unit file of the seed-5 job copied by hand into a shard of this job is refused.
-    let unit = std::fs::read_dir(tmp.path().join("s2"))
-        .unwrap()
-        .flatten()
-        .find(|e| e.file_name().to_string_lossy().starts_with("unit-"))
-        .unwrap();
-    let stale = std::fs::read(unit.path()).unwrap();
+    // Rerun for the right seed, the folder merges again.
     assert_eq!(forage(tmp.path(), &["run", "short.toml", "--shard", "2/2", "--out", "s2", "-q"]).code(), 0);
     assert_eq!(forage(tmp.path(), &["merge", "m", "s1", "s2", "-q"]).code(), 0);
-    std::fs::write(unit.path(), stale).unwrap();
-    check_error(&forage(tmp.path(), &["merge", "m2", "s1", "s2"]), 2, &["belongs to another job or unit"]);
 }

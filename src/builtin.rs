@@ -20,7 +20,27 @@ pub const BUILTINS: &[(&str, &str)] = &[
     ("fig15", include_str!("../scenarios/fig15.toml")),
     ("switch-cost", include_str!("../scenarios/switch-cost.toml")),
     ("ablation", include_str!("../scenarios/ablation.toml")),
+    ("scale-10k", include_str!("../scenarios/scale-10k.toml")),
+    ("scale-100k", include_str!("../scenarios/scale-100k.toml")),
+    ("scale-1m", include_str!("../scenarios/scale-1m.toml")),
 ];
+
+/// A one-variant, one-phase scenario of `robots` robots at the paper's densities (20 robots
+/// and 50 pucks per 315 m², the arena's area scaled with the robot count), running `policy`
+/// (a policy name of the scenario format) with L = `history_length` for `steps` steps: the
+/// workload of `forage bench` and of the benchmarks. Invariant: robots ≥ 1, steps ≥ 1, and
+/// `policy` is a built-in policy's name.
+pub fn at_paper_density(robots: usize, steps: u64, policy: &str, history_length: usize) -> Scenario {
+    let area_m2 = 315.0 * robots as f64 / 20.0;
+    let pucks = (50 * robots).div_ceil(20);
+    let text = format!(
+        "name = \"density-{robots}\"\ndescription = \"{robots} robots at the paper's densities\"\nruns = 1\n\
+         [world]\narena_area_m2 = {area_m2:?}\nrobots = {robots}\npucks = {pucks}\n\
+         [[phase]]\nsteps = {steps}\nred_fraction = 0.3\n\
+         [[variant]]\nname = \"{policy}\"\npolicy = \"{policy}\"\nhistory_length = {history_length}\n"
+    );
+    config::parse(&text, "paper density").unwrap_or_else(|e| panic!("a paper-density scenario must be valid: {e}"))
+}
 
 /// The names of the built-ins.
 pub fn names() -> impl Iterator<Item = &'static str> {
@@ -48,6 +68,14 @@ mod tests {
             assert_eq!(&scenario.name, name);
             assert!(!scenario.description.is_empty(), "{name} needs a description");
         }
+    }
+
+    #[test]
+    fn paper_density_scales_the_arena_with_the_swarm() {
+        let s = at_paper_density(1000, 5, "history2", 20);
+        assert_eq!((s.world.robots, s.world.pucks, s.world.arena_area_m2), (1000, 2500, 15750.0));
+        assert_eq!(s.variants.len(), 1);
+        assert_eq!(s.variants[0].history_length, 20);
     }
 
     #[test]

@@ -41,6 +41,11 @@ impl<T: Copy> Ring<T> {
         self.capacity
     }
 
+    /// Bytes of heap the ring's buffer holds.
+    pub fn heap_bytes(&self) -> usize {
+        self.items.capacity() * std::mem::size_of::<T>()
+    }
+
     /// The items from oldest to newest.
     pub fn iter(&self) -> impl DoubleEndedIterator<Item = T> + ExactSizeIterator + '_ {
         self.items.iter().copied()

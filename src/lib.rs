@@ -6,7 +6,8 @@
 //! response threshold ([`policy::History1`], [`policy::History2`]); the ratio model of Jones &
 //! Matarić and a stochastic optimum are there to compare with.
 //!
-//! The library is the functional core: it reads no file, starts no thread and cannot fail once
+//! The library is the functional core: it reads no file, starts no thread (a parallel step
+//! runs on a rayon pool the caller passes in, [`Parallelism`]) and cannot fail once
 //! a [`Scenario`] has been validated. A run is a pure function of (scenario, variant, policy,
 //! seed): see [`simulate`].
 //!
@@ -43,4 +44,4 @@ pub use config::ScenarioError;
 pub use measure::{RobotTally, RunResult, StepMeasures};
 pub use policy::{Observation, Policy};
 pub use scenario::{Scenario, TaskIdx, Variant};
-pub use sim::{Sim, simulate, simulate_with};
+pub use sim::{Parallelism, Sim, simulate, simulate_in, simulate_with, simulate_with_in};

@@ -45,6 +45,12 @@ pub trait Policy: Sync {
     fn sees_robots(&self) -> bool {
         false
     }
+
+    /// Bytes of heap a robot's memory holds beyond its own size, for memory accounting
+    /// (`Sim::heap_bytes`); policies whose memory owns no heap keep the default.
+    fn memory_heap_bytes(&self, _memory: &Self::Memory) -> usize {
+        0
+    }
 }
 
 /// History1 (Eq. 3): the threshold rule on the share of each colour in the puck history.
@@ -283,6 +289,15 @@ impl Policy for BuiltinPolicy {
 
     fn sees_robots(&self) -> bool {
         matches!(self, BuiltinPolicy::Ratio(_))
+    }
+
+    fn memory_heap_bytes(&self, memory: &BuiltinMemory) -> usize {
+        match memory {
+            BuiltinMemory::None => 0,
+            BuiltinMemory::Estimates(ring) => ring.heap_bytes(),
+            BuiltinMemory::Ratio(RatioMemory::Shared(ring)) => ring.heap_bytes(),
+            BuiltinMemory::Ratio(RatioMemory::Separate(ring)) => ring.heap_bytes(),
+        }
     }
 }
 

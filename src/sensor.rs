@@ -26,12 +26,18 @@ pub struct Body {
     pub grip_distance_m: f64,
     pub camera_range_m: f64,
     pub camera_cos_half: f64,
+    /// Unit vectors of the camera sector's edges relative to the heading (right, left), for
+    /// the box a camera query scans.
+    pub camera_edge_dirs: [Vec2; 2],
     /// Pucks' radius when they are obstacles, `None` when they are points.
     pub obstacle_puck_radius_m: Option<f64>,
     pub max_step_m: f64,
     /// Unit vectors of the IR sensors relative to the heading, so that a step rotates them
     /// instead of computing eight sines and cosines.
     pub ir_dirs: [Vec2; N_IR],
+    /// A robot whose centre is within this distance of the arena's centre cannot see the
+    /// wall with any IR ray (negative when every robot might).
+    pub ir_wall_free_m: f64,
 }
 
 impl Body {
@@ -46,12 +52,31 @@ impl Body {
             grip_distance_m: robot.grip_distance_m,
             camera_range_m: robot.camera_range_m,
             camera_cos_half: robot.camera_half_angle_deg.to_radians().cos(),
+            camera_edge_dirs: [
+                Vec2::from_angle(-robot.camera_half_angle_deg.to_radians()),
+                Vec2::from_angle(robot.camera_half_angle_deg.to_radians()),
+            ],
             obstacle_puck_radius_m: world.pucks_are_obstacles.then_some(world.puck_radius_m),
             max_step_m: robot.max_step_m(),
             ir_dirs: std::array::from_fn(|k| Vec2::from_angle(ir_angle_rad(k))),
+            // A ray starts at the rim, at most |centre| + radius from the arena's centre, so the
+            // wall is at least R − |centre| − radius along it; a margin absorbs rounding.
+            ir_wall_free_m: arena_radius_m
+                - robot.radius_m()
+                - ir_horizon_m(robot.ir_range_m, robot.ir_noise_sd_m)
+                - WALL_MARGIN_M,
         }
     }
 }
+
+/// Hits farther than this along an IR ray cannot fire even with noise of a few σ; they are
+/// not read.
+fn ir_horizon_m(ir_range_m: f64, ir_noise_sd_m: f64) -> f64 {
+    ir_range_m + 5.0 * ir_noise_sd_m
+}
+
+/// The slack kept by the shortcuts that skip work which provably cannot change a reading.
+const WALL_MARGIN_M: f64 = 1e-6;
 
 /// A puck: a point (or a small disc when pucks are obstacles) of one colour.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -83,19 +108,35 @@ pub fn ir_sides(
     task: TaskIdx,
     rng: &mut Rng,
 ) -> (bool, bool) {
+    ir_sides_dir(view, robot_idx, Vec2::from_angle(heading_rad), task, rng)
+}
+
+/// `ir_sides` with the heading given as its unit vector, which the caller computes once for
+/// all of a robot's sensors.
+pub fn ir_sides_dir(
+    view: &WorldView<'_>,
+    robot_idx: usize,
+    heading_dir: Vec2,
+    task: TaskIdx,
+    rng: &mut Rng,
+) -> (bool, bool) {
     let body = view.body;
     let position = view.robot_positions[robot_idx];
-    // Hits farther than this cannot fire even with noise of a few σ; they are not read.
-    let horizon_m = body.ir_range_m + 5.0 * body.ir_noise_sd_m;
+    let horizon_m = ir_horizon_m(body.ir_range_m, body.ir_noise_sd_m);
     let reach_m = body.robot_radius_m + horizon_m;
     let mut rays = [(Vec2::ZERO, Vec2::ZERO); N_IR];
-    let mut nearest_m = [0.0; N_IR];
-    let heading_dir = Vec2::from_angle(heading_rad);
+    let mut nearest_m = [f64::INFINITY; N_IR];
+    // Far from the wall every ray's wall distance exceeds the horizon, so it cannot fire and
+    // is not computed: the infinity read instead decides the same way.
+    let sees_wall =
+        body.ir_wall_free_m <= 0.0 || position.length_squared() >= body.ir_wall_free_m * body.ir_wall_free_m;
     for k in 0..N_IR {
         let dir = body.ir_dirs[k].rotate(heading_dir);
         let origin = position + dir * body.robot_radius_m;
         rays[k] = (origin, dir);
-        nearest_m[k] = geometry::ray_wall_distance(origin, dir, body.arena_radius_m);
+        if sees_wall {
+            nearest_m[k] = geometry::ray_wall_distance(origin, dir, body.arena_radius_m);
+        }
     }
     // One neighbour query serves all eight rays.
     let mut hit = |centre: Vec2, radius_m: f64| {
@@ -149,6 +190,39 @@ pub fn in_camera(body: &Body, heading_dir: Vec2, offset: Vec2) -> bool {
     }
 }
 
+/// The corners (min, max) of a box that holds the camera sector of a robot at `position`
+/// heading along `heading_dir`, widened by `pad_m`. A sector of half-angle up to 90° spans
+/// its apex, its two edge ends and the arc's extreme points on the axes it crosses; that box
+/// is about a quarter of the square around the camera's range, so queries scan fewer cells.
+pub fn camera_box(body: &Body, position: Vec2, heading_dir: Vec2, pad_m: f64) -> (Vec2, Vec2) {
+    let range_m = body.camera_range_m;
+    // The margin covers rounding in the edge directions and in `in_camera`'s test.
+    let pad_m = pad_m + WALL_MARGIN_M;
+    if body.camera_cos_half < 0.0 {
+        let half = Vec2::new(range_m + pad_m, range_m + pad_m);
+        return (position - half, position + half);
+    }
+    let right = position + body.camera_edge_dirs[0].rotate(heading_dir) * range_m;
+    let left = position + body.camera_edge_dirs[1].rotate(heading_dir) * range_m;
+    let mut min = Vec2::new(position.x.min(right.x).min(left.x), position.y.min(right.y).min(left.y));
+    let mut max = Vec2::new(position.x.max(right.x).max(left.x), position.y.max(right.y).max(left.y));
+    // The arc reaches the full range along an axis direction inside the sector.
+    let c = body.camera_cos_half;
+    if heading_dir.x >= c {
+        max.x = position.x + range_m;
+    }
+    if -heading_dir.x >= c {
+        min.x = position.x - range_m;
+    }
+    if heading_dir.y >= c {
+        max.y = position.y + range_m;
+    }
+    if -heading_dir.y >= c {
+        min.y = position.y - range_m;
+    }
+    (min - Vec2::new(pad_m, pad_m), max + Vec2::new(pad_m, pad_m))
+}
+
 /// The nearest present puck of `colour` within `radius_m` of `position` in any direction
 /// (gripping), as (index, squared distance). Ties go to the lower index.
 pub fn nearest_puck_within(
@@ -177,9 +251,19 @@ pub fn nearest_puck_in_view(
     heading_rad: f64,
     colour: TaskIdx,
 ) -> Option<(usize, f64)> {
-    let heading_dir = Vec2::from_angle(heading_rad);
+    nearest_puck_in_view_dir(view, position, Vec2::from_angle(heading_rad), colour)
+}
+
+/// `nearest_puck_in_view` with the heading given as its unit vector.
+pub fn nearest_puck_in_view_dir(
+    view: &WorldView<'_>,
+    position: Vec2,
+    heading_dir: Vec2,
+    colour: TaskIdx,
+) -> Option<(usize, f64)> {
     let mut best: Option<(usize, f64)> = None;
-    view.puck_grid.for_each_near(position, view.body.camera_range_m, |puck_idx| {
+    let (min, max) = camera_box(view.body, position, heading_dir, 0.0);
+    view.puck_grid.for_each_in_box(min, max, |puck_idx| {
         let puck = &view.pucks[puck_idx];
         if puck.present && puck.colour == colour {
             let offset = puck.position - position;
@@ -215,7 +299,8 @@ pub fn camera_view(
     let position = view.robot_positions[robot_idx];
     let heading_dir = Vec2::from_angle(heading_rad);
     let body = view.body;
-    view.puck_grid.for_each_near(position, body.camera_range_m, |puck_idx| {
+    let (min, max) = camera_box(body, position, heading_dir, 0.0);
+    view.puck_grid.for_each_in_box(min, max, |puck_idx| {
         let puck = &view.pucks[puck_idx];
         let offset = puck.position - position;
         if puck.present && in_camera(body, heading_dir, offset) {
@@ -223,7 +308,8 @@ pub fn camera_view(
         }
     });
     if with_robots {
-        view.robot_grid.for_each_near(position, body.camera_range_m + view.robot_drift_m, |other| {
+        let (min, max) = camera_box(body, position, heading_dir, view.robot_drift_m);
+        view.robot_grid.for_each_in_box(min, max, |other| {
             let offset = view.robot_positions[other] - position;
             if other != robot_idx && in_camera(body, heading_dir, offset) {
                 robots_out.push((offset.length_squared(), other));

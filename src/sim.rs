@@ -15,6 +15,8 @@
 
 use std::f64::consts::{PI, TAU};
 
+use rayon::prelude::*;
+
 use crate::geometry::{self, Vec2, wrap_angle_rad};
 use crate::grid::Grid;
 use crate::history::PuckHistory;
@@ -51,6 +53,28 @@ pub enum Action {
     Move { heading_rad: f64, distance_m: f64, wandering: bool },
 }
 
+/// How a step spreads its work: on the calling thread, or over a rayon pool's workers in
+/// chunks of robots. Both give the same bytes, because every robot's sense and observe reads
+/// only the step-start snapshot (or the state act left) and writes only its own slots.
+#[derive(Clone, Copy)]
+pub enum Parallelism<'p> {
+    Sequential,
+    Pool(&'p rayon::ThreadPool),
+}
+
+/// Robots per parallel work item: large enough that scheduling costs little, small enough
+/// that two workers share the load of a step evenly.
+const CHUNK_ROBOTS: usize = 2048;
+
+/// An observing robot's camera buffers; one set per chunk, so that chunks can run at once.
+#[derive(Debug, Default)]
+struct CameraScratch {
+    pucks_seen: Vec<(f64, usize)>,
+    robots_seen: Vec<(f64, usize)>,
+    colours_seen: Vec<TaskIdx>,
+    tasks_seen: Vec<TaskIdx>,
+}
+
 /// Buffers reused from step to step; never part of the state.
 #[derive(Debug, Default)]
 struct Scratch {
@@ -59,12 +83,10 @@ struct Scratch {
     rngs: Vec<Rng>,
     due: Vec<bool>,
     new_tasks: Vec<TaskIdx>,
+    /// Every robot's task at the start of the observe phase, read by robots that see it.
+    tasks: Vec<TaskIdx>,
     regenerations: Vec<(usize, Vec2)>,
-    pucks_seen: Vec<(f64, usize)>,
-    robots_seen: Vec<(f64, usize)>,
-    colours_seen: Vec<TaskIdx>,
-    tasks_seen: Vec<TaskIdx>,
-    puck_positions: Vec<Vec2>,
+    cameras: Vec<CameraScratch>,
     recolour: Vec<usize>,
 }
 
@@ -83,6 +105,9 @@ pub struct Sim<'a, P: Policy> {
     thresholds: Vec<[f64; N_TASKS]>,
     tallies: Vec<RobotTally>,
     pucks: Vec<Puck>,
+    /// Present pucks of each colour, kept up to date by every change to the pucks so that the
+    /// puck share costs O(1) instead of a scan of all pucks.
+    present_by_colour: [usize; N_TASKS],
     robot_grid: Grid,
     puck_grid: Grid,
     measures: StepMeasures,
@@ -132,7 +157,7 @@ impl<'a, P: Policy> Sim<'a, P> {
         let tallies = thresholds.iter().map(|t| RobotTally { theta_red: t[0], ..RobotTally::default() }).collect();
 
         let n_red = red_target(variant.phases[0].red_fraction, world.pucks);
-        let pucks = (0..world.pucks)
+        let pucks: Vec<Puck> = (0..world.pucks)
             .map(|puck_idx| Puck {
                 position: placement::puck_position(&mut rng, world.puck_zone_radius_m()),
                 colour: if puck_idx < n_red { TaskIdx::RED } else { TaskIdx::GREEN },
@@ -154,16 +179,62 @@ impl<'a, P: Policy> Sim<'a, P> {
             robots,
             thresholds,
             tallies,
+            present_by_colour: count_present(&pucks),
             pucks,
             measures: StepMeasures::default(),
-            scratch: Scratch::default(),
+            scratch: Scratch {
+                // Sized once here, so the step never grows a buffer that depends on n_robots.
+                actions: vec![Action::Pause; n_robots],
+                rngs: vec![Rng::new(0); n_robots],
+                due: vec![false; n_robots],
+                new_tasks: vec![TaskIdx::GREEN; n_robots],
+                tasks: vec![TaskIdx::GREEN; n_robots],
+                cameras: (0..n_robots.div_ceil(CHUNK_ROBOTS).max(1)).map(|_| CameraScratch::default()).collect(),
+                ..Scratch::default()
+            },
         };
         if world.pucks_are_obstacles {
             sim.move_pucks_off_robots(&mut rng);
         }
-        sim.measures.red_robots = sim.count_red_robots();
+        sim.measures.red_robots = sim.robots.iter().filter(|r| r.task == TaskIdx::RED).count() as u32;
         sim.measures.red_puck_fraction = sim.puck_share()[0];
         sim
+    }
+
+    /// Bytes of heap the run's state and scratch hold (capacity × element size of every
+    /// buffer, including each robot's history and memory as the policy reports them), for
+    /// the memory figure of `forage bench`.
+    pub fn heap_bytes(&self) -> usize {
+        fn vec<T>(v: &Vec<T>) -> usize {
+            v.capacity() * std::mem::size_of::<T>()
+        }
+        let s = &self.scratch;
+        let histories: usize = self.robots.iter().map(|r| r.history.heap_bytes()).sum();
+        let memories: usize = self.memories.iter().map(|m| self.policy.memory_heap_bytes(m)).sum();
+        let cameras: usize = s
+            .cameras
+            .iter()
+            .map(|c| vec(&c.pucks_seen) + vec(&c.robots_seen) + vec(&c.colours_seen) + vec(&c.tasks_seen))
+            .sum();
+        vec(&self.robot_positions)
+            + vec(&self.robots)
+            + histories
+            + vec(&self.memories)
+            + memories
+            + vec(&self.thresholds)
+            + vec(&self.tallies)
+            + vec(&self.pucks)
+            + self.robot_grid.heap_bytes()
+            + self.puck_grid.heap_bytes()
+            + vec(&s.actions)
+            + vec(&s.rngs)
+            + vec(&s.due)
+            + vec(&s.new_tasks)
+            + vec(&s.tasks)
+            + vec(&s.regenerations)
+            + vec(&s.cameras)
+            + cameras
+            + vec(&s.recolour)
     }
 
     pub fn step_count(&self) -> u64 {
@@ -205,22 +276,34 @@ impl<'a, P: Policy> Sim<'a, P> {
 
     /// What each robot did in the last step (empty before the first step).
     pub fn actions(&self) -> &[Action] {
-        &self.scratch.actions
+        if self.step == 0 { &[] } else { &self.scratch.actions }
     }
 
     /// Which robots observed (and so pushed to their history and decided) in the last step
     /// (empty before the first step).
     pub fn observed(&self) -> &[bool] {
-        &self.scratch.due
+        if self.step == 0 { &[] } else { &self.scratch.due }
     }
 
     /// Advances the run by one step.
     pub fn step(&mut self) {
+        self.step_with(Parallelism::Sequential);
+    }
+
+    /// Advances the run by one step, sensing and observing in parallel on `pool`'s workers.
+    /// The result is byte-identical to `step`; act stays sequential (moves are applied in robot
+    /// order against current positions).
+    pub fn step_parallel(&mut self, pool: &rayon::ThreadPool) {
+        self.step_with(Parallelism::Pool(pool));
+    }
+
+    /// Advances the run by one step with the given parallelism.
+    pub fn step_with(&mut self, parallelism: Parallelism<'_>) {
         self.begin_phase_if_due();
         self.rebuild_grids();
-        self.sense();
+        self.sense(parallelism);
         self.act();
-        self.observe();
+        self.observe(parallelism);
         self.finish_step();
     }
 
@@ -241,9 +324,9 @@ impl<'a, P: Policy> Sim<'a, P> {
             return; // Set-up already coloured the pucks for the first phase.
         }
         let mut rng = self.seed.world_step(self.step);
-        let present = self.pucks.iter().filter(|p| p.present).count();
+        let present: usize = self.present_by_colour.iter().sum();
         let target = red_target(phase.red_fraction, present);
-        let red = self.pucks.iter().filter(|p| p.present && p.colour == TaskIdx::RED).count();
+        let red = self.present_by_colour[TaskIdx::RED.index()];
         let (from, to, n_change) = if red > target {
             (TaskIdx::RED, TaskIdx::GREEN, red - target)
         } else {
@@ -256,19 +339,18 @@ impl<'a, P: Policy> Sim<'a, P> {
         for &puck_idx in &candidates[..n_change] {
             self.pucks[puck_idx].colour = to;
         }
+        self.present_by_colour[from.index()] -= n_change;
+        self.present_by_colour[to.index()] += n_change;
     }
 
     fn rebuild_grids(&mut self) {
         self.robot_grid.rebuild(&self.robot_positions, |_| true);
-        let positions = &mut self.scratch.puck_positions;
-        positions.clear();
-        positions.extend(self.pucks.iter().map(|p| p.position));
         let pucks = &self.pucks;
-        self.puck_grid.rebuild(positions, |puck_idx| pucks[puck_idx].present);
+        self.puck_grid.rebuild_with(pucks.len(), |puck_idx| pucks[puck_idx].present.then(|| pucks[puck_idx].position));
     }
 
     /// Sense: every robot picks its action from the world as it is at the start of the step.
-    fn sense(&mut self) {
+    fn sense(&mut self, parallelism: Parallelism<'_>) {
         let view = WorldView {
             body: &self.body,
             robot_positions: &self.robot_positions,
@@ -278,22 +360,36 @@ impl<'a, P: Policy> Sim<'a, P> {
             puck_grid: &self.puck_grid,
         };
         let params = &self.variant.robot;
+        let (seed, step, robots) = (self.seed, self.step, &self.robots[..]);
         let scratch = &mut self.scratch;
-        scratch.actions.clear();
-        scratch.rngs.clear();
-        for (robot_idx, robot) in self.robots.iter().enumerate() {
-            let mut rng = self.seed.robot_step(self.step, robot_idx as u64);
-            let action = choose_action(&view, params, robot_idx, robot, &mut rng);
-            scratch.actions.push(action);
-            scratch.rngs.push(rng);
+        // Invariant: the per-robot buffers were sized for the swarm at set-up.
+        assert_eq!(scratch.actions.len(), robots.len());
+        let sense_chunk = |chunk_idx: usize, (actions, rngs): (&mut [Action], &mut [Rng])| {
+            let first = chunk_idx * CHUNK_ROBOTS;
+            for (offset, (action, rng)) in actions.iter_mut().zip(rngs.iter_mut()).enumerate() {
+                let robot_idx = first + offset;
+                *rng = seed.robot_step(step, robot_idx as u64);
+                *action = choose_action(&view, params, robot_idx, &robots[robot_idx], rng);
+            }
+        };
+        let chunks = scratch.actions.chunks_mut(CHUNK_ROBOTS).zip(scratch.rngs.chunks_mut(CHUNK_ROBOTS));
+        match parallelism {
+            Parallelism::Sequential => chunks.enumerate().for_each(|(i, c)| sense_chunk(i, c)),
+            Parallelism::Pool(pool) => pool.install(|| {
+                scratch
+                    .actions
+                    .par_chunks_mut(CHUNK_ROBOTS)
+                    .zip(scratch.rngs.par_chunks_mut(CHUNK_ROBOTS))
+                    .enumerate()
+                    .for_each(|(i, c)| sense_chunk(i, c))
+            }),
         }
     }
 
     /// Act: actions take effect in robot order.
     fn act(&mut self) {
         let n_robots = self.robots.len();
-        self.scratch.due.clear();
-        self.scratch.due.resize(n_robots, false);
+        self.scratch.due.fill(false);
         self.scratch.regenerations.clear();
         let clock = self.variant.robot.vision_clock;
         let period = self.variant.robot.vision_period_steps;
@@ -334,6 +430,7 @@ impl<'a, P: Policy> Sim<'a, P> {
         }
         puck.present = false;
         let colour = puck.colour.index();
+        self.present_by_colour[colour] -= 1;
         self.measures.foraged[colour] += 1;
         self.tallies[robot_idx].foraged[colour] += 1;
         if self.variant.world.regenerate {
@@ -387,7 +484,7 @@ impl<'a, P: Policy> Sim<'a, P> {
 
     /// Observe: robots whose clock ran out record their camera view and decide their task.
     /// Decisions read the world as the act phase left it and take effect together afterwards.
-    fn observe(&mut self) {
+    fn observe(&mut self, parallelism: Parallelism<'_>) {
         let view = WorldView {
             body: &self.body,
             robot_positions: &self.robot_positions,
@@ -396,56 +493,96 @@ impl<'a, P: Policy> Sim<'a, P> {
             pucks: &self.pucks,
             puck_grid: &self.puck_grid,
         };
-        let puck_share = puck_share(&self.pucks);
+        let puck_share = share_of(self.present_by_colour);
         let with_robots = self.policy.sees_robots();
+        let (policy, thresholds) = (self.policy, &self.thresholds[..]);
         let scratch = &mut self.scratch;
-        scratch.new_tasks.clear();
-        scratch.new_tasks.extend(self.robots.iter().map(|r| r.task));
-        for robot_idx in 0..self.robots.len() {
-            if !scratch.due[robot_idx] {
-                continue;
-            }
-            let heading_rad = self.robots[robot_idx].heading_rad;
-            sensor::camera_view(
-                &view,
-                robot_idx,
-                heading_rad,
-                with_robots,
-                &mut scratch.pucks_seen,
-                &mut scratch.robots_seen,
-            );
-            scratch.colours_seen.clear();
-            scratch.colours_seen.extend(scratch.pucks_seen.iter().map(|&(_, puck_idx)| self.pucks[puck_idx].colour));
-            // Tasks as they were before this step's decisions, which are held in `new_tasks`.
-            scratch.tasks_seen.clear();
-            scratch.tasks_seen.extend(scratch.robots_seen.iter().map(|&(_, other)| self.robots[other].task));
-            let robot = &mut self.robots[robot_idx];
-            for &colour in &scratch.colours_seen {
-                robot.history.push(colour);
-            }
-            // Every observation is a decision; a policy with nothing to go on keeps the task.
-            self.measures.decisions += 1;
-            let seen = Observation {
-                robot_idx,
-                task: robot.task,
-                thresholds: &self.thresholds[robot_idx],
-                history: &robot.history,
-                pucks_seen: &scratch.colours_seen,
-                robots_seen: &scratch.tasks_seen,
-                puck_share: &puck_share,
-            };
-            let choice = self.policy.decide(&mut self.memories[robot_idx], &seen, &mut scratch.rngs[robot_idx]);
-            // Invariant: a policy returns one of the scenario's tasks.
-            assert!(choice.index() < N_TASKS, "policy returned task {choice:?}");
-            // Held back until the step ends, so that robots deciding later in this step still
-            // see the task this robot had.
-            scratch.new_tasks[robot_idx] = choice;
+        // Tasks as they were before this step's decisions, which are held in `new_tasks`.
+        for ((task, new_task), robot) in scratch.tasks.iter_mut().zip(scratch.new_tasks.iter_mut()).zip(&self.robots) {
+            *task = robot.task;
+            *new_task = robot.task;
         }
+        let tasks = &scratch.tasks[..];
+        let due = &scratch.due[..];
+        type Chunk<'c, M> =
+            (((&'c mut [Robot], &'c mut [M]), (&'c mut [Rng], &'c mut [TaskIdx])), &'c mut CameraScratch);
+        // Each chunk writes only its own robots' histories, memories, streams and new tasks,
+        // and returns how many decided.
+        let observe_chunk =
+            |chunk_idx: usize, (((robots, memories), (rngs, new_tasks)), camera): Chunk<'_, P::Memory>| {
+                let first = chunk_idx * CHUNK_ROBOTS;
+                let mut decisions = 0u64;
+                for offset in 0..robots.len() {
+                    let robot_idx = first + offset;
+                    if !due[robot_idx] {
+                        continue;
+                    }
+                    let robot = &mut robots[offset];
+                    sensor::camera_view(
+                        &view,
+                        robot_idx,
+                        robot.heading_rad,
+                        with_robots,
+                        &mut camera.pucks_seen,
+                        &mut camera.robots_seen,
+                    );
+                    camera.colours_seen.clear();
+                    camera
+                        .colours_seen
+                        .extend(camera.pucks_seen.iter().map(|&(_, puck_idx)| view.pucks[puck_idx].colour));
+                    camera.tasks_seen.clear();
+                    camera.tasks_seen.extend(camera.robots_seen.iter().map(|&(_, other)| tasks[other]));
+                    for &colour in &camera.colours_seen {
+                        robot.history.push(colour);
+                    }
+                    // Every observation is a decision; a policy with nothing to go on keeps the task.
+                    decisions += 1;
+                    let seen = Observation {
+                        robot_idx,
+                        task: robot.task,
+                        thresholds: &thresholds[robot_idx],
+                        history: &robot.history,
+                        pucks_seen: &camera.colours_seen,
+                        robots_seen: &camera.tasks_seen,
+                        puck_share: &puck_share,
+                    };
+                    let choice = policy.decide(&mut memories[offset], &seen, &mut rngs[offset]);
+                    // Invariant: a policy returns one of the scenario's tasks.
+                    assert!(choice.index() < N_TASKS, "policy returned task {choice:?}");
+                    // Held back until the step ends, so that robots deciding later in this step
+                    // still see the task this robot had.
+                    new_tasks[offset] = choice;
+                }
+                decisions
+            };
+        let decisions: u64 = match parallelism {
+            Parallelism::Sequential => self
+                .robots
+                .chunks_mut(CHUNK_ROBOTS)
+                .zip(self.memories.chunks_mut(CHUNK_ROBOTS))
+                .zip(scratch.rngs.chunks_mut(CHUNK_ROBOTS).zip(scratch.new_tasks.chunks_mut(CHUNK_ROBOTS)))
+                .zip(scratch.cameras.iter_mut())
+                .enumerate()
+                .map(|(i, c)| observe_chunk(i, c))
+                .sum(),
+            Parallelism::Pool(pool) => pool.install(|| {
+                self.robots
+                    .par_chunks_mut(CHUNK_ROBOTS)
+                    .zip(self.memories.par_chunks_mut(CHUNK_ROBOTS))
+                    .zip(scratch.rngs.par_chunks_mut(CHUNK_ROBOTS).zip(scratch.new_tasks.par_chunks_mut(CHUNK_ROBOTS)))
+                    .zip(scratch.cameras.par_iter_mut())
+                    .enumerate()
+                    .map(|(i, c)| observe_chunk(i, c))
+                    .sum()
+            }),
+        };
+        self.measures.decisions += decisions;
     }
 
     /// Applies the step's switches and regenerations and records the step's measures.
     fn finish_step(&mut self) {
         let pause = self.variant.robot.switch_pause_steps;
+        let mut red_robots = 0u32;
         for (robot_idx, robot) in self.robots.iter_mut().enumerate() {
             let new_task = self.scratch.new_tasks[robot_idx];
             if new_task != robot.task {
@@ -454,11 +591,13 @@ impl<'a, P: Policy> Sim<'a, P> {
                 self.measures.switches_to[new_task.index()] += 1;
                 self.tallies[robot_idx].switches_to[new_task.index()] += 1;
             }
+            red_robots += u32::from(robot.task == TaskIdx::RED);
         }
         for &(puck_idx, position) in &self.scratch.regenerations {
             let puck = &mut self.pucks[puck_idx];
             puck.position = position;
             puck.present = true;
+            self.present_by_colour[puck.colour.index()] += 1;
         }
         if self.variant.world.pucks_are_obstacles && !self.scratch.regenerations.is_empty() {
             let mut rng = self.seed.world_step(self.step);
@@ -466,16 +605,14 @@ impl<'a, P: Policy> Sim<'a, P> {
         }
         self.step += 1;
         self.measures.step = self.step;
-        self.measures.red_robots = self.count_red_robots();
+        self.measures.red_robots = red_robots;
         self.measures.red_puck_fraction = self.puck_share()[0];
     }
 
-    fn count_red_robots(&self) -> u32 {
-        self.robots.iter().filter(|r| r.task == TaskIdx::RED).count() as u32
-    }
-
     fn puck_share(&self) -> [f64; N_TASKS] {
-        puck_share(&self.pucks)
+        // Invariant: the running counts match the pucks (checked by a full scan in debug builds).
+        debug_assert_eq!(self.present_by_colour, count_present(&self.pucks));
+        share_of(self.present_by_colour)
     }
 
     /// With pucks as obstacles, a puck must not lie inside a robot's body: such pucks are
@@ -510,11 +647,17 @@ fn red_target(red_fraction: f64, n_pucks: usize) -> usize {
     ((red_fraction * n_pucks as f64).round() as usize).min(n_pucks)
 }
 
-fn puck_share(pucks: &[Puck]) -> [f64; N_TASKS] {
+/// The number of present pucks of each colour, by a scan.
+fn count_present(pucks: &[Puck]) -> [usize; N_TASKS] {
     let mut counts = [0usize; N_TASKS];
     for puck in pucks.iter().filter(|p| p.present) {
         counts[puck.colour.index()] += 1;
     }
+    counts
+}
+
+/// The share of each colour among present pucks, from their counts.
+fn share_of(counts: [usize; N_TASKS]) -> [f64; N_TASKS] {
     let total: usize = counts.iter().sum();
     if total == 0 {
         return [0.0; N_TASKS];
@@ -533,7 +676,8 @@ pub fn choose_action(
     if robot.pause_left > 0 {
         return Action::Pause;
     }
-    let (right, left) = sensor::ir_sides(view, robot_idx, robot.heading_rad, robot.task, rng);
+    let heading_dir = Vec2::from_angle(robot.heading_rad);
+    let (right, left) = sensor::ir_sides_dir(view, robot_idx, heading_dir, robot.task, rng);
     if right || left {
         let turn_deg = match (right, left) {
             (true, true) => 180.0,
@@ -549,7 +693,7 @@ pub fn choose_action(
     }
     let speed = noisy_speed(params, rng);
     let heading_noise_rad = rng::gaussian(rng, params.heading_noise_sd_deg).to_radians();
-    match sensor::nearest_puck_in_view(view, position, robot.heading_rad, robot.task) {
+    match sensor::nearest_puck_in_view_dir(view, position, heading_dir, robot.task) {
         Some((puck_idx, d2)) => {
             let bearing = (view.pucks[puck_idx].position - position).angle_rad();
             Action::Move {
@@ -578,6 +722,18 @@ pub fn simulate<P: Policy>(scenario: &Scenario, variant: &Variant, policy: &P, s
     simulate_with(scenario, variant, policy, seed, |_| {})
 }
 
+/// `simulate`, each step spread as `parallelism` says; the result is the same for every
+/// `parallelism` (a pool is worth it for swarms of tens of thousands of robots).
+pub fn simulate_in<P: Policy>(
+    scenario: &Scenario,
+    variant: &Variant,
+    policy: &P,
+    seed: RunSeed,
+    parallelism: Parallelism<'_>,
+) -> RunResult {
+    simulate_with_in(scenario, variant, policy, seed, parallelism, |_| {})
+}
+
 /// `simulate`, calling `on_step` with the state after set-up and after every step. The hook
 /// only reads the state (a recorder, say), so the run is the same with or without it.
 pub fn simulate_with<P: Policy>(
@@ -585,6 +741,18 @@ pub fn simulate_with<P: Policy>(
     variant: &Variant,
     policy: &P,
     seed: RunSeed,
+    on_step: impl FnMut(&Sim<'_, P>),
+) -> RunResult {
+    simulate_with_in(scenario, variant, policy, seed, Parallelism::Sequential, on_step)
+}
+
+/// `simulate_with`, each step spread as `parallelism` says.
+pub fn simulate_with_in<P: Policy>(
+    scenario: &Scenario,
+    variant: &Variant,
+    policy: &P,
+    seed: RunSeed,
+    parallelism: Parallelism<'_>,
     mut on_step: impl FnMut(&Sim<'_, P>),
 ) -> RunResult {
     let mut sim = Sim::new(scenario, variant, policy, seed);
@@ -593,7 +761,7 @@ pub fn simulate_with<P: Policy>(
     steps.push(*sim.measures());
     on_step(&sim);
     for _ in 0..total {
-        sim.step();
+        sim.step_with(parallelism);
         steps.push(*sim.measures());
         on_step(&sim);
     }
@@ -683,6 +851,21 @@ mod tests {
                 sim.step();
                 check_invariants(&sim, pucks, regenerate);
             }
+        }
+    }
+
+    /// A step spread over a pool gives exactly the sequential step's state, for swarms of
+    /// several chunks and for every policy.
+    #[test]
+    fn parallel_step_matches_sequential_step() {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        for policy_name in ["history1", "history2", "ratio", "stochastic"] {
+            let s = crate::builtin::at_paper_density(5000, 40, policy_name, 20);
+            let variant = &s.variants[0];
+            let policy = BuiltinPolicy::from_spec(variant.policy);
+            let sequential = simulate_in(&s, variant, &policy, RunSeed(8), Parallelism::Sequential);
+            let parallel = simulate_in(&s, variant, &policy, RunSeed(8), Parallelism::Pool(&pool));
+            assert_eq!(sequential, parallel, "{policy_name}");
         }
     }
 

@@ -1,5 +1,6 @@
 //! Command-line arguments and the dispatch to each subcommand.
 
+mod bench;
 mod load;
 mod output;
 mod plot;
@@ -48,6 +49,36 @@ pub enum Command {
     /// Write DIR/replay.html, a self-contained replay of the run recorded in DIR
     /// (`forage run --record`); optionally also an animated GIF or PNG frames of it.
     View(ViewArgs),
+    /// Measure throughput (robot-steps per second) from 20 to a million robots, fig3's job
+    /// time on 1 and N threads, and the memory per robot; prints tables with wall-clock
+    /// figures (the only command that does).
+    Bench(BenchArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Swarm sizes of the throughput table, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "20,1000,10000,100000,1000000",
+          value_parser = clap::value_parser!(u64).range(1..=10_000_000))]
+    pub sizes: Vec<u64>,
+    /// Steps timed per size (default: about four million robot-steps, 10 to 3000 steps).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub steps: Option<u64>,
+    /// Policies of the throughput and memory tables, comma-separated (default: all five).
+    #[arg(long, value_delimiter = ',')]
+    pub policies: Option<Vec<String>>,
+    /// Worker threads of the parallel columns and of fig3's second row. Default: one per core.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub threads: Option<u64>,
+    /// Time every figure this many times and keep the best.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=100))]
+    pub repeat: u64,
+    /// Skip the fig3 whole-job timing.
+    #[arg(long)]
+    pub no_fig3: bool,
+    /// Swarm size of the memory table.
+    #[arg(long, default_value_t = 100_000, value_parser = clap::value_parser!(u64).range(1..=10_000_000))]
+    pub memory_robots: u64,
 }
 
 #[derive(Debug, clap::Args)]
@@ -166,6 +197,7 @@ pub fn execute(args: Args) -> anyhow::Result<()> {
             Ok(())
         }
         Command::View(view_args) => view::execute_view(&view_args),
+        Command::Bench(bench_args) => bench::execute_bench(&bench_args),
     }
 }
 

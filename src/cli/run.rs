@@ -13,7 +13,7 @@ use forage::policy::BuiltinPolicy;
 use forage::record::Recording;
 use forage::rng::RunSeed;
 use forage::summary::{self, Summary};
-use forage::{RunResult, Scenario, simulate, simulate_with};
+use forage::{Parallelism, RunResult, Scenario, simulate_in, simulate_with_in};
 
 use super::record::Target;
 use super::{RunArgs, UsageError, output, plot, record, source, table, view};
@@ -121,6 +121,7 @@ fn run_recorded(
     let jobs: Vec<(usize, u64)> = (0..scenario.variants.len())
         .flat_map(|variant_idx| (0..scenario.runs).map(move |run_idx| (variant_idx, run_idx)))
         .collect();
+    let parallelism = step_parallelism(scenario, jobs.len(), pool);
     let flat: Vec<(RunResult, Option<Recording>)> = pool.install(|| {
         jobs.par_iter()
             .map(|&(variant_idx, run_idx)| {
@@ -130,10 +131,12 @@ fn run_recorded(
                 let result = match record {
                     Some((target, every)) if target == (Target { variant_idx, run_idx }) => {
                         let mut recording = Recording::new(every, variant.total_steps());
-                        let result = simulate_with(scenario, variant, &policy, seed, |sim| recording.record(sim));
+                        let result = simulate_with_in(scenario, variant, &policy, seed, parallelism, |sim| {
+                            recording.record(sim)
+                        });
                         (result, Some(recording))
                     }
-                    _ => (simulate(scenario, variant, &policy, seed), None),
+                    _ => (simulate_in(scenario, variant, &policy, seed, parallelism), None),
                 };
                 progress.inc(1);
                 result
@@ -152,6 +155,22 @@ fn run_recorded(
     let mut flat = flat.into_iter();
     let by_variant = (0..scenario.variants.len()).map(|_| flat.by_ref().take(runs).collect()).collect();
     (by_variant, recording)
+}
+
+/// Swarms at least this large spread each step over the pool when there are fewer runs than
+/// workers; smaller ones gain less from it than the synchronisation costs.
+pub const IN_STEP_MIN_ROBOTS: usize = 20_000;
+
+/// How each run's steps are spread: a job with fewer (variant, run) units than workers and a
+/// large swarm uses the pool inside every step; any other job parallelises across runs only.
+/// The outputs are the same either way.
+pub fn step_parallelism<'p>(scenario: &Scenario, n_units: usize, pool: &'p rayon::ThreadPool) -> Parallelism<'p> {
+    let robots = scenario.variants.iter().map(|v| v.world.robots).max().unwrap_or(0);
+    if n_units < pool.current_num_threads() && robots >= IN_STEP_MIN_ROBOTS {
+        Parallelism::Pool(pool)
+    } else {
+        Parallelism::Sequential
+    }
 }
 
 fn print_report(scenario: &Scenario, summary: &Summary, written: &[PathBuf], threads: usize, seconds: f64) {

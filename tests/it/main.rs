@@ -4,4 +4,5 @@
 mod claims;
 mod cli;
 mod fidelity;
+mod parallel;
 mod replay;

@@ -58,6 +58,12 @@ impl Grid {
         (unsafe { c.to_int_unchecked::<i32>() }) as usize
     }
 
+    /// The included items' indices, cell by cell (row-major), ascending within a cell: a
+    /// permutation of the included items that puts neighbours near each other.
+    pub fn entries(&self) -> &[u32] {
+        &self.entries
+    }
+
     /// Bytes of heap the grid's buffers hold.
     pub fn heap_bytes(&self) -> usize {
         (self.cell_start.capacity() + self.entries.capacity() + self.item_cell.capacity() + self.cursor.capacity())

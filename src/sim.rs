@@ -50,7 +50,10 @@ pub enum Action {
     /// Gripping the puck with this index.
     Grip { puck_idx: usize },
     /// Moving forward along `heading_rad` by `distance_m`: approaching a puck or wandering.
-    Move { heading_rad: f64, distance_m: f64, wandering: bool },
+    /// `delta` is the displacement, and `clear_t` the fraction of it the wall allows when no
+    /// other robot can be in the way (`None` when one might be); both are worked out in the
+    /// sense phase, which can run in parallel, so that act, which cannot, does less.
+    Move { heading_rad: f64, distance_m: f64, wandering: bool, delta: Vec2, clear_t: Option<f64> },
 }
 
 /// How a step spreads its work: on the calling thread, or over a rayon pool's workers in
@@ -65,6 +68,35 @@ pub enum Parallelism<'p> {
 /// Robots per parallel work item: large enough that scheduling costs little, small enough
 /// that two workers share the load of a step evenly.
 const CHUNK_ROBOTS: usize = 2048;
+
+/// A slice that several threads write at distinct indices. It exists for the sense phase,
+/// which visits robots in grid order and so cannot split the buffers into chunks by index.
+struct Scatter<'s, T> {
+    ptr: *mut T,
+    len: usize,
+    _borrow: std::marker::PhantomData<&'s mut [T]>,
+}
+
+// SAFETY: a `Scatter` is only written through `write`, whose callers guarantee that no two
+// threads write the same index; `T: Send` lets the values cross threads.
+unsafe impl<T: Send> Sync for Scatter<'_, T> {}
+
+impl<'s, T> Scatter<'s, T> {
+    fn new(slice: &'s mut [T]) -> Scatter<'s, T> {
+        Scatter { ptr: slice.as_mut_ptr(), len: slice.len(), _borrow: std::marker::PhantomData }
+    }
+
+    /// Overwrites element `idx` (without dropping the old value, so only for `Copy`-like `T`).
+    ///
+    /// # Safety
+    /// No other thread may read or write element `idx` while the `Scatter` lives.
+    unsafe fn write(&self, idx: usize, value: T) {
+        // Invariant: writes stay inside the slice.
+        assert!(idx < self.len, "index {idx} outside a slice of {}", self.len);
+        // SAFETY: in bounds (asserted) and not aliased (the caller's guarantee).
+        unsafe { self.ptr.add(idx).write(value) };
+    }
+}
 
 /// An observing robot's camera buffers; one set per chunk, so that chunks can run at once.
 #[derive(Debug, Default)]
@@ -300,7 +332,7 @@ impl<'a, P: Policy> Sim<'a, P> {
     /// Advances the run by one step with the given parallelism.
     pub fn step_with(&mut self, parallelism: Parallelism<'_>) {
         self.begin_phase_if_due();
-        self.rebuild_grids();
+        self.rebuild_grids(parallelism);
         self.sense(parallelism);
         self.act();
         self.observe(parallelism);
@@ -343,13 +375,31 @@ impl<'a, P: Policy> Sim<'a, P> {
         self.present_by_colour[to.index()] += n_change;
     }
 
-    fn rebuild_grids(&mut self) {
-        self.robot_grid.rebuild(&self.robot_positions, |_| true);
-        let pucks = &self.pucks;
-        self.puck_grid.rebuild_with(pucks.len(), |puck_idx| pucks[puck_idx].present.then(|| pucks[puck_idx].position));
+    /// Rebuilds both grids; on a pool the two are built at once.
+    fn rebuild_grids(&mut self, parallelism: Parallelism<'_>) {
+        let (robot_grid, robot_positions) = (&mut self.robot_grid, &self.robot_positions);
+        let (puck_grid, pucks) = (&mut self.puck_grid, &self.pucks);
+        let mut rebuild_robots = || robot_grid.rebuild(robot_positions, |_| true);
+        let mut rebuild_pucks = || {
+            puck_grid.rebuild_with(pucks.len(), |puck_idx| pucks[puck_idx].present.then(|| pucks[puck_idx].position))
+        };
+        match parallelism {
+            Parallelism::Sequential => {
+                rebuild_robots();
+                rebuild_pucks();
+            }
+            Parallelism::Pool(pool) => {
+                pool.install(|| rayon::join(rebuild_robots, rebuild_pucks));
+            }
+        }
     }
 
     /// Sense: every robot picks its action from the world as it is at the start of the step.
+    ///
+    /// Robots are visited in the robot grid's cell order rather than by index: a robot's
+    /// action does not depend on the order, and neighbours in the grid read the same cells
+    /// and pucks, which keeps them in cache in large swarms (at a million robots, index order
+    /// cost twice as much per robot as at a thousand).
     fn sense(&mut self, parallelism: Parallelism<'_>) {
         let view = WorldView {
             body: &self.body,
@@ -362,27 +412,42 @@ impl<'a, P: Policy> Sim<'a, P> {
         let params = &self.variant.robot;
         let (seed, step, robots) = (self.seed, self.step, &self.robots[..]);
         let scratch = &mut self.scratch;
-        // Invariant: the per-robot buffers were sized for the swarm at set-up.
-        assert_eq!(scratch.actions.len(), robots.len());
-        let sense_chunk = |chunk_idx: usize, (actions, rngs): (&mut [Action], &mut [Rng])| {
-            let first = chunk_idx * CHUNK_ROBOTS;
-            for (offset, (action, rng)) in actions.iter_mut().zip(rngs.iter_mut()).enumerate() {
-                let robot_idx = first + offset;
-                *rng = seed.robot_step(step, robot_idx as u64);
-                *action = choose_action(&view, params, robot_idx, &robots[robot_idx], rng);
-            }
+        let order = self.robot_grid.entries();
+        // Invariant: the per-robot buffers were sized for the swarm at set-up, and the robot
+        // grid holds every robot once (it is rebuilt with every robot included), so `order` is
+        // a permutation of the robot indices.
+        assert!(scratch.actions.len() == robots.len() && order.len() == robots.len());
+        let sense_one = |robot_idx: usize| {
+            let mut rng = seed.robot_step(step, robot_idx as u64);
+            let action = choose_action(&view, params, robot_idx, &robots[robot_idx], &mut rng);
+            (action, rng)
         };
-        let chunks = scratch.actions.chunks_mut(CHUNK_ROBOTS).zip(scratch.rngs.chunks_mut(CHUNK_ROBOTS));
         match parallelism {
-            Parallelism::Sequential => chunks.enumerate().for_each(|(i, c)| sense_chunk(i, c)),
-            Parallelism::Pool(pool) => pool.install(|| {
-                scratch
-                    .actions
-                    .par_chunks_mut(CHUNK_ROBOTS)
-                    .zip(scratch.rngs.par_chunks_mut(CHUNK_ROBOTS))
-                    .enumerate()
-                    .for_each(|(i, c)| sense_chunk(i, c))
-            }),
+            Parallelism::Sequential => {
+                for &robot_idx in order {
+                    let robot_idx = robot_idx as usize;
+                    (scratch.actions[robot_idx], scratch.rngs[robot_idx]) = sense_one(robot_idx);
+                }
+            }
+            Parallelism::Pool(pool) => {
+                let actions = Scatter::new(&mut scratch.actions);
+                let rngs = Scatter::new(&mut scratch.rngs);
+                pool.install(|| {
+                    order.par_chunks(CHUNK_ROBOTS).for_each(|chunk| {
+                        for &robot_idx in chunk {
+                            let robot_idx = robot_idx as usize;
+                            let (action, rng) = sense_one(robot_idx);
+                            // SAFETY: `order` is a permutation (asserted above), so each index is
+                            // written by exactly one chunk, and nothing reads the buffers
+                            // until `pool.install` returns.
+                            unsafe {
+                                actions.write(robot_idx, action);
+                                rngs.write(robot_idx, rng);
+                            }
+                        }
+                    })
+                });
+            }
         }
     }
 
@@ -404,9 +469,9 @@ impl<'a, P: Policy> Sim<'a, P> {
                     robot.heading_rad = wrap_angle_rad(robot.heading_rad + delta_rad);
                 }
                 Action::Grip { puck_idx } => self.grip(robot_idx, puck_idx),
-                Action::Move { heading_rad, distance_m, wandering } => {
+                Action::Move { heading_rad, wandering, delta, clear_t, .. } => {
                     self.robots[robot_idx].heading_rad = heading_rad;
-                    moved = self.try_move(robot_idx, Vec2::from_angle(heading_rad) * distance_m);
+                    moved = self.try_move(robot_idx, delta, clear_t);
                     self.measures.wandering_steps += u64::from(wandering);
                 }
             }
@@ -442,23 +507,31 @@ impl<'a, P: Policy> Sim<'a, P> {
 
     /// Moves robot `robot_idx` by `delta`, shortened to keep it clear of every body and inside
     /// the wall. Returns whether it moved at all; a shortened or refused move counts as blocked.
-    fn try_move(&mut self, robot_idx: usize, delta: Vec2) -> bool {
+    /// `clear_t`, when the sense phase found no robot that could be in the way, is the wall's
+    /// fraction: every robot would then allow the whole move (exactly 1.0), so none is read.
+    fn try_move(&mut self, robot_idx: usize, delta: Vec2, clear_t: Option<f64>) -> bool {
         let body = &self.body;
         let from = self.robot_positions[robot_idx];
         let length = delta.length();
         if length == 0.0 {
             return false;
         }
-        let mut t = geometry::move_fraction_wall(from, delta, body.centre_limit_m);
-        let min_gap = 2.0 * body.robot_radius_m;
-        // Others may have moved up to one step since the grid was built.
-        let reach = min_gap + length + body.max_step_m;
-        let positions = &self.robot_positions;
-        self.robot_grid.for_each_near(from, reach, |other| {
-            if other != robot_idx {
-                t = t.min(geometry::move_fraction_disc(from, delta, positions[other], min_gap));
+        let mut t = match clear_t {
+            Some(t) => t,
+            None => {
+                let mut t = geometry::move_fraction_wall(from, delta, body.centre_limit_m);
+                let min_gap = 2.0 * body.robot_radius_m;
+                // Others may have moved up to one step since the grid was built.
+                let reach = min_gap + length + body.max_step_m;
+                let positions = &self.robot_positions;
+                self.robot_grid.for_each_near(from, reach, |other| {
+                    if other != robot_idx {
+                        t = t.min(geometry::move_fraction_disc(from, delta, positions[other], min_gap));
+                    }
+                });
+                t
             }
-        });
+        };
         if let Some(puck_radius_m) = body.obstacle_puck_radius_m {
             let task = self.robots[robot_idx].task;
             let pucks = &self.pucks;
@@ -693,22 +766,43 @@ pub fn choose_action(
     }
     let speed = noisy_speed(params, rng);
     let heading_noise_rad = rng::gaussian(rng, params.heading_noise_sd_deg).to_radians();
-    match sensor::nearest_puck_in_view_dir(view, position, heading_dir, robot.task) {
-        Some((puck_idx, d2)) => {
-            let bearing = (view.pucks[puck_idx].position - position).angle_rad();
-            Action::Move {
-                heading_rad: wrap_angle_rad(bearing + heading_noise_rad),
-                distance_m: speed.min(d2.sqrt()),
-                wandering: false,
+    let (heading_rad, distance_m, wandering) =
+        match sensor::nearest_puck_in_view_dir(view, position, heading_dir, robot.task) {
+            Some((puck_idx, d2)) => {
+                let bearing = (view.pucks[puck_idx].position - position).angle_rad();
+                (wrap_angle_rad(bearing + heading_noise_rad), speed.min(d2.sqrt()), false)
             }
-        }
-        None => Action::Move {
-            heading_rad: wrap_angle_rad(robot.heading_rad + heading_noise_rad),
-            distance_m: speed,
-            wandering: true,
-        },
-    }
+            None => (wrap_angle_rad(robot.heading_rad + heading_noise_rad), speed, true),
+        };
+    let delta = Vec2::from_angle(heading_rad) * distance_m;
+    let clear_t = clear_move_fraction(view, robot_idx, delta);
+    Action::Move { heading_rad, distance_m, wandering, delta, clear_t }
 }
+
+/// How much of `delta` robot `robot_idx` may move when no other robot can be in its way,
+/// reading the step-start positions: `None` if some robot, after moving its own full step
+/// first, could come within contact distance of the path; otherwise the wall's fraction,
+/// which is then the whole answer of the act phase's collision test (pucks as obstacles
+/// aside, which act still checks because grips change them during act).
+fn clear_move_fraction(view: &WorldView<'_>, robot_idx: usize, delta: Vec2) -> Option<f64> {
+    let body = view.body;
+    let from = view.robot_positions[robot_idx];
+    let length = delta.length();
+    if length == 0.0 {
+        return None;
+    }
+    // Farther than this, a robot's `move_fraction_disc` is a clamped root well above 1, that
+    // is exactly 1.0, wherever it moved in this step; the margin absorbs rounding.
+    let clear_m = 2.0 * body.robot_radius_m + length + body.max_step_m + MOVE_CLEAR_MARGIN_M;
+    let mut clear = true;
+    view.robot_grid.for_each_near(from, clear_m, |other| {
+        clear &= other == robot_idx || view.robot_positions[other].distance_squared(from) > clear_m * clear_m;
+    });
+    clear.then(|| geometry::move_fraction_wall(from, delta, body.centre_limit_m))
+}
+
+/// The slack of `clear_move_fraction`: far more than rounding, far less than a body.
+const MOVE_CLEAR_MARGIN_M: f64 = 1e-6;
 
 /// The speed actually driven: the commanded speed with relative Gaussian noise, kept within
 /// [0, 2 × commanded] (see `RobotParams::max_step_m`).

@@ -15,7 +15,7 @@ use forage::policy::BuiltinPolicy;
 use forage::record::Recording;
 use forage::rng::RunSeed;
 use forage::summary::{self, Summary};
-use forage::{Policy, RunResult, Scenario, Sim, Variant};
+use forage::{Parallelism, Policy, RunResult, Scenario, Sim, Variant};
 
 use super::interrupt::{self, Interrupted};
 use super::record::Target;
@@ -192,6 +192,7 @@ fn run_recorded(
     store: Option<&Path>,
 ) -> Result<(Vec<Vec<RunResult>>, Option<Recording>)> {
     let jobs = units::job_units(scenario);
+    let parallelism = step_parallelism(scenario, jobs.len(), pool);
     let keep_going = || !interrupt::requested();
     let flat: Vec<Option<(RunResult, Option<Recording>)>> = pool.install(|| {
         jobs.par_iter()
@@ -207,12 +208,20 @@ fn run_recorded(
                     // The recorded run is always run again: its recording is not in the store.
                     Some((target, every)) if target == (Target { variant_idx, run_idx }) => {
                         let mut recording = Recording::new(every, variant.total_steps());
-                        simulate_while(scenario, variant, &policy, seed, |sim| recording.record(sim), &keep_going)
-                            .map(|result| (result, Some(recording)))
+                        simulate_while(
+                            scenario,
+                            variant,
+                            &policy,
+                            seed,
+                            parallelism,
+                            |sim| recording.record(sim),
+                            &keep_going,
+                        )
+                        .map(|result| (result, Some(recording)))
                     }
                     _ => match store.and_then(|dir| units::load(dir, unit)) {
                         Some(result) => Some((result, None)),
-                        None => simulate_while(scenario, variant, &policy, seed, |_| {}, &keep_going)
+                        None => simulate_while(scenario, variant, &policy, seed, parallelism, |_| {}, &keep_going)
                             .map(|result| (result, None)),
                     },
                 };
@@ -265,6 +274,7 @@ fn simulate_while<P: Policy>(
     variant: &Variant,
     policy: &P,
     seed: RunSeed,
+    parallelism: Parallelism<'_>,
     mut on_step: impl FnMut(&Sim<'_, P>),
     keep_going: &dyn Fn() -> bool,
 ) -> Option<RunResult> {
@@ -277,11 +287,27 @@ fn simulate_while<P: Policy>(
         if !keep_going() {
             return None;
         }
-        sim.step();
+        sim.step_with(parallelism);
         steps.push(*sim.measures());
         on_step(&sim);
     }
     Some(RunResult { steps, robots: sim.tallies().to_vec() })
+}
+
+/// Swarms at least this large spread each step over the pool when there are fewer runs than
+/// workers; smaller ones gain less from it than the synchronisation costs.
+pub const IN_STEP_MIN_ROBOTS: usize = 20_000;
+
+/// How each run's steps are spread: a job with fewer (variant, run) units than workers and a
+/// large swarm uses the pool inside every step; any other job parallelises across runs only.
+/// The outputs are the same either way.
+pub fn step_parallelism<'p>(scenario: &Scenario, n_units: usize, pool: &'p rayon::ThreadPool) -> Parallelism<'p> {
+    let robots = scenario.variants.iter().map(|v| v.world.robots).max().unwrap_or(0);
+    if n_units < pool.current_num_threads() && robots >= IN_STEP_MIN_ROBOTS {
+        Parallelism::Pool(pool)
+    } else {
+        Parallelism::Sequential
+    }
 }
 
 fn print_report(scenario: &Scenario, summary: &Summary, written: &[PathBuf], threads: usize, seconds: f64) {
@@ -311,10 +337,10 @@ mod tests {
         for variant in &scenario.variants {
             let policy = BuiltinPolicy::from_spec(variant.policy);
             let seed = RunSeed::for_run(scenario.seed, 3);
-            let full = simulate_while(&scenario, variant, &policy, seed, |_| {}, &|| true);
+            let full = simulate_while(&scenario, variant, &policy, seed, Parallelism::Sequential, |_| {}, &|| true);
             assert_eq!(full, Some(forage::simulate(&scenario, variant, &policy, seed)));
             let calls = std::cell::Cell::new(0);
-            let stopped = simulate_while(&scenario, variant, &policy, seed, |_| {}, &|| {
+            let stopped = simulate_while(&scenario, variant, &policy, seed, Parallelism::Sequential, |_| {}, &|| {
                 calls.set(calls.get() + 1);
                 calls.get() < 10
             });

@@ -6,6 +6,7 @@ mod cli;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    restore_sigpipe();
     let args = cli::Args::parse_or_exit();
     match cli::execute(args) {
         Ok(()) => ExitCode::SUCCESS,
@@ -19,5 +20,16 @@ fn main() -> ExitCode {
             }
             ExitCode::from(code)
         }
+    }
+}
+
+/// Rust ignores SIGPIPE, so printing into a closed pipe (`forage run | head`) would panic;
+/// like other command-line tools, forage ends quietly instead when its reader goes away.
+fn restore_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: setting a signal's disposition to its default at start-up, before any thread
+    // exists, has no precondition.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }

@@ -847,19 +847,39 @@ pub fn simulate_with_in<P: Policy>(
     policy: &P,
     seed: RunSeed,
     parallelism: Parallelism<'_>,
-    mut on_step: impl FnMut(&Sim<'_, P>),
+    on_step: impl FnMut(&Sim<'_, P>),
 ) -> RunResult {
+    // Invariant: a run that is always told to go on finishes.
+    simulate_while(scenario, variant, policy, seed, parallelism, on_step, &|| true)
+        .expect("a run told to go on finishes")
+}
+
+/// `simulate_with_in` that asks `keep_going` before every step and gives up (`None`) when it
+/// says no, so that a caller can stop a long run within a step (the binary's Ctrl-C). A run
+/// that is not stopped is the same as `simulate_with_in`'s, step for step.
+pub fn simulate_while<P: Policy>(
+    scenario: &Scenario,
+    variant: &Variant,
+    policy: &P,
+    seed: RunSeed,
+    parallelism: Parallelism<'_>,
+    mut on_step: impl FnMut(&Sim<'_, P>),
+    keep_going: &dyn Fn() -> bool,
+) -> Option<RunResult> {
     let mut sim = Sim::new(scenario, variant, policy, seed);
     let total = variant.total_steps();
     let mut steps = Vec::with_capacity(total as usize + 1);
     steps.push(*sim.measures());
     on_step(&sim);
     for _ in 0..total {
+        if !keep_going() {
+            return None;
+        }
         sim.step_with(parallelism);
         steps.push(*sim.measures());
         on_step(&sim);
     }
-    RunResult { steps, robots: sim.tallies().to_vec() }
+    Some(RunResult { steps, robots: sim.tallies().to_vec() })
 }
 
 #[cfg(test)]

@@ -14,8 +14,9 @@ use rayon::prelude::*;
 use forage::policy::BuiltinPolicy;
 use forage::record::Recording;
 use forage::rng::RunSeed;
+use forage::sim::simulate_while;
 use forage::summary::{self, Summary};
-use forage::{Parallelism, Policy, RunResult, Scenario, Sim, Variant};
+use forage::{Parallelism, RunResult, Scenario};
 
 use super::interrupt::{self, Interrupted};
 use super::record::Target;
@@ -265,33 +266,6 @@ fn run_recorded(
     let mut flat = flat.into_iter();
     let by_variant = (0..scenario.variants.len()).map(|_| flat.by_ref().take(runs).collect()).collect();
     Ok((by_variant, recording))
-}
-
-/// `forage::simulate_with` that checks `keep_going` before every step and gives up (`None`)
-/// when it says no, so that Ctrl-C stops a long run within a step. Same steps, same result.
-fn simulate_while<P: Policy>(
-    scenario: &Scenario,
-    variant: &Variant,
-    policy: &P,
-    seed: RunSeed,
-    parallelism: Parallelism<'_>,
-    mut on_step: impl FnMut(&Sim<'_, P>),
-    keep_going: &dyn Fn() -> bool,
-) -> Option<RunResult> {
-    let mut sim = Sim::new(scenario, variant, policy, seed);
-    let total = variant.total_steps();
-    let mut steps = Vec::with_capacity(total as usize + 1);
-    steps.push(*sim.measures());
-    on_step(&sim);
-    for _ in 0..total {
-        if !keep_going() {
-            return None;
-        }
-        sim.step_with(parallelism);
-        steps.push(*sim.measures());
-        on_step(&sim);
-    }
-    Some(RunResult { steps, robots: sim.tallies().to_vec() })
 }
 
 /// Swarms at least this large spread each step over the pool when there are fewer runs than

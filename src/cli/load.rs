@@ -34,64 +34,29 @@ pub fn load_job(dir: &Path) -> Result<(Scenario, Vec<Vec<RunResult>>)> {
                 .collect()
         })
         .collect();
-    let variant_idx = |name: &str| scenario.variants.iter().position(|v| v.name == name);
-
-    let path = dir.join(TIMESERIES_FILE);
-    let mut reader = csv::Reader::from_path(&path).with_context(|| format!("cannot read {}", path.display()))?;
-    for (line, record) in reader.records().enumerate() {
-        let record = record.with_context(|| format!("{}: bad CSV", path.display()))?;
-        let field = |i: usize| record.get(i).unwrap_or("");
-        let int = |i: usize| {
-            field(i)
-                .parse::<u64>()
-                .with_context(|| format!("{}:{}: column {} is not a count", path.display(), line + 2, i + 1))
-        };
-        let Some(v) = variant_idx(field(0)) else {
-            bail!("{}:{}: unknown variant {:?}", path.display(), line + 2, field(0))
-        };
-        let run = int(1)? as usize;
-        let Some(result) = results[v].get_mut(run) else {
-            bail!("{}:{}: run {run} out of range", path.display(), line + 2)
-        };
+    for_each_row(&dir.join(TIMESERIES_FILE), &scenario, &mut results, |row, result| {
         result.steps.push(StepMeasures {
-            step: int(2)?,
-            red_robots: int(3)? as u32,
-            foraged: [int(4)?, int(5)?],
-            switches_to: [int(6)?, int(7)?],
-            red_puck_fraction: field(8)
-                .parse()
-                .with_context(|| format!("{}:{}: bad red_puck_fraction", path.display(), line + 2))?,
-            wandering_steps: int(9)?,
-            blocked: int(10)?,
-            decisions: int(11)?,
+            step: row.count(2)?,
+            red_robots: row.count(3)? as u32,
+            foraged: [row.count(4)?, row.count(5)?],
+            switches_to: [row.count(6)?, row.count(7)?],
+            red_puck_fraction: row.number(8)?,
+            wandering_steps: row.count(9)?,
+            blocked: row.count(10)?,
+            decisions: row.count(11)?,
             // Not written to the file; only the energy total in summary.json needs it.
             moving_steps: 0,
         });
-    }
-
-    let path = dir.join(ROBOTS_FILE);
-    let mut reader = csv::Reader::from_path(&path).with_context(|| format!("cannot read {}", path.display()))?;
-    for (line, record) in reader.records().enumerate() {
-        let record = record.with_context(|| format!("{}: bad CSV", path.display()))?;
-        let field = |i: usize| record.get(i).unwrap_or("");
-        let int = |i: usize| {
-            field(i)
-                .parse::<u64>()
-                .with_context(|| format!("{}:{}: column {} is not a count", path.display(), line + 2, i + 1))
-        };
-        let Some(v) = variant_idx(field(0)) else {
-            bail!("{}:{}: unknown variant {:?}", path.display(), line + 2, field(0))
-        };
-        let run = int(1)? as usize;
-        let Some(result) = results[v].get_mut(run) else {
-            bail!("{}:{}: run {run} out of range", path.display(), line + 2)
-        };
+        Ok(())
+    })?;
+    for_each_row(&dir.join(ROBOTS_FILE), &scenario, &mut results, |row, result| {
         result.robots.push(RobotTally {
-            theta_red: field(3).parse().with_context(|| format!("{}:{}: bad theta_red", path.display(), line + 2))?,
-            foraged: [int(4)?, int(5)?],
-            switches_to: [int(6)?, int(7)?],
+            theta_red: row.number(3)?,
+            foraged: [row.count(4)?, row.count(5)?],
+            switches_to: [row.count(6)?, row.count(7)?],
         });
-    }
+        Ok(())
+    })?;
     for (variant, runs) in scenario.variants.iter().zip(&results) {
         for (run_idx, run) in runs.iter().enumerate() {
             if run.steps.len() as u64 != variant.total_steps() + 1 || run.robots.len() != variant.world.robots {
@@ -100,4 +65,54 @@ pub fn load_job(dir: &Path) -> Result<(Scenario, Vec<Vec<RunResult>>)> {
         }
     }
     Ok((scenario, results))
+}
+
+/// One CSV row, whose errors name the file, the line and the column.
+struct Row<'a> {
+    path: &'a Path,
+    line: usize,
+    record: &'a csv::StringRecord,
+}
+
+impl Row<'_> {
+    fn field(&self, i: usize) -> &str {
+        self.record.get(i).unwrap_or("")
+    }
+
+    fn count(&self, i: usize) -> Result<u64> {
+        self.field(i)
+            .parse()
+            .with_context(|| format!("{}:{}: column {} is not a count", self.path.display(), self.line, i + 1))
+    }
+
+    fn number(&self, i: usize) -> Result<f64> {
+        self.field(i)
+            .parse()
+            .with_context(|| format!("{}:{}: column {} is not a number", self.path.display(), self.line, i + 1))
+    }
+}
+
+/// Reads the CSV file at `path`, whose rows start with `variant,run`, and hands each row to
+/// `fill` with the result of its run.
+fn for_each_row(
+    path: &Path,
+    scenario: &Scenario,
+    results: &mut [Vec<RunResult>],
+    mut fill: impl FnMut(&Row<'_>, &mut RunResult) -> Result<()>,
+) -> Result<()> {
+    let mut reader = csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    for (idx, record) in reader.records().enumerate() {
+        let record = record.with_context(|| format!("{}: bad CSV", path.display()))?;
+        // Line 1 is the header.
+        let row = Row { path, line: idx + 2, record: &record };
+        let Some(v) = scenario.variants.iter().position(|v| v.name == row.field(0)) else {
+            bail!("{}:{}: unknown variant {:?}", path.display(), row.line, row.field(0))
+        };
+        let run = row.count(1)? as usize;
+        let Some(result) = results[v].get_mut(run) else {
+            bail!("{}:{}: run {run} out of range", path.display(), row.line)
+        };
+        fill(&row, result)?;
+    }
+    Ok(())
 }

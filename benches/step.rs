@@ -2,7 +2,7 @@
 //! 1,000 and 100,000 robots per policy, sequential and, for the large swarm, on a 2-thread
 //! pool. `forage bench` prints the README's table without this harness.
 
-use forage::builtin;
+use forage::experiment::builtin;
 use forage::policy::BuiltinPolicy;
 use forage::rng::RunSeed;
 use forage::sim::Sim;

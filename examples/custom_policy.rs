@@ -4,12 +4,13 @@
 //! demand for the other task beats its threshold by more than `margin`. Run it with
 //! `cargo run --release --example custom_policy`.
 
-use forage::history::history_estimate;
+use forage::policy::history::history_estimate;
 use forage::policy::{BuiltinPolicy, Observation, Policy};
 use forage::rng::{Rng, RunSeed};
-use forage::scenario::{TaskIdx, Weights};
-use forage::summary::Stat;
-use forage::{builtin, simulate};
+use forage::model::scenario::{TaskIdx, Weights};
+use forage::experiment::summary::Stat;
+use forage::experiment::builtin;
+use forage::simulate;
 
 /// History1 with a dead band of `margin` around each threshold.
 struct Hysteresis {

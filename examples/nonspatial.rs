@@ -3,11 +3,11 @@
 //! its spread and the switch rate of History1, History2 and the stochastic policy, beside
 //! the mean-field prediction. `cargo run --release --example nonspatial`.
 
-use forage::meanfield::history1_red_share;
-use forage::nonspatial::{self, NonSpatial};
+use forage::experiment::meanfield::history1_red_share;
+use forage::experiment::nonspatial::{self, NonSpatial};
 use forage::policy::{History1, History2, Policy, Stochastic};
 use forage::rng::RunSeed;
-use forage::scenario::{ThresholdScheme, Weights};
+use forage::model::scenario::{ThresholdScheme, Weights};
 
 fn row<P: Policy>(name: &str, policy: &P, p: f64) {
     let settings = NonSpatial {

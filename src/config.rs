@@ -9,8 +9,8 @@ use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
-use crate::placement;
-use crate::scenario::{
+use crate::world::placement;
+use crate::model::scenario::{
     EnergyParams, Phase, PolicySpec, RatioHistory, RatioSwitch, RobotParams, Scenario, Sweep, SweepPoint, SweepValue,
     ThresholdScheme, Variant, VisionClock, Weights, WorldParams,
 };

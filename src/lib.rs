@@ -21,27 +21,18 @@
 //! assert_eq!(result.steps.len(), 51);
 //! ```
 
-pub mod builtin;
-pub mod claims;
 pub mod config;
-pub mod geometry;
-pub mod grid;
-pub mod history;
-pub mod meanfield;
-pub mod measure;
-pub mod nonspatial;
-pub mod placement;
+pub mod experiment;
+pub mod model;
 pub mod policy;
 pub mod record;
 pub mod rng;
-pub mod scenario;
-pub mod sensor;
+pub mod robot;
 pub mod sim;
-pub mod summary;
-pub mod threshold;
+pub mod world;
 
 pub use config::ScenarioError;
-pub use measure::{RobotTally, RunResult, StepMeasures};
+pub use model::measure::{RobotTally, RunResult, StepMeasures};
+pub use model::scenario::{Scenario, TaskIdx, Variant};
 pub use policy::{Observation, Policy};
-pub use scenario::{Scenario, TaskIdx, Variant};
-pub use sim::{Parallelism, Sim, simulate, simulate_in, simulate_with, simulate_with_in};
+pub use sim::{Parallelism, RunOptions, Sim, simulate};

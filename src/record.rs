@@ -3,15 +3,15 @@
 //! histories at each observation, and the measures of every step.
 //!
 //! `Recording::record` reads a `Sim` after set-up and after every step (see
-//! `sim::simulate_with`); it only reads, so a recorded run is the same run. Encoding the
+//! the `on_step` observer of `sim::run`); it only reads, so a recorded run is the same run. Encoding the
 //! recording into a file is the binary's business.
 
-use crate::geometry::Vec2;
-use crate::history::history_estimate;
-use crate::measure::StepMeasures;
+use crate::world::geometry::Vec2;
+use crate::policy::history::history_estimate;
+use crate::model::measure::StepMeasures;
 use crate::policy::Policy;
-use crate::scenario::{PolicySpec, TaskIdx, Weights};
-use crate::sensor::Puck;
+use crate::model::scenario::{PolicySpec, TaskIdx, Weights};
+use crate::world::sensor::Puck;
 use crate::sim::{Action, Sim};
 
 /// What a robot did in the step that led to a frame.
@@ -206,17 +206,29 @@ mod tests {
     use crate::config;
     use crate::policy::BuiltinPolicy;
     use crate::rng::RunSeed;
-    use crate::sim::{simulate, simulate_with};
+    use crate::sim::{RunOptions, run, simulate};
 
     const TEXT: &str = "[world]\nrobots = 12\npucks = 30\n[[phase]]\nsteps = 60\nred_fraction = 0.3\n\
                         [[phase]]\nsteps = 45\nred_fraction = 0.8\n[[variant]]\npolicy = \"history1\"\n";
+
+    /// Run 4 of `variant` with every step recorded into `recording`.
+    fn record_run(
+        s: &crate::Scenario,
+        variant: &crate::Variant,
+        policy: &BuiltinPolicy,
+        recording: &mut Recording,
+    ) -> crate::RunResult {
+        let mut on_step = |sim: &Sim<'_, BuiltinPolicy>| recording.record(sim);
+        let options = RunOptions { on_step: Some(&mut on_step), ..RunOptions::default() };
+        run(s, variant, policy, RunSeed(4), options).unwrap()
+    }
 
     fn recorded(every: u64) -> (crate::Scenario, Recording) {
         let s = config::parse(TEXT, "test").unwrap();
         let variant = &s.variants[0];
         let policy = BuiltinPolicy::from_spec(variant.policy);
         let mut recording = Recording::new(every, s.total_steps());
-        simulate_with(&s, variant, &policy, RunSeed(4), |sim| recording.record(sim));
+        record_run(&s, variant, &policy, &mut recording);
         (s, recording)
     }
 
@@ -226,7 +238,7 @@ mod tests {
         let variant = &s.variants[0];
         let policy = BuiltinPolicy::from_spec(variant.policy);
         let mut recording = Recording::new(1, s.total_steps());
-        let with = simulate_with(&s, variant, &policy, RunSeed(4), |sim| recording.record(sim));
+        let with = record_run(&s, variant, &policy, &mut recording);
         assert_eq!(with, simulate(&s, variant, &policy, RunSeed(4)));
         assert_eq!(recording.measures, with.steps);
     }
@@ -253,11 +265,12 @@ mod tests {
         let mut recording = Recording::new(7, s.total_steps());
         let mut final_pucks = Vec::new();
         let mut final_histories = Vec::new();
-        simulate_with(&s, variant, &policy, RunSeed(4), |sim| {
+        let mut on_step = |sim: &Sim<'_, BuiltinPolicy>| {
             recording.record(sim);
             final_pucks = sim.pucks().to_vec();
             final_histories = sim.robots().iter().map(|r| r.history.iter().collect::<Vec<_>>()).collect();
-        });
+        };
+        run(&s, variant, &policy, RunSeed(4), RunOptions { on_step: Some(&mut on_step), ..RunOptions::default() });
         let initial = recording.puck_events.iter().filter(|e| e.step == 0).count();
         assert_eq!(initial, 30);
         let mut pucks = vec![None; 30];

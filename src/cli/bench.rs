@@ -6,15 +6,16 @@
 use std::time::Instant;
 
 use anyhow::Result;
-use indicatif::ProgressBar;
 
-use forage::builtin;
+use forage::experiment::builtin;
 use forage::policy::BuiltinPolicy;
 use forage::rng::RunSeed;
 use forage::sim::Sim;
 
-use super::run::{default_threads, run_all, thread_pool};
-use super::{BenchArgs, UsageError};
+use crate::cli::UsageError;
+use crate::cli::args::BenchArgs;
+use crate::cli::job::interrupt::{self, Interrupted};
+use crate::cli::job::{default_threads, thread_pool};
 
 /// The policies of the throughput table, by their scenario names.
 const POLICIES: [&str; 5] = ["history1", "history2", "ratio", "stochastic", "fixed"];
@@ -70,12 +71,14 @@ pub fn execute_bench(args: &BenchArgs) -> Result<()> {
             for _ in 0..args.repeat {
                 let started = Instant::now();
                 for _ in 0..steps {
+                    stop_if_interrupted()?;
                     sim.step();
                 }
                 sequential_s = sequential_s.min(started.elapsed().as_secs_f64());
                 if robots >= PARALLEL_MIN_ROBOTS && threads > 1 {
                     let started = Instant::now();
                     for _ in 0..steps {
+                        stop_if_interrupted()?;
                         sim.step_parallel(&pool);
                     }
                     parallel_s = parallel_s.min(started.elapsed().as_secs_f64());
@@ -113,7 +116,7 @@ pub fn execute_bench(args: &BenchArgs) -> Result<()> {
             let mut best_s = f64::INFINITY;
             for _ in 0..args.repeat {
                 let started = Instant::now();
-                let results = run_all(&fig3, &job_pool, &ProgressBar::hidden());
+                let results = forage::experiment::job::run_all(&fig3, &job_pool);
                 best_s = best_s.min(started.elapsed().as_secs_f64());
                 drop(results);
             }
@@ -148,4 +151,12 @@ fn peak_resident_kb() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
     line.split_whitespace().nth(1)?.parse().ok()
+}
+
+/// Ctrl-C ends a benchmark between two steps; it keeps nothing, so there is nothing to resume.
+fn stop_if_interrupted() -> Result<()> {
+    if interrupt::requested() {
+        return Err(Interrupted("interrupted: the benchmark stopped; the tables above are complete".into()).into());
+    }
+    Ok(())
 }

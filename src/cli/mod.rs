@@ -1,236 +1,20 @@
-//! Command-line arguments and the dispatch to each subcommand.
+//! The imperative shell: the dispatch of each subcommand, and how an error becomes a message
+//! and an exit code (0 done, 1 failed, 2 bad usage or input, 130 interrupted).
 
+mod args;
 mod bench;
-mod guard;
-pub mod interrupt;
-mod load;
+mod job;
+mod merge;
 mod output;
-mod plot;
-mod raster;
-mod record;
+mod replay;
 mod reproduce;
 mod run;
-mod shard;
 mod slurm;
 mod source;
-mod table;
-mod units;
-mod view;
 
-use std::path::PathBuf;
-
-use clap::{Parser, Subcommand};
-
-pub use run::execute_run;
-
-/// Simulate division of labour in robot swarms (Lee & Kim 2017): robots forage red and green
-/// pucks and choose their task from a history of what they saw.
-#[derive(Debug, Parser)]
-#[command(name = "forage", version, about, long_about = None)]
-pub struct Args {
-    #[command(subcommand)]
-    pub command: Command,
-}
-
-#[derive(Debug, Subcommand)]
-pub enum Command {
-    /// Run a scenario: every variant, every run; write the outputs and print a summary table.
-    Run(RunArgs),
-    /// List the built-in scenarios.
-    Scenarios,
-    /// Print a scenario's full TOML, every default spelled out, ready to copy and edit.
-    Show {
-        /// A built-in name (see `forage scenarios`) or a path to a .toml file.
-        scenario: String,
-    },
-    /// Run the paper's experiments (all, or those named), draw their figures and write
-    /// REPRODUCTION.md with each claim, its numbers and a computed verdict.
-    Reproduce(ReproduceArgs),
-    /// Merge shard folders (`forage run --shard`) into the usual outputs, byte-identical to
-    /// running the whole job on one machine.
-    Merge {
-        /// The output folder to write.
-        out: PathBuf,
-        /// The shard folders, in any order.
-        shards: Vec<PathBuf>,
-        /// Print only errors.
-        #[arg(long, short)]
-        quiet: bool,
-    },
-    /// Write sbatch scripts that run a job as a Slurm job array (one shard per task) and a
-    /// merge job after it; with --submit, submit both.
-    Slurm(SlurmArgs),
-    /// Redraw the figures of a finished output folder without rerunning.
-    Plot {
-        /// An output folder written by `forage run`.
-        dir: PathBuf,
-    },
-    /// Write DIR/replay.html, a self-contained replay of the run recorded in DIR
-    /// (`forage run --record`); optionally also an animated GIF or PNG frames of it.
-    View(ViewArgs),
-    /// Measure throughput (robot-steps per second) from 20 to a million robots, fig3's job
-    /// time on 1 and N threads, and the memory per robot; prints tables with wall-clock
-    /// figures (the only command that does).
-    Bench(BenchArgs),
-}
-
-#[derive(Debug, clap::Args)]
-pub struct BenchArgs {
-    /// Swarm sizes of the throughput table, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "20,1000,10000,100000,1000000",
-          value_parser = clap::value_parser!(u64).range(1..=10_000_000))]
-    pub sizes: Vec<u64>,
-    /// Steps timed per size (default: about four million robot-steps, 10 to 3000 steps).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
-    pub steps: Option<u64>,
-    /// Policies of the throughput and memory tables, comma-separated (default: all five).
-    #[arg(long, value_delimiter = ',')]
-    pub policies: Option<Vec<String>>,
-    /// Worker threads of the parallel columns and of fig3's second row. Default: one per core.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
-    pub threads: Option<u64>,
-    /// Time every figure this many times and keep the best.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=100))]
-    pub repeat: u64,
-    /// Skip the fig3 whole-job timing.
-    #[arg(long)]
-    pub no_fig3: bool,
-    /// Swarm size of the memory table.
-    #[arg(long, default_value_t = 100_000, value_parser = clap::value_parser!(u64).range(1..=10_000_000))]
-    pub memory_robots: u64,
-}
-
-#[derive(Debug, clap::Args)]
-pub struct ViewArgs {
-    /// An output folder holding a recording.json.
-    pub dir: PathBuf,
-    /// Also render the replay to this animated GIF.
-    #[arg(long)]
-    pub gif: Option<PathBuf>,
-    /// Also render the replay to PNG frames in this folder (frame-00000.png, ...).
-    #[arg(long)]
-    pub frames: Option<PathBuf>,
-    /// For --gif and --frames: draw every Nth recorded frame. Default: at most 300 frames.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
-    pub stride: Option<u64>,
-    /// For --gif: hundredths of a second per frame.
-    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u16).range(1..))]
-    pub delay: u16,
-}
-
-#[derive(Debug, clap::Args)]
-pub struct RunArgs {
-    /// A built-in name (see `forage scenarios`) or a path to a .toml file.
-    #[arg(default_value = "fig3")]
-    pub scenario: String,
-    /// Number of runs per variant (overrides the scenario's `runs`).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
-    pub runs: Option<u64>,
-    /// Seed of the job (overrides the scenario's `seed`).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(0..=i64::MAX as u64))]
-    pub seed: Option<u64>,
-    /// Worker threads; runs execute in parallel. Default: one per core.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
-    pub threads: Option<u64>,
-    /// Output folder. Default: forage-out/<scenario name>/.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// No progress bar and no table; only errors.
-    #[arg(long, short)]
-    pub quiet: bool,
-    /// Run only the I-th of N cost-balanced slices of the job's (variant, run) units into a
-    /// shard folder, for `forage merge` (see `forage slurm`).
-    #[arg(long, value_name = "I/N", conflicts_with = "record")]
-    pub shard: Option<String>,
-    /// Record one run's trajectory into recording.json: VARIANT:RUN (runs count from 0),
-    /// VARIANT (its run 0), or nothing (the first variant's run 0).
-    #[arg(long, value_name = "VARIANT:RUN", num_args = 0..=1, default_missing_value = "")]
-    pub record: Option<String>,
-    /// Keep the robots' positions every N steps only (pucks, histories and measures are kept
-    /// for every step).
-    #[arg(long, value_name = "N", requires = "record", value_parser = clap::value_parser!(u64).range(1..))]
-    pub record_every: Option<u64>,
-    /// With --record: also write replay.html (as `forage view`) and print its path.
-    #[arg(long, requires = "record")]
-    pub view: bool,
-    /// Go on with the job an interrupted run of the same command left in the output folder:
-    /// runs already finished (kept in OUT/units/) are not run again.
-    #[arg(long)]
-    pub resume: bool,
-    /// Refuse to start when the outputs (timeseries.csv and robots.csv) would exceed this many GB.
-    #[arg(long, value_name = "GB", default_value_t = guard::DEFAULT_MAX_OUTPUT_GB, value_parser = positive_gb)]
-    pub max_output_gb: f64,
-    /// Refuse to start when the job would need more than this many GB of memory.
-    #[arg(long, value_name = "GB", default_value_t = guard::DEFAULT_MAX_MEMORY_GB, value_parser = positive_gb)]
-    pub max_memory_gb: f64,
-    /// Start even when the output or memory estimate exceeds its limit.
-    #[arg(long)]
-    pub force: bool,
-}
-
-/// A limit in GB: a finite number above 0.
-fn positive_gb(text: &str) -> Result<f64, String> {
-    match text.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!("expected a number of GB above 0, found `{text}`")),
-    }
-}
-
-#[derive(Debug, clap::Args)]
-pub struct SlurmArgs {
-    /// A built-in name (see `forage scenarios`) or a path to a .toml file.
-    pub scenario: String,
-    /// Number of array tasks (shards).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000))]
-    pub tasks: u64,
-    /// Slurm partition (sbatch --partition).
-    #[arg(long)]
-    pub partition: Option<String>,
-    /// Time limit per task (sbatch --time, e.g. 01:00:00).
-    #[arg(long)]
-    pub time: Option<String>,
-    /// CPUs per task; each task runs its shard on that many threads.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1024))]
-    pub cpus_per_task: u64,
-    /// Runs per variant (overrides the scenario's `runs`).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
-    pub runs: Option<u64>,
-    /// Seed of the job (overrides the scenario's `seed`).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(0..=i64::MAX as u64))]
-    pub seed: Option<u64>,
-    /// The merged output folder (default forage-out/<scenario name>/); scripts, shards and logs
-    /// go into its slurm/ subfolder. It must be on a file system every node sees.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Submit the array and the merge job with sbatch and print their ids.
-    #[arg(long)]
-    pub submit: bool,
-}
-
-#[derive(Debug, clap::Args)]
-pub struct ReproduceArgs {
-    /// Experiment ids (fig3 … fig15, switch-cost, ablation); none: all of them.
-    pub ids: Vec<String>,
-    /// Runs per variant (overrides the paper's 20, for a quick look).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
-    pub runs: Option<u64>,
-    /// Worker threads. Default: one per core.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
-    pub threads: Option<u64>,
-    /// Output folder. Default: forage-out/reproduce/.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// No progress bar and no verdict list; only errors.
-    #[arg(long, short)]
-    pub quiet: bool,
-}
-
-impl Args {
-    /// Parses the command line; bad usage prints clap's message and exits with code 2.
-    pub fn parse_or_exit() -> Args {
-        Args::parse()
-    }
-}
+pub use args::Args;
+use args::Command;
+pub use job::interrupt;
 
 /// An error in what the user asked for (arguments or scenario): exit code 2.
 #[derive(Debug)]
@@ -245,17 +29,17 @@ impl std::fmt::Display for UsageError {
 impl std::error::Error for UsageError {}
 
 pub fn execute(args: Args) -> anyhow::Result<()> {
-    if matches!(args.command, Command::Run(_) | Command::Reproduce(_)) {
+    if matches!(args.command, Command::Run(_) | Command::Reproduce(_) | Command::Merge(_) | Command::Bench(_)) {
         interrupt::install();
     }
     match args.command {
-        Command::Run(run_args) => execute_run(&run_args),
+        Command::Run(run_args) => run::execute_run(&run_args),
         Command::Reproduce(reproduce_args) => reproduce::execute_reproduce(&reproduce_args),
-        Command::Merge { out, shards, quiet } => shard::merge(&out, &shards, quiet),
+        Command::Merge(merge_args) => merge::merge(&merge_args.out, &merge_args.shards, merge_args.quiet),
         Command::Slurm(slurm_args) => slurm::execute_slurm(&slurm_args),
         Command::Scenarios => {
-            for name in forage::builtin::names() {
-                let description = match forage::builtin::load(name) {
+            for name in forage::experiment::builtin::names() {
+                let description = match forage::experiment::builtin::load(name) {
                     Some(Ok(s)) => s.description,
                     _ => String::from("(does not parse)"),
                 };
@@ -264,9 +48,11 @@ pub fn execute(args: Args) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Plot { dir } => {
-            let (scenario, results) = load::load_job(&dir)?;
-            let summary = forage::summary::summarise(&scenario, &results);
-            for path in plot::draw_all(&dir, &scenario, &results, &summary)? {
+            let (scenario, results) = output::load::load_job(&dir)?;
+            let summary = forage::experiment::summary::summarise(&scenario, &results);
+            let mut staged = output::Staged::new(&dir);
+            output::plot::draw_all(&mut staged, &scenario, &results, &summary)?;
+            for path in staged.commit()? {
                 println!("wrote {}", path.display());
             }
             Ok(())
@@ -276,7 +62,7 @@ pub fn execute(args: Args) -> anyhow::Result<()> {
             print!("{}", source::annotated_toml(&loaded));
             Ok(())
         }
-        Command::View(view_args) => view::execute_view(&view_args),
+        Command::View(view_args) => replay::view::execute_view(&view_args),
         Command::Bench(bench_args) => bench::execute_bench(&bench_args),
     }
 }

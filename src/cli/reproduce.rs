@@ -1,6 +1,7 @@
 //! `forage reproduce`: runs the paper's experiments, draws their figures, and writes
 //! `REPRODUCTION.md` with each claim, the numbers behind it and a computed verdict, plus the
-//! table of interpretation ablations.
+//! table of interpretation ablations. Each experiment is a job of the common runtime, with its
+//! own unit store in `OUT/<id>/units/`, so Ctrl-C loses no finished run and `--resume` goes on.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -8,12 +9,16 @@ use std::time::Instant;
 
 use anyhow::Result;
 
-use forage::claims::{self, Assessment, EXPERIMENTS, Outcome};
-use forage::summary::Summary;
-use forage::{RunResult, Scenario, builtin};
+use forage::experiment::builtin;
+use forage::experiment::claims::{self, Assessment, EXPERIMENTS, Outcome};
+use forage::experiment::job;
+use forage::experiment::summary::Summary;
+use forage::{RunResult, Scenario};
 
-use super::run::{default_threads, progress_bar, run_all, thread_pool, write_job};
-use super::{ReproduceArgs, UsageError, output};
+use crate::cli::args::ReproduceArgs;
+use crate::cli::job::interrupt::{self, Interrupted};
+use crate::cli::job::{self as runtime, guard, store};
+use crate::cli::{UsageError, output};
 
 /// The ablation is not a claim of the paper; it is run and tabulated after the experiments.
 const ABLATION: &str = "ablation";
@@ -51,34 +56,45 @@ pub fn execute_reproduce(args: &ReproduceArgs) -> Result<()> {
         let name = EXPERIMENTS.iter().find(|e| e.id == *id).map_or(*id, |e| e.scenario);
         // Invariant: every experiment names a built-in (tested in claims).
         let mut scenario = builtin::load(name).expect("experiments name built-ins")?;
-        if let Some(runs) = args.runs {
-            scenario.runs = runs;
-        }
+        args.job.apply(&mut scenario);
         scenarios.push((id.to_string(), scenario));
     }
-    let out_dir = args.out.clone().unwrap_or_else(|| PathBuf::from("forage-out/reproduce"));
+    let out_dir = args.job.out.clone().unwrap_or_else(|| PathBuf::from("forage-out/reproduce"));
+    let threads = runtime::default_threads(args.job.threads);
+    if !args.guards.force {
+        for (_, scenario) in &scenarios {
+            guard::check(scenario, threads, args.guards.max_output_gb, args.guards.max_memory_gb)?;
+        }
+    }
     std::fs::create_dir_all(&out_dir).map_err(|e| UsageError(format!("cannot create {}: {e}", out_dir.display())))?;
-    let threads = default_threads(args.threads);
-    let pool = thread_pool(threads)?;
+    // The report is rewritten only when every experiment is done.
+    let report_path = out_dir.join(REPORT_FILE);
+    if report_path.exists() {
+        std::fs::remove_file(&report_path)?;
+    }
+    let pool = runtime::thread_pool(threads)?;
     let total: u64 = scenarios.iter().map(|(_, s)| s.runs * s.variants.len() as u64).sum();
-    let progress = progress_bar(total, "reproduce", args.quiet);
+    let progress = runtime::progress_bar(total, "reproduce", args.job.quiet);
     let started = Instant::now();
     let mut done = Vec::new();
+    let keep_going = || !interrupt::requested();
     for (id, scenario) in scenarios {
         progress.set_message(id.clone());
         let dir = out_dir.join(&id);
-        output::prepare_dir(&dir)?;
-        let results = run_all(&scenario, &pool, &progress)?;
-        let (summary, _) = write_job(&dir, &scenario, &results)?;
+        let ran = run_experiment(&id, &scenario, &dir, args, &pool, &progress, &keep_going);
+        let (summary, results) = match ran {
+            Ok(finished) => finished,
+            Err(e) => {
+                progress.finish_and_clear();
+                return Err(e);
+            }
+        };
         done.push(Done { id, scenario, summary, results });
     }
     progress.finish_and_clear();
     let report = report(&done);
-    let report_path = out_dir.join("REPRODUCTION.md");
-    let temp = out_dir.join(".REPRODUCTION.md.tmp");
-    std::fs::write(&temp, &report)?;
-    std::fs::rename(&temp, &report_path)?;
-    if !args.quiet {
+    output::write_atomic(&out_dir, REPORT_FILE, |w| Ok(std::io::Write::write_all(w, report.as_bytes())?))?;
+    if !args.job.quiet {
         println!("{}", verdict_lines(&done));
         println!(
             "ran {} experiments ({total} runs) in {:.1} s on {threads} threads; wrote {}",
@@ -88,6 +104,53 @@ pub fn execute_reproduce(args: &ReproduceArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The name of the report in the output folder.
+const REPORT_FILE: &str = "REPRODUCTION.md";
+
+/// Runs one experiment into `dir` (its units kept in `dir/units/`), or, when `--resume` finds
+/// it finished there already, reads it back; returns its summary and results.
+fn run_experiment(
+    id: &str,
+    scenario: &Scenario,
+    dir: &std::path::Path,
+    args: &ReproduceArgs,
+    pool: &rayon::ThreadPool,
+    progress: &indicatif::ProgressBar,
+    keep_going: &dyn Fn() -> bool,
+) -> Result<(Summary, Vec<Vec<RunResult>>)> {
+    if args.resume {
+        if let Ok((stored, results)) = output::load::load_job(dir) {
+            if store::scenario_hash(&stored) == store::scenario_hash(scenario) {
+                progress.inc(results.iter().map(|r| r.len() as u64).sum());
+                return Ok((forage::experiment::summary::summarise(scenario, &results), results));
+            }
+        }
+    }
+    output::prepare_dir(dir)?;
+    let store = store::store_dir(dir);
+    runtime::open_store(&store, scenario, args.resume, true)?;
+    let units = job::units(scenario);
+    let hint = "run the same command with --resume to go on";
+    let (results, _) = runtime::run_units(scenario, &units, &store, pool, progress, None, hint).map_err(|e| {
+        if e.is::<Interrupted>() {
+            anyhow::Error::new(Interrupted(format!("{e} (experiment {id})")))
+        } else {
+            e
+        }
+    })?;
+    let results = job::by_variant(scenario, results);
+    let Ok((summary, _)) = output::write_job(dir, scenario, &results, keep_going)? else {
+        return Err(Interrupted(format!(
+            "interrupted while writing the outputs of {id}: its runs are kept in {}; no REPRODUCTION.md was \
+             written; run the same command with --resume to go on",
+            store.display()
+        ))
+        .into());
+    };
+    store::clear(&store)?;
+    Ok((summary, results))
 }
 
 fn outcome(d: &Done) -> Outcome<'_> {

@@ -10,19 +10,16 @@ use anyhow::{Context, Result, bail};
 
 use forage::{Scenario, config};
 
-use super::{SlurmArgs, UsageError, source};
+use crate::cli::args::SlurmArgs;
+use crate::cli::output::write_atomic;
+use crate::cli::{UsageError, source};
 
 /// The folder, inside the output folder, that holds the scripts, shards and logs.
 pub const SLURM_DIR: &str = "slurm";
 
 pub fn execute_slurm(args: &SlurmArgs) -> Result<()> {
     let mut scenario = source::load(&args.scenario)?;
-    if let Some(runs) = args.runs {
-        scenario.runs = runs;
-    }
-    if let Some(seed) = args.seed {
-        scenario.seed = seed;
-    }
+    args.job.apply(&mut scenario);
     let units = scenario.runs * scenario.variants.len() as u64;
     if args.tasks > units {
         return Err(UsageError(format!(
@@ -31,7 +28,7 @@ pub fn execute_slurm(args: &SlurmArgs) -> Result<()> {
         ))
         .into());
     }
-    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("forage-out").join(&scenario.name));
+    let out = args.job.out.clone().unwrap_or_else(|| PathBuf::from("forage-out").join(&scenario.name));
     let out = absolute(&out)?;
     let dir = out.join(SLURM_DIR);
     // The scripts describe a new job: shards of an earlier one must not be merged into it.
@@ -48,16 +45,22 @@ pub fn execute_slurm(args: &SlurmArgs) -> Result<()> {
     }
     std::fs::create_dir_all(dir.join("logs"))
         .map_err(|e| UsageError(format!("cannot create {}: {e}", dir.join("logs").display())))?;
-    std::fs::write(dir.join("scenario.toml"), config::to_toml(&scenario))?;
+    let write = |name: &str, text: &str| write_atomic(&dir, name, |w| Ok(std::io::Write::write_all(w, text.as_bytes())?));
+    write("scenario.toml", &config::to_toml(&scenario))?;
     let forage = std::env::current_exe().context("cannot find the forage binary's own path")?;
     let scripts = Scripts::new(&scenario, args, &forage, &out);
     let array_path = dir.join("array.sbatch");
     let merge_path = dir.join("merge.sbatch");
-    std::fs::write(&array_path, &scripts.array)?;
-    std::fs::write(&merge_path, &scripts.merge)?;
-    println!("wrote {}", array_path.display());
-    println!("wrote {}", merge_path.display());
+    write("array.sbatch", &scripts.array)?;
+    write("merge.sbatch", &scripts.merge)?;
+    if !args.job.quiet {
+        println!("wrote {}", array_path.display());
+        println!("wrote {}", merge_path.display());
+    }
     if !args.submit {
+        if args.job.quiet {
+            return Ok(());
+        }
         println!("\nsubmit with:");
         println!("  jid=$(sbatch --parsable {})", array_path.display());
         println!("  sbatch --dependency=afterok:$jid {}", merge_path.display());
@@ -68,8 +71,10 @@ pub fn execute_slurm(args: &SlurmArgs) -> Result<()> {
         sbatch(&[&format!("--dependency=afterok:{array_id}"), merge_path.as_os_str().to_string_lossy().as_ref()])?;
     println!("array job: {array_id}");
     println!("merge job: {merge_id}");
-    println!("watch with: squeue -j {array_id},{merge_id}");
-    println!("results: {} (when the merge job has finished)", out.display());
+    if !args.job.quiet {
+        println!("watch with: squeue -j {array_id},{merge_id}");
+        println!("results: {} (when the merge job has finished)", out.display());
+    }
     Ok(())
 }
 
@@ -149,9 +154,10 @@ NAME={label}
 # The merge names this log when it finds the shard incomplete.
 export FORAGE_SHARD_LOG={logs}/shard-"$SLURM_ARRAY_TASK_ID".log
 echo "forage shard $SLURM_ARRAY_TASK_ID/{n} of $NAME on $(hostname), ${{SLURM_CPUS_PER_TASK:-1}} cpus"
-"$FORAGE" run "$SCENARIO" --shard "$SLURM_ARRAY_TASK_ID/{n}" --threads "${{SLURM_CPUS_PER_TASK:-1}}" --out "$SHARD_DIR" --quiet
+"$FORAGE" run "$SCENARIO" --shard "$SLURM_ARRAY_TASK_ID/{n}" --threads {threads} --out "$SHARD_DIR" --quiet
 "#,
             cpus = args.cpus_per_task,
+            threads = args.job.threads.map_or_else(|| String::from(r#""${SLURM_CPUS_PER_TASK:-1}""#), |t| t.to_string()),
             logs = quote(&dir.join("logs")),
             forage = quote(forage),
             scenario = quote(&dir.join("scenario.toml")),

@@ -3,9 +3,10 @@
 use std::path::Path;
 
 use anyhow::Result;
-use forage::{Scenario, builtin, config};
+use forage::experiment::builtin;
+use forage::{Scenario, config};
 
-use super::UsageError;
+use crate::cli::UsageError;
 
 /// Loads built-in `name_or_path`, or the TOML file at that path.
 pub fn load(name_or_path: &str) -> Result<Scenario> {

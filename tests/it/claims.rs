@@ -2,13 +2,10 @@
 //! variant, the paper's steps), so that a change that breaks the science fails CI. The claim
 //! it does not reproduce in the paper's form (Ratio ≫ History1) is pinned at what we measure.
 
-use rayon::prelude::*;
-
-use forage::claims::{self, Outcome, Verdict};
-use forage::policy::BuiltinPolicy;
-use forage::rng::RunSeed;
-use forage::summary::{self, Summary, VariantSummary};
-use forage::{RunResult, Scenario, builtin, simulate};
+use forage::experiment::claims::{self, Outcome, Verdict};
+use forage::experiment::summary::{self, Summary, VariantSummary};
+use forage::experiment::{builtin, job};
+use forage::{RunResult, Scenario};
 
 struct Experiment {
     scenario: Scenario,
@@ -21,23 +18,8 @@ impl Experiment {
     fn run(name: &str, runs: u64) -> Experiment {
         let mut scenario = builtin::load(name).unwrap().unwrap();
         scenario.runs = runs;
-        let jobs: Vec<(usize, u64)> =
-            (0..scenario.variants.len()).flat_map(|v| (0..runs).map(move |r| (v, r))).collect();
-        let flat: Vec<RunResult> = jobs
-            .par_iter()
-            .map(|&(v, r)| {
-                let variant = &scenario.variants[v];
-                simulate(
-                    &scenario,
-                    variant,
-                    &BuiltinPolicy::from_spec(variant.policy),
-                    RunSeed::for_run(scenario.seed, r),
-                )
-            })
-            .collect();
-        let mut flat = flat.into_iter();
-        let results: Vec<Vec<RunResult>> =
-            (0..scenario.variants.len()).map(|_| flat.by_ref().take(runs as usize).collect()).collect();
+        let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
+        let results = job::run_all(&scenario, &pool);
         let summary = summary::summarise(&scenario, &results);
         Experiment { scenario, summary, results }
     }

@@ -1,24 +1,14 @@
 //! The paper's claims that the core issue asks for, checked on fig3 with fewer runs.
 
-use forage::policy::BuiltinPolicy;
-use forage::rng::RunSeed;
-use forage::summary::{self, Summary};
-use forage::{RunResult, builtin, simulate};
+use forage::experiment::summary::{self, Summary};
+use forage::experiment::{builtin, job};
 
 /// fig3 with `runs` runs per variant, summarised.
 fn fig3(runs: u64) -> Summary {
     let mut scenario = builtin::load("fig3").unwrap().unwrap();
     scenario.runs = runs;
-    let results: Vec<Vec<RunResult>> = scenario
-        .variants
-        .iter()
-        .map(|variant| {
-            let policy = BuiltinPolicy::from_spec(variant.policy);
-            (0..runs)
-                .map(|run_idx| simulate(&scenario, variant, &policy, RunSeed::for_run(scenario.seed, run_idx)))
-                .collect()
-        })
-        .collect();
+    let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
+    let results = job::run_all(&scenario, &pool);
     summary::summarise(&scenario, &results)
 }
 

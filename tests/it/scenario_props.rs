@@ -5,7 +5,7 @@
 
 use forage::policy::BuiltinPolicy;
 use forage::rng::RunSeed;
-use forage::scenario::TaskIdx;
+use forage::model::scenario::TaskIdx;
 use forage::{Policy, Sim, config};
 use proptest::prelude::*;
 

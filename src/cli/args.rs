@@ -1,0 +1,234 @@
+//! The command line: every subcommand's arguments, as clap derives them. The arguments that
+//! every job command shares are defined once ([`JobArgs`], [`GuardArgs`]) and flattened in.
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+/// Simulate division of labour in robot swarms (Lee & Kim 2017): robots forage red and green
+/// pucks and choose their task from a history of what they saw.
+#[derive(Debug, Parser)]
+#[command(name = "forage", version, about, long_about = None)]
+pub struct Args {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a scenario: every variant, every run; write the outputs and print a summary table.
+    Run(RunArgs),
+    /// List the built-in scenarios.
+    Scenarios,
+    /// Print a scenario's full TOML, every default spelled out, ready to copy and edit.
+    Show {
+        /// A built-in name (see `forage scenarios`) or a path to a .toml file.
+        scenario: String,
+    },
+    /// Run the paper's experiments (all, or those named), draw their figures and write
+    /// REPRODUCTION.md with each claim, its numbers and a computed verdict.
+    Reproduce(ReproduceArgs),
+    /// Merge shard folders (`forage run --shard`) into the usual outputs, byte-identical to
+    /// running the whole job on one machine.
+    Merge(MergeArgs),
+    /// Write sbatch scripts that run a job as a Slurm job array (one shard per task) and a
+    /// merge job after it; with --submit, submit both.
+    Slurm(SlurmArgs),
+    /// Redraw the figures of a finished output folder without rerunning.
+    Plot {
+        /// An output folder written by `forage run`.
+        dir: PathBuf,
+    },
+    /// Write DIR/replay.html, a self-contained replay of the run recorded in DIR
+    /// (`forage run --record`); optionally also an animated GIF or PNG frames of it.
+    View(ViewArgs),
+    /// Measure throughput (robot-steps per second) from 20 to a million robots, fig3's job
+    /// time on 1 and N threads, and the memory per robot; prints tables with wall-clock
+    /// figures (the only command that does).
+    Bench(BenchArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Swarm sizes of the throughput table, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "20,1000,10000,100000,1000000",
+          value_parser = clap::value_parser!(u64).range(1..=10_000_000))]
+    pub sizes: Vec<u64>,
+    /// Steps timed per size (default: about four million robot-steps, 10 to 3000 steps).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub steps: Option<u64>,
+    /// Policies of the throughput and memory tables, comma-separated (default: all five).
+    #[arg(long, value_delimiter = ',')]
+    pub policies: Option<Vec<String>>,
+    /// Worker threads of the parallel columns and of fig3's second row. Default: one per core.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub threads: Option<u64>,
+    /// Time every figure this many times and keep the best.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=100))]
+    pub repeat: u64,
+    /// Skip the fig3 whole-job timing.
+    #[arg(long)]
+    pub no_fig3: bool,
+    /// Swarm size of the memory table.
+    #[arg(long, default_value_t = 100_000, value_parser = clap::value_parser!(u64).range(1..=10_000_000))]
+    pub memory_robots: u64,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ViewArgs {
+    /// An output folder holding a recording.json.
+    pub dir: PathBuf,
+    /// Also render the replay to this animated GIF.
+    #[arg(long)]
+    pub gif: Option<PathBuf>,
+    /// Also render the replay to PNG frames in this folder (frame-00000.png, ...).
+    #[arg(long)]
+    pub frames: Option<PathBuf>,
+    /// For --gif and --frames: draw every Nth recorded frame. Default: at most 300 frames.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub stride: Option<u64>,
+    /// For --gif: hundredths of a second per frame.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u16).range(1..))]
+    pub delay: u16,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// A built-in name (see `forage scenarios`) or a path to a .toml file.
+    #[arg(default_value = "fig3")]
+    pub scenario: String,
+    #[command(flatten)]
+    pub job: JobArgs,
+    /// Run only the I-th of N cost-balanced slices of the job's (variant, run) units into a
+    /// shard folder, for `forage merge` (see `forage slurm`).
+    #[arg(long, value_name = "I/N", conflicts_with = "record")]
+    pub shard: Option<String>,
+    /// Record one run's trajectory into recording.json: VARIANT:RUN (runs count from 0),
+    /// VARIANT (its run 0), or nothing (the first variant's run 0).
+    #[arg(long, value_name = "VARIANT:RUN", num_args = 0..=1, default_missing_value = "")]
+    pub record: Option<String>,
+    /// Keep the robots' positions every N steps only (pucks, histories and measures are kept
+    /// for every step).
+    #[arg(long, value_name = "N", requires = "record", value_parser = clap::value_parser!(u64).range(1..))]
+    pub record_every: Option<u64>,
+    /// With --record: also write replay.html (as `forage view`) and print its path.
+    #[arg(long, requires = "record")]
+    pub view: bool,
+    /// Go on with the job an interrupted run of the same command left in the output folder:
+    /// runs already finished (kept in OUT/units/) are not run again.
+    #[arg(long)]
+    pub resume: bool,
+    #[command(flatten)]
+    pub guards: GuardArgs,
+}
+
+/// The arguments every job command shares: how many runs, which seed, how many workers,
+/// where the outputs go, and how much it says.
+#[derive(Debug, clap::Args)]
+pub struct JobArgs {
+    /// Number of runs per variant (overrides the scenario's `runs`).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub runs: Option<u64>,
+    /// Seed of the job (overrides the scenario's `seed`).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(0..=i64::MAX as u64))]
+    pub seed: Option<u64>,
+    /// Worker threads; runs execute in parallel (with `forage slurm`: per array task, default
+    /// --cpus-per-task). Default: one per core.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub threads: Option<u64>,
+    /// Output folder. Default: forage-out/<scenario name>/ (forage reproduce: forage-out/reproduce/).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// No progress bar and no table; only errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+impl JobArgs {
+    /// `scenario` with the runs and seed asked for on the command line.
+    pub fn apply(&self, scenario: &mut forage::Scenario) {
+        if let Some(runs) = self.runs {
+            scenario.runs = runs;
+        }
+        if let Some(seed) = self.seed {
+            scenario.seed = seed;
+        }
+    }
+}
+
+/// The resource guards of a job: limits checked before anything runs.
+#[derive(Debug, clap::Args)]
+pub struct GuardArgs {
+    /// Refuse to start when the outputs (timeseries.csv and robots.csv) would exceed this many GB.
+    #[arg(long, value_name = "GB", default_value_t = crate::cli::job::guard::DEFAULT_MAX_OUTPUT_GB, value_parser = positive_gb)]
+    pub max_output_gb: f64,
+    /// Refuse to start when the job would need more than this many GB of memory.
+    #[arg(long, value_name = "GB", default_value_t = crate::cli::job::guard::DEFAULT_MAX_MEMORY_GB, value_parser = positive_gb)]
+    pub max_memory_gb: f64,
+    /// Start even when the output or memory estimate exceeds its limit.
+    #[arg(long)]
+    pub force: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// The output folder to write.
+    pub out: PathBuf,
+    /// The shard folders, in any order.
+    pub shards: Vec<PathBuf>,
+    /// Print only errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// A limit in GB: a finite number above 0.
+fn positive_gb(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("expected a number of GB above 0, found `{text}`")),
+    }
+}
+
+#[derive(Debug, clap::Args)]
+pub struct SlurmArgs {
+    /// A built-in name (see `forage scenarios`) or a path to a .toml file.
+    pub scenario: String,
+    /// Number of array tasks (shards).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub tasks: u64,
+    /// Slurm partition (sbatch --partition).
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Time limit per task (sbatch --time, e.g. 01:00:00).
+    #[arg(long)]
+    pub time: Option<String>,
+    /// CPUs per task; each task runs its shard on that many threads.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub cpus_per_task: u64,
+    #[command(flatten)]
+    pub job: JobArgs,
+    /// Submit the array and the merge job with sbatch and print their ids.
+    #[arg(long)]
+    pub submit: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ReproduceArgs {
+    /// Experiment ids (fig3 … fig15, switch-cost, ablation); none: all of them.
+    pub ids: Vec<String>,
+    #[command(flatten)]
+    pub job: JobArgs,
+    /// Go on with the job an interrupted `forage reproduce` left in the output folder: runs
+    /// already finished (kept in OUT/<experiment>/units/) are not run again.
+    #[arg(long)]
+    pub resume: bool,
+    #[command(flatten)]
+    pub guards: GuardArgs,
+}
+
+impl Args {
+    /// Parses the command line; bad usage prints clap's message and exits with code 2.
+    pub fn parse_or_exit() -> Args {
+        Args::parse()
+    }
+}

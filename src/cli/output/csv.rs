@@ -1,0 +1,76 @@
+//! `timeseries.csv` and `robots.csv`: one row per (variant, run, step) and per (variant, run,
+//! robot), with the columns of the measure tables (`forage::model::measure`) after the keys,
+//! and, for a swept scenario, `base_variant,sweep_value` at the end.
+
+use std::io::Write;
+
+use anyhow::Result;
+
+use forage::model::measure::{Field, ROBOT_FIELDS, STEP_FIELDS};
+use forage::{RunResult, Scenario, Variant};
+
+/// The key columns of each file, before the measures.
+pub const TIMESERIES_KEYS: [&str; 2] = ["variant", "run"];
+pub const ROBOTS_KEYS: [&str; 3] = ["variant", "run", "robot"];
+
+/// The columns a swept scenario adds at the end of both CSV files.
+pub const SWEEP_COLUMNS: [&str; 2] = ["base_variant", "sweep_value"];
+
+/// Every column of a file: its keys, its measures, and the sweep columns when there is a sweep.
+pub fn columns<T>(keys: &[&'static str], fields: &[Field<T>], scenario: &Scenario) -> Vec<&'static str> {
+    let mut columns: Vec<&'static str> = keys.to_vec();
+    columns.extend(fields.iter().map(|f| f.name));
+    if scenario.sweep.is_some() {
+        columns.extend(SWEEP_COLUMNS);
+    }
+    columns
+}
+
+/// A variant's values for `SWEEP_COLUMNS`, or nothing when the scenario has no sweep.
+fn sweep_cells(scenario: &Scenario, variant: &Variant) -> Vec<String> {
+    match (&scenario.sweep, &variant.sweep) {
+        (Some(_), Some(point)) => vec![point.base.clone(), point.value.to_string()],
+        _ => Vec::new(),
+    }
+}
+
+/// Writes the rows of every run of every variant: `rows(run)` gives each row's extra keys
+/// after `variant,run` and its record.
+fn write_rows<T, W: Write>(
+    w: &mut W,
+    scenario: &Scenario,
+    results: &[Vec<RunResult>],
+    keys: &[&'static str],
+    fields: &[Field<T>],
+    rows: impl Fn(&RunResult) -> Vec<(Option<usize>, &T)>,
+) -> Result<()> {
+    let mut csv = ::csv::Writer::from_writer(w);
+    csv.write_record(columns(keys, fields, scenario))?;
+    let mut cells: Vec<String> = Vec::new();
+    for (variant, runs) in scenario.variants.iter().zip(results) {
+        let sweep = sweep_cells(scenario, variant);
+        for (run_idx, run) in runs.iter().enumerate() {
+            for (key, record) in rows(run) {
+                cells.clear();
+                cells.push(variant.name.clone());
+                cells.push(run_idx.to_string());
+                cells.extend(key.map(|k| k.to_string()));
+                cells.extend(fields.iter().map(|f| f.kind.text((f.get)(record))));
+                cells.extend(sweep.iter().cloned());
+                csv.write_record(&cells)?;
+            }
+        }
+    }
+    csv.flush()?;
+    Ok(())
+}
+
+pub fn write_timeseries(w: &mut impl Write, scenario: &Scenario, results: &[Vec<RunResult>]) -> Result<()> {
+    write_rows(w, scenario, results, &TIMESERIES_KEYS, STEP_FIELDS, |run| run.steps.iter().map(|m| (None, m)).collect())
+}
+
+pub fn write_robots(w: &mut impl Write, scenario: &Scenario, results: &[Vec<RunResult>]) -> Result<()> {
+    write_rows(w, scenario, results, &ROBOTS_KEYS, ROBOT_FIELDS, |run| {
+        run.robots.iter().enumerate().map(|(robot_idx, t)| (Some(robot_idx), t)).collect()
+    })
+}

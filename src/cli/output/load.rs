@@ -1,0 +1,116 @@
+//! Reading a finished output folder back: the resolved scenario and the per-step and
+//! per-robot results, so that figures and reports can be redrawn without rerunning.
+
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+
+use forage::model::measure::{Field, ROBOT_FIELDS, STEP_FIELDS};
+use forage::{RunResult, Scenario, config};
+
+use super::{ROBOTS_FILE, SCENARIO_FILE, SUMMARY_FILE, TIMESERIES_FILE};
+use crate::cli::UsageError;
+
+/// The scenario and results of the finished job in `dir`, results indexed [variant][run].
+/// Every measure is read back by its column name, so the results are those the job wrote and
+/// its summary can be recomputed from them, bit for bit.
+pub fn load_job(dir: &Path) -> Result<(Scenario, Vec<Vec<RunResult>>)> {
+    if !dir.join(SUMMARY_FILE).is_file() {
+        return Err(UsageError(format!(
+            "{} holds no finished job (no {SUMMARY_FILE}); run `forage run` with `--out {}` first",
+            dir.display(),
+            dir.display()
+        ))
+        .into());
+    }
+    let scenario_path = dir.join(SCENARIO_FILE);
+    let text =
+        std::fs::read_to_string(&scenario_path).with_context(|| format!("cannot read {}", scenario_path.display()))?;
+    let scenario = config::parse(&text, &scenario_path.display().to_string())?;
+    let runs = scenario.runs as usize;
+    let mut results: Vec<Vec<RunResult>> = scenario
+        .variants
+        .iter()
+        .map(|v| {
+            (0..runs)
+                .map(|_| RunResult { steps: Vec::with_capacity(v.total_steps() as usize + 1), robots: Vec::new() })
+                .collect()
+        })
+        .collect();
+    for_each_row(&dir.join(TIMESERIES_FILE), &scenario, &mut results, 2, STEP_FIELDS, |result, m| result.steps.push(m))?;
+    for_each_row(&dir.join(ROBOTS_FILE), &scenario, &mut results, 3, ROBOT_FIELDS, |result, t| result.robots.push(t))?;
+    for (variant, runs) in scenario.variants.iter().zip(&results) {
+        for (run_idx, run) in runs.iter().enumerate() {
+            if run.steps.len() as u64 != variant.total_steps() + 1 || run.robots.len() != variant.world.robots {
+                bail!("{}: variant {:?} run {run_idx} is incomplete", dir.display(), variant.name);
+            }
+        }
+    }
+    Ok((scenario, results))
+}
+
+/// One CSV row, whose errors name the file, the line and the column.
+struct Row<'a> {
+    path: &'a Path,
+    line: usize,
+    record: &'a csv::StringRecord,
+}
+
+impl Row<'_> {
+    fn field(&self, i: usize) -> &str {
+        self.record.get(i).unwrap_or("")
+    }
+
+    fn count(&self, i: usize) -> Result<u64> {
+        self.field(i)
+            .parse()
+            .with_context(|| format!("{}:{}: column {} is not a count", self.path.display(), self.line, i + 1))
+    }
+}
+
+/// Reads the CSV file at `path`, whose rows start with `variant,run` and `n_keys` key columns
+/// in all, and hands each row's record of `fields` (found by column name) to `push` with the
+/// result of its run.
+fn for_each_row<T: Default>(
+    path: &Path,
+    scenario: &Scenario,
+    results: &mut [Vec<RunResult>],
+    n_keys: usize,
+    fields: &[Field<T>],
+    mut push: impl FnMut(&mut RunResult, T),
+) -> Result<()> {
+    let mut reader = csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let header = reader.headers().with_context(|| format!("{}: bad CSV header", path.display()))?.clone();
+    let positions: Vec<usize> = fields
+        .iter()
+        .map(|f| {
+            header.iter().skip(n_keys).position(|c| c == f.name).map(|i| i + n_keys).with_context(|| {
+                format!("{}: no column `{}` (the file was written by another version of forage)", path.display(), f.name)
+            })
+        })
+        .collect::<Result<_>>()?;
+    for (idx, record) in reader.records().enumerate() {
+        let record = record.with_context(|| format!("{}: bad CSV", path.display()))?;
+        // Line 1 is the header.
+        let row = Row { path, line: idx + 2, record: &record };
+        let Some(v) = scenario.variants.iter().position(|v| v.name == row.field(0)) else {
+            bail!("{}:{}: unknown variant {:?}", path.display(), row.line, row.field(0))
+        };
+        let run = row.count(1)? as usize;
+        let Some(result) = results[v].get_mut(run) else {
+            bail!("{}:{}: run {run} out of range", path.display(), row.line)
+        };
+        let mut value = T::default();
+        for (field, &column) in fields.iter().zip(&positions) {
+            let raw = field.kind.parse(row.field(column)).with_context(|| {
+                format!("{}:{}: column {} ({}) is not a {}", path.display(), row.line, column + 1, field.name, match field.kind {
+                    forage::model::measure::FieldKind::Real => "number",
+                    _ => "count",
+                })
+            })?;
+            (field.set)(&mut value, raw);
+        }
+        push(result, value);
+    }
+    Ok(())
+}

@@ -1,0 +1,68 @@
+//! The table `forage run` prints: per variant and phase, the target red share, the red-robot
+//! share reached (mean ± sd over runs), pucks foraged and task switches.
+
+use forage::Scenario;
+use forage::experiment::summary::{Stat, Summary};
+
+fn pm(stat: Stat, decimals: usize) -> String {
+    format!("{:.*} ± {:.*}", decimals, stat.mean, decimals, stat.sd)
+}
+
+pub fn summary_table(scenario: &Scenario, summary: &Summary) -> String {
+    let header = ["variant", "steps", "target red", "red robots", "foraged red", "foraged green", "switches"];
+    let mut rows: Vec<[String; 7]> = Vec::new();
+    for (variant_idx, variant) in summary.variants.iter().enumerate() {
+        for (phase, spec) in variant.phases.iter().zip(&scenario.variants[variant_idx].phases) {
+            rows.push([
+                variant.name.clone(),
+                format!("{}-{}", phase.start, phase.end),
+                format!("{:.2}", spec.red_fraction),
+                pm(phase.red_robot_fraction, 3),
+                pm(phase.foraged_red, 1),
+                pm(phase.foraged_green, 1),
+                pm(phase.switches, 1),
+            ]);
+        }
+        let t = &variant.total;
+        rows.push([
+            variant.name.clone(),
+            "total".into(),
+            String::new(),
+            String::new(),
+            pm(t.foraged_red, 1),
+            pm(t.foraged_green, 1),
+            pm(t.switches, 1),
+        ]);
+    }
+    let mut widths = header.map(|h| h.chars().count());
+    for row in &rows {
+        for (w, cell) in widths.iter_mut().zip(row) {
+            *w = (*w).max(cell.chars().count());
+        }
+    }
+    let line = |cells: &[String]| {
+        let mut s = String::new();
+        for (i, (cell, w)) in cells.iter().zip(widths).enumerate() {
+            let pad = w - cell.chars().count();
+            if i == 0 {
+                s.push_str(cell);
+                s.push_str(&" ".repeat(pad));
+            } else {
+                s.push_str("  ");
+                s.push_str(&" ".repeat(pad));
+                s.push_str(cell);
+            }
+        }
+        s.trim_end().to_string() + "\n"
+    };
+    let mut out = line(&header.map(String::from));
+    out.push_str(&line(&widths.map(|w| "-".repeat(w))));
+    for row in &rows {
+        out.push_str(&line(row));
+    }
+    out.push_str(
+        "\nred robots: share of robots on red, mean over the second half of the phase; ± is the sd over runs.\n",
+    );
+    out.push_str("switches: task switches in both directions; foraged and switches are counts within the phase.\n");
+    out
+}

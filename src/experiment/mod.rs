@@ -1,0 +1,10 @@
+//! Jobs and what is made of them: the units of a job and their runner, the built-in
+//! scenarios, the statistics over runs, the paper's claims with their verdict rule, and the
+//! references a spatial run is compared with (the mean field and the non-spatial model).
+
+pub mod builtin;
+pub mod claims;
+pub mod job;
+pub mod meanfield;
+pub mod nonspatial;
+pub mod summary;

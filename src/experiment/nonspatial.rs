@@ -1,0 +1,159 @@
+//! The decision logic alone: a swarm with no arena, in which every observation is one puck
+//! colour drawn independently with the true red share. This is the idealised setting of the
+//! SPEC's reference values (§6); comparing the arena's figures with it shows what repeated
+//! sightings of the same pucks and the robots' own foraging do to the estimates.
+
+use crate::policy::history::PuckHistory;
+#[cfg(test)]
+use crate::experiment::meanfield::history1_red_share;
+use crate::policy::{Observation, Policy};
+use crate::rng::{self, RunSeed};
+use crate::model::scenario::{N_TASKS, TaskIdx, ThresholdScheme};
+use crate::policy::threshold;
+
+/// The settings of a non-spatial run.
+#[derive(Clone, Copy, Debug)]
+pub struct NonSpatial {
+    pub n_robots: usize,
+    pub history_length: usize,
+    pub thresholds: ThresholdScheme,
+    pub red_fraction: f64,
+    /// Observations per robot discarded before measuring, so that histories are full.
+    pub warmup: u64,
+    /// Observations per robot measured after the warm-up.
+    pub observations: u64,
+}
+
+/// What a non-spatial run measures, over the observations after the warm-up.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NonSpatialStats {
+    /// Mean over rounds of the share of robots on red.
+    pub red_share_mean: f64,
+    /// Standard deviation over rounds of that share (the spread of a snapshot).
+    pub red_share_sd: f64,
+    /// Task switches per robot per observation.
+    pub switches_per_observation: f64,
+}
+
+/// Runs `policy` in the non-spatial setting: in each round every robot observes one colour and
+/// decides, in robot order.
+pub fn run<P: Policy>(settings: &NonSpatial, policy: &P, seed: RunSeed) -> NonSpatialStats {
+    let n = settings.n_robots;
+    let mut setup = seed.setup();
+    let thresholds: Vec<[f64; N_TASKS]> =
+        (0..n).map(|robot_idx| threshold::thresholds(settings.thresholds, robot_idx, n, &mut setup)).collect();
+    let mut tasks: Vec<TaskIdx> =
+        (0..n).map(|robot_idx| if robot_idx % 2 == 0 { TaskIdx::RED } else { TaskIdx::GREEN }).collect();
+    let mut histories: Vec<PuckHistory> = (0..n).map(|_| PuckHistory::new(settings.history_length)).collect();
+    let mut memories: Vec<P::Memory> = (0..n).map(|_| policy.memory(settings.history_length)).collect();
+    let share = [settings.red_fraction, 1.0 - settings.red_fraction];
+    let (mut switches, mut sum, mut sum_sq, mut rounds) = (0u64, 0.0, 0.0, 0u64);
+    for round in 0..settings.warmup + settings.observations {
+        for robot_idx in 0..n {
+            let mut rng = seed.robot_step(round, robot_idx as u64);
+            let colour = if rng::uniform(&mut rng) < settings.red_fraction { TaskIdx::RED } else { TaskIdx::GREEN };
+            histories[robot_idx].push(colour);
+            let seen = Observation {
+                robot_idx,
+                task: tasks[robot_idx],
+                thresholds: &thresholds[robot_idx],
+                history: &histories[robot_idx],
+                pucks_seen: &[colour],
+                robots_seen: &[],
+                puck_share: &share,
+            };
+            let choice = policy.decide(&mut memories[robot_idx], &seen, &mut rng);
+            if round >= settings.warmup && choice != tasks[robot_idx] {
+                switches += 1;
+            }
+            tasks[robot_idx] = choice;
+        }
+        if round >= settings.warmup {
+            let red = tasks.iter().filter(|&&t| t == TaskIdx::RED).count() as f64 / n as f64;
+            sum += red;
+            sum_sq += red * red;
+            rounds += 1;
+        }
+    }
+    let mean = sum / rounds.max(1) as f64;
+    let variance = (sum_sq / rounds.max(1) as f64 - mean * mean).max(0.0);
+    NonSpatialStats {
+        red_share_mean: mean,
+        red_share_sd: variance.sqrt(),
+        switches_per_observation: switches as f64 / (rounds.max(1) * n as u64) as f64,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::policy::{History1, History2, Stochastic};
+    use crate::model::scenario::Weights;
+
+    fn settings(red_fraction: f64) -> NonSpatial {
+        NonSpatial {
+            n_robots: 20,
+            history_length: 20,
+            thresholds: ThresholdScheme::Even,
+            red_fraction,
+            warmup: 200,
+            observations: 20_000,
+        }
+    }
+
+    const H1: History1 = History1 { weights: Weights::Uniform };
+    const H2: History2 = History2 { weights: Weights::Uniform, estimate_weights: Weights::Uniform };
+
+    /// SPEC §6 says the expected share is p to within 0.001 for p in 0.1–0.8. Under the SPEC's
+    /// own tie rule that holds from p = 0.2 up; at p = 0.1 the robot with θ_red = 0 stays red
+    /// when its history holds no red (probability 0.9²⁰ = 0.12), which adds 0.006.
+    #[test]
+    fn predicted_share_is_p_except_for_the_tie_at_low_p() {
+        for p in [0.2, 0.3, 0.5, 0.8] {
+            let predicted = history1_red_share(p, 20, 20);
+            assert!((predicted - p).abs() < 0.001, "p {p}: predicted {predicted}");
+        }
+        let at_01 = history1_red_share(0.1, 20, 20);
+        assert!((at_01 - (0.1 + 0.9f64.powi(20) / 20.0)).abs() < 1e-4, "p 0.1: predicted {at_01}");
+    }
+
+    /// SPEC §6's reference values for the decision logic alone. Tolerances are a few standard
+    /// errors of 20,000 correlated rounds.
+    #[test]
+    fn history1_matches_the_reference_values() {
+        for p in [0.1, 0.3, 0.5, 0.8] {
+            let stats = run(&settings(p), &H1, RunSeed(7));
+            let predicted = history1_red_share(p, 20, 20);
+            assert!(
+                (stats.red_share_mean - predicted).abs() < 0.004,
+                "p {p}: red share {} vs {predicted}",
+                stats.red_share_mean
+            );
+        }
+        let at_03 = run(&settings(0.3), &H1, RunSeed(8));
+        assert!((at_03.red_share_sd - 0.054).abs() < 0.004, "sd {}", at_03.red_share_sd);
+        assert!(
+            (at_03.switches_per_observation - 0.021).abs() < 0.0015,
+            "switch rate {}",
+            at_03.switches_per_observation
+        );
+    }
+
+    #[test]
+    fn history2_switches_about_four_times_less() {
+        let h1 = run(&settings(0.3), &H1, RunSeed(9));
+        let h2 = run(&settings(0.3), &H2, RunSeed(9));
+        let ratio = h1.switches_per_observation / h2.switches_per_observation;
+        assert!((3.0..5.0).contains(&ratio), "History1/History2 switch ratio {ratio}");
+        assert!((h2.red_share_mean - 0.3).abs() < 0.015, "History2 red share {}", h2.red_share_mean);
+    }
+
+    #[test]
+    fn stochastic_switches_with_probability_2p_1_minus_p() {
+        for p in [0.3, 0.5, 0.8] {
+            let stats = run(&settings(p), &Stochastic, RunSeed(10));
+            let want = 2.0 * p * (1.0 - p);
+            assert!((stats.switches_per_observation - want).abs() < 0.006, "p {p}: {}", stats.switches_per_observation);
+        }
+    }
+}

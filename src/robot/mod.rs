@@ -1,0 +1,109 @@
+//! A robot: its state, the actions it can take in a step, and the behaviour priorities that
+//! pick one (pause, avoid, grip, approach, wander) from what its sensors read.
+
+use crate::model::scenario::{RobotParams, TaskIdx};
+use crate::policy::history::PuckHistory;
+use crate::rng::{self, Rng};
+use crate::world::geometry::{self, Vec2, wrap_angle_rad};
+use crate::world::sensor::{self, WorldView};
+
+/// A robot's state.
+#[derive(Clone, Debug)]
+pub struct Robot {
+    pub heading_rad: f64,
+    pub task: TaskIdx,
+    /// Steps left standing still after a task switch.
+    pub pause_left: u32,
+    /// Ticks of the observation clock since the last observation.
+    pub vision_clock: u32,
+    pub history: PuckHistory,
+}
+
+/// What a robot does in a step, chosen in the sense phase.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Action {
+    /// Standing still after a task switch.
+    Pause,
+    /// Obstacle avoidance: a turn in place by this angle.
+    Turn { delta_rad: f64 },
+    /// Gripping the puck with this index.
+    Grip { puck_idx: usize },
+    /// Moving forward along `heading_rad` by `distance_m`: approaching a puck or wandering.
+    /// `delta` is the displacement, and `clear_t` the fraction of it the wall allows when no
+    /// other robot can be in the way (`None` when one might be); both are worked out in the
+    /// sense phase, which can run in parallel, so that act, which cannot, does less.
+    Move { heading_rad: f64, distance_m: f64, wandering: bool, delta: Vec2, clear_t: Option<f64> },
+}
+
+/// The behaviour priorities of SPEC §2 for one robot: pause, avoid, grip, approach, wander.
+pub fn choose_action(
+    view: &WorldView<'_>,
+    params: &RobotParams,
+    robot_idx: usize,
+    robot: &Robot,
+    rng: &mut Rng,
+) -> Action {
+    if robot.pause_left > 0 {
+        return Action::Pause;
+    }
+    let heading_dir = Vec2::from_angle(robot.heading_rad);
+    let (right, left) = sensor::ir_sides_dir(view, robot_idx, heading_dir, robot.task, rng);
+    if right || left {
+        let turn_deg = match (right, left) {
+            (true, true) => 180.0,
+            (true, false) => params.avoid_turn_deg, // obstacle on the right: turn left (CCW)
+            (false, _) => -params.avoid_turn_deg,
+        };
+        let noise_deg = rng::gaussian(rng, params.turn_noise_sd_deg);
+        return Action::Turn { delta_rad: (turn_deg + noise_deg).to_radians() };
+    }
+    let position = view.robot_positions[robot_idx];
+    if let Some((puck_idx, _)) = sensor::nearest_puck_within(view, position, robot.task, params.grip_distance_m) {
+        return Action::Grip { puck_idx };
+    }
+    let speed = noisy_speed(params, rng);
+    let heading_noise_rad = rng::gaussian(rng, params.heading_noise_sd_deg).to_radians();
+    let (heading_rad, distance_m, wandering) =
+        match sensor::nearest_puck_in_view_dir(view, position, heading_dir, robot.task) {
+            Some((puck_idx, d2)) => {
+                let bearing = (view.pucks[puck_idx].position - position).angle_rad();
+                (wrap_angle_rad(bearing + heading_noise_rad), speed.min(d2.sqrt()), false)
+            }
+            None => (wrap_angle_rad(robot.heading_rad + heading_noise_rad), speed, true),
+        };
+    let delta = Vec2::from_angle(heading_rad) * distance_m;
+    let clear_t = clear_move_fraction(view, robot_idx, delta);
+    Action::Move { heading_rad, distance_m, wandering, delta, clear_t }
+}
+
+/// How much of `delta` robot `robot_idx` may move when no other robot can be in its way,
+/// reading the step-start positions: `None` if some robot, after moving its own full step
+/// first, could come within contact distance of the path; otherwise the wall's fraction,
+/// which is then the whole answer of the act phase's collision test (pucks as obstacles
+/// aside, which act still checks because grips change them during act).
+fn clear_move_fraction(view: &WorldView<'_>, robot_idx: usize, delta: Vec2) -> Option<f64> {
+    let body = view.body;
+    let from = view.robot_positions[robot_idx];
+    let length = delta.length();
+    if length == 0.0 {
+        return None;
+    }
+    // Farther than this, a robot's `move_fraction_disc` is a clamped root well above 1, that
+    // is exactly 1.0, wherever it moved in this step; the margin absorbs rounding.
+    let clear_m = 2.0 * body.robot_radius_m + length + body.max_step_m + MOVE_CLEAR_MARGIN_M;
+    let mut clear = true;
+    view.robot_grid.for_each_near(from, clear_m, |other| {
+        clear &= other == robot_idx || view.robot_positions[other].distance_squared(from) > clear_m * clear_m;
+    });
+    clear.then(|| geometry::move_fraction_wall(from, delta, body.centre_limit_m))
+}
+
+/// The slack of `clear_move_fraction`: far more than rounding, far less than a body.
+const MOVE_CLEAR_MARGIN_M: f64 = 1e-6;
+
+/// The speed actually driven: the commanded speed with relative Gaussian noise, kept within
+/// [0, 2 × commanded] (see `RobotParams::max_step_m`).
+fn noisy_speed(params: &RobotParams, rng: &mut Rng) -> f64 {
+    let factor = 1.0 + rng::gaussian(rng, params.speed_noise_sd);
+    params.speed_m_per_step * factor.clamp(0.0, 2.0)
+}

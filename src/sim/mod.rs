@@ -1,0 +1,281 @@
+//! The simulation of one run: its state, its set-up, and the step.
+//!
+//! A step reads as sense → act → observe:
+//! 1. **sense**: every robot reads its sensors from the world as it was at the start of the
+//!    step and picks one action by the behaviour priorities of SPEC §2 (a pure function of
+//!    that snapshot and the robot's own random stream);
+//! 2. **act**: actions are applied in robot order; a move is shortened where it would overlap
+//!    a body or cross the wall, and a puck two robots reach in one step goes to the first;
+//! 3. **observe**: robots whose observation clock ran out record what their camera sees and
+//!    re-evaluate their task; switches take effect together at the end of the step, and
+//!    gripped pucks regenerate.
+//!
+//! The state is plain data addressed by index; scratch buffers live apart from it and are
+//! reused, so a step allocates nothing once the run is set up.
+
+mod parallel;
+mod run;
+mod step;
+#[cfg(test)]
+mod tests;
+
+pub use parallel::Parallelism;
+pub use run::{RunOptions, run, simulate};
+
+use std::f64::consts::{PI, TAU};
+
+use crate::model::measure::{RobotTally, StepMeasures};
+use parallel::CHUNK_ROBOTS;
+use crate::model::scenario::{N_TASKS, Phase, Scenario, TaskIdx, Variant};
+use crate::policy::Policy;
+use crate::policy::history::PuckHistory;
+use crate::policy::threshold;
+use crate::rng::{self, Rng, RunSeed};
+pub use crate::robot::{Action, Robot};
+use crate::world::geometry::Vec2;
+use crate::world::grid::Grid;
+use crate::world::placement;
+use crate::world::sensor::{Body, Puck};
+
+/// An observing robot's camera buffers; one set per chunk, so that chunks can run at once.
+#[derive(Debug, Default)]
+struct CameraScratch {
+    pucks_seen: Vec<(f64, usize)>,
+    robots_seen: Vec<(f64, usize)>,
+    colours_seen: Vec<TaskIdx>,
+    tasks_seen: Vec<TaskIdx>,
+}
+
+/// Buffers reused from step to step; never part of the state.
+#[derive(Debug, Default)]
+struct Scratch {
+    actions: Vec<Action>,
+    /// Each robot's random stream for the current step, carried from phase to phase.
+    rngs: Vec<Rng>,
+    due: Vec<bool>,
+    new_tasks: Vec<TaskIdx>,
+    /// Every robot's task at the start of the observe phase, read by robots that see it.
+    tasks: Vec<TaskIdx>,
+    regenerations: Vec<(usize, Vec2)>,
+    cameras: Vec<CameraScratch>,
+    recolour: Vec<usize>,
+}
+
+/// One run of one variant: everything that changes while it runs.
+pub struct Sim<'a, P: Policy> {
+    variant: &'a Variant,
+    phases: &'a [Phase],
+    policy: &'a P,
+    seed: RunSeed,
+    body: Body,
+    /// Steps done so far.
+    step: u64,
+    robot_positions: Vec<Vec2>,
+    robots: Vec<Robot>,
+    memories: Vec<P::Memory>,
+    thresholds: Vec<[f64; N_TASKS]>,
+    tallies: Vec<RobotTally>,
+    pucks: Vec<Puck>,
+    /// Present pucks of each colour, kept up to date by every change to the pucks so that the
+    /// puck share costs O(1) instead of a scan of all pucks.
+    present_by_colour: [usize; N_TASKS],
+    robot_grid: Grid,
+    puck_grid: Grid,
+    measures: StepMeasures,
+    scratch: Scratch,
+}
+
+/// Robot grid cells are sized so that the neighbourhood of every per-step query (IR, moves)
+/// spans few cells; puck cells so that a camera query spans few.
+fn robot_cell_m(body: &Body) -> f64 {
+    2.0 * body.robot_radius_m + body.ir_range_m + 2.0 * body.max_step_m
+}
+
+fn puck_cell_m(body: &Body) -> f64 {
+    (body.camera_range_m / 2.0).max(body.grip_distance_m).max(0.5)
+}
+
+impl<'a, P: Policy> Sim<'a, P> {
+    /// Sets up run `seed` of `variant` (of `_scenario`; a variant holds every parameter it
+    /// runs with): robots at random non-overlapping places with random headings, a random half
+    /// of them red, pucks at random in the puck zone.
+    pub fn new(_scenario: &'a Scenario, variant: &'a Variant, policy: &'a P, seed: RunSeed) -> Sim<'a, P> {
+        let world = &variant.world;
+        let body = Body::new(world, &variant.robot);
+        let mut rng = seed.setup();
+        let n_robots = world.robots;
+
+        let robot_positions = placement::place_robots(&mut rng, n_robots, body.centre_limit_m, body.robot_radius_m);
+        let mut tasks = vec![TaskIdx::GREEN; n_robots];
+        let mut order: Vec<usize> = (0..n_robots).collect();
+        placement::shuffle(&mut rng, &mut order);
+        for &robot_idx in &order[..n_robots / 2] {
+            tasks[robot_idx] = TaskIdx::RED;
+        }
+        let robots: Vec<Robot> = tasks
+            .iter()
+            .map(|&task| Robot {
+                heading_rad: rng::uniform(&mut rng) * TAU - PI,
+                task,
+                pause_left: 0,
+                vision_clock: 0,
+                history: PuckHistory::new(variant.history_length),
+            })
+            .collect();
+        let thresholds: Vec<[f64; N_TASKS]> = (0..n_robots)
+            .map(|robot_idx| threshold::thresholds(variant.thresholds, robot_idx, n_robots, &mut rng))
+            .collect();
+        let tallies = thresholds.iter().map(|t| RobotTally { theta_red: t[0], ..RobotTally::default() }).collect();
+
+        let n_red = red_target(variant.phases[0].red_fraction, world.pucks);
+        let pucks: Vec<Puck> = (0..world.pucks)
+            .map(|puck_idx| Puck {
+                position: placement::puck_position(&mut rng, world.puck_zone_radius_m()),
+                colour: if puck_idx < n_red { TaskIdx::RED } else { TaskIdx::GREEN },
+                present: true,
+            })
+            .collect();
+
+        let mut sim = Sim {
+            variant,
+            phases: &variant.phases,
+            policy,
+            seed,
+            robot_grid: Grid::new(body.arena_radius_m, robot_cell_m(&body), n_robots),
+            puck_grid: Grid::new(body.arena_radius_m, puck_cell_m(&body), world.pucks),
+            body,
+            step: 0,
+            memories: (0..n_robots).map(|_| policy.memory(variant.history_length)).collect(),
+            robot_positions,
+            robots,
+            thresholds,
+            tallies,
+            present_by_colour: count_present(&pucks),
+            pucks,
+            measures: StepMeasures::default(),
+            scratch: Scratch {
+                // Sized once here, so the step never grows a buffer that depends on n_robots.
+                actions: vec![Action::Pause; n_robots],
+                rngs: vec![Rng::new(0); n_robots],
+                due: vec![false; n_robots],
+                new_tasks: vec![TaskIdx::GREEN; n_robots],
+                tasks: vec![TaskIdx::GREEN; n_robots],
+                cameras: (0..n_robots.div_ceil(CHUNK_ROBOTS).max(1)).map(|_| CameraScratch::default()).collect(),
+                ..Scratch::default()
+            },
+        };
+        if world.pucks_are_obstacles {
+            sim.move_pucks_off_robots(&mut rng);
+        }
+        sim.measures.red_robots = sim.robots.iter().filter(|r| r.task == TaskIdx::RED).count() as u32;
+        sim.measures.red_puck_fraction = sim.puck_share()[0];
+        sim
+    }
+
+    /// Bytes of heap the run's state and scratch hold (capacity × element size of every
+    /// buffer, including each robot's history and memory as the policy reports them), for
+    /// the memory figure of `forage bench`.
+    pub fn heap_bytes(&self) -> usize {
+        fn vec<T>(v: &Vec<T>) -> usize {
+            v.capacity() * std::mem::size_of::<T>()
+        }
+        let s = &self.scratch;
+        let histories: usize = self.robots.iter().map(|r| r.history.heap_bytes()).sum();
+        let memories: usize = self.memories.iter().map(|m| self.policy.memory_heap_bytes(m)).sum();
+        let cameras: usize = s
+            .cameras
+            .iter()
+            .map(|c| vec(&c.pucks_seen) + vec(&c.robots_seen) + vec(&c.colours_seen) + vec(&c.tasks_seen))
+            .sum();
+        vec(&self.robot_positions)
+            + vec(&self.robots)
+            + histories
+            + vec(&self.memories)
+            + memories
+            + vec(&self.thresholds)
+            + vec(&self.tallies)
+            + vec(&self.pucks)
+            + self.robot_grid.heap_bytes()
+            + self.puck_grid.heap_bytes()
+            + vec(&s.actions)
+            + vec(&s.rngs)
+            + vec(&s.due)
+            + vec(&s.new_tasks)
+            + vec(&s.tasks)
+            + vec(&s.regenerations)
+            + vec(&s.cameras)
+            + cameras
+            + vec(&s.recolour)
+    }
+
+    pub fn step_count(&self) -> u64 {
+        self.step
+    }
+
+    pub fn measures(&self) -> &StepMeasures {
+        &self.measures
+    }
+
+    pub fn robot_positions(&self) -> &[Vec2] {
+        &self.robot_positions
+    }
+
+    pub fn robots(&self) -> &[Robot] {
+        &self.robots
+    }
+
+    pub fn pucks(&self) -> &[Puck] {
+        &self.pucks
+    }
+
+    pub fn tallies(&self) -> &[RobotTally] {
+        &self.tallies
+    }
+
+    pub fn body(&self) -> &Body {
+        &self.body
+    }
+
+    pub fn variant(&self) -> &Variant {
+        self.variant
+    }
+
+    /// Each robot's response thresholds, by task.
+    pub fn thresholds(&self) -> &[[f64; N_TASKS]] {
+        &self.thresholds
+    }
+
+    /// What each robot did in the last step (empty before the first step).
+    pub fn actions(&self) -> &[Action] {
+        if self.step == 0 { &[] } else { &self.scratch.actions }
+    }
+
+    /// Which robots observed (and so pushed to their history and decided) in the last step
+    /// (empty before the first step).
+    pub fn observed(&self) -> &[bool] {
+        if self.step == 0 { &[] } else { &self.scratch.due }
+    }
+}
+
+/// round(fraction × n), the number of red pucks a phase asks for.
+fn red_target(red_fraction: f64, n_pucks: usize) -> usize {
+    ((red_fraction * n_pucks as f64).round() as usize).min(n_pucks)
+}
+
+/// The number of present pucks of each colour, by a scan.
+fn count_present(pucks: &[Puck]) -> [usize; N_TASKS] {
+    let mut counts = [0usize; N_TASKS];
+    for puck in pucks.iter().filter(|p| p.present) {
+        counts[puck.colour.index()] += 1;
+    }
+    counts
+}
+
+/// The share of each colour among present pucks, from their counts.
+fn share_of(counts: [usize; N_TASKS]) -> [f64; N_TASKS] {
+    let total: usize = counts.iter().sum();
+    if total == 0 {
+        return [0.0; N_TASKS];
+    }
+    counts.map(|c| c as f64 / total as f64)
+}

@@ -1,0 +1,173 @@
+//! Tests of the run: invariants over many random worlds, determinism, the parallel step against
+//! the sequential one, and the behaviours a scenario can pin down.
+
+use super::*;
+use crate::config;
+use crate::policy::BuiltinPolicy;
+use proptest::prelude::*;
+
+/// A scenario from TOML text; tests state only what differs from the defaults.
+fn scenario(text: &str) -> Scenario {
+    config::parse(text, "test").unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Checks the invariants of SPEC §1–§5 on a run's state.
+fn check_invariants<P: Policy>(sim: &Sim<'_, P>, n_pucks: usize, regenerate: bool) {
+    let body = sim.body();
+    let positions = sim.robot_positions();
+    let min_gap = 2.0 * body.robot_radius_m;
+    for (i, a) in positions.iter().enumerate() {
+        assert!(a.is_finite(), "robot {i} at {a:?}");
+        assert!(a.length() <= body.centre_limit_m + 1e-9, "robot {i} outside the wall: {}", a.length());
+        for (j, b) in positions.iter().enumerate().skip(i + 1) {
+            let d = a.distance_squared(*b).sqrt();
+            assert!(d >= min_gap - 1e-9, "robots {i} and {j} overlap at step {}: {d}", sim.step_count());
+        }
+    }
+    for robot in sim.robots() {
+        assert!(robot.history.len() <= robot.history.capacity());
+        assert!(robot.heading_rad.is_finite());
+    }
+    let m = sim.measures();
+    let red = sim.robots().iter().filter(|r| r.task == TaskIdx::RED).count();
+    let green = sim.robots().iter().filter(|r| r.task == TaskIdx::GREEN).count();
+    assert_eq!(red + green, sim.robots().len());
+    assert_eq!(m.red_robots as usize, red);
+    if regenerate {
+        assert_eq!(sim.pucks().iter().filter(|p| p.present).count(), n_pucks, "puck count must stay constant");
+    } else {
+        let present = sim.pucks().iter().filter(|p| p.present).count() as u64;
+        assert_eq!(present + m.foraged_total(), n_pucks as u64);
+    }
+    assert!(m.red_puck_fraction.is_finite() && (0.0..=1.0).contains(&m.red_puck_fraction));
+    let tallies: u64 = sim.tallies().iter().map(|t| t.foraged.iter().sum::<u64>()).sum();
+    assert_eq!(tallies, m.foraged_total());
+    let switches: u64 = sim.tallies().iter().map(|t| t.switches_to.iter().sum::<u64>()).sum();
+    assert_eq!(switches, m.switches());
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+
+    /// Over random small worlds and seeds: bodies inside the wall and apart, histories no
+    /// longer than L, every robot red or green, pucks conserved.
+    #[test]
+    fn invariants_hold_over_many_seeds(
+        seed in any::<u64>(),
+        robots in 1usize..60,
+        area in 20.0f64..400.0,
+        pucks in 0usize..120,
+        regenerate in any::<bool>(),
+        obstacles in any::<bool>(),
+        history_length in 1usize..30,
+        policy in prop::sample::select(vec!["history1", "history2", "ratio", "stochastic", "fixed"]),
+        pause in 0u32..10,
+        clock in prop::sample::select(vec!["moving", "steps"]),
+    ) {
+        let text = format!(
+            "[world]\narena_area_m2 = {area}\nrobots = {robots}\npucks = {pucks}\nregenerate = {regenerate}\n\
+             pucks_are_obstacles = {obstacles}\n[robot]\nswitch_pause_steps = {pause}\nvision_clock = \"{clock}\"\n\
+             vision_period_steps = 3\n[[phase]]\nsteps = 60\nred_fraction = 0.3\n[[phase]]\nsteps = 60\nred_fraction = 0.9\n\
+             [[variant]]\npolicy = \"{policy}\"\nhistory_length = {history_length}\n"
+        );
+        let Ok(s) = config::parse(&text, "prop") else {
+            // Too many robots for a small arena: refused by validation, nothing to run.
+            return Ok(());
+        };
+        let variant = &s.variants[0];
+        let policy = BuiltinPolicy::from_spec(variant.policy);
+        let mut sim = Sim::new(&s, variant, &policy, RunSeed(seed));
+        check_invariants(&sim, pucks, regenerate);
+        for _ in 0..variant.total_steps() {
+            sim.step();
+            check_invariants(&sim, pucks, regenerate);
+        }
+    }
+}
+
+/// A step spread over a pool gives exactly the sequential step's state, for swarms of
+/// several chunks and for every policy.
+#[test]
+fn parallel_step_matches_sequential_step() {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    for policy_name in ["history1", "history2", "ratio", "stochastic"] {
+        let s = crate::experiment::builtin::at_paper_density(5000, 40, policy_name, 20);
+        let variant = &s.variants[0];
+        let policy = BuiltinPolicy::from_spec(variant.policy);
+        let sequential = simulate(&s, variant, &policy, RunSeed(8));
+        let parallel = run(&s, variant, &policy, RunSeed(8), RunOptions { parallelism: Parallelism::Pool(&pool), ..RunOptions::default() });
+        assert_eq!(Some(sequential), parallel, "{policy_name}");
+    }
+}
+
+#[test]
+fn same_seed_same_run_other_seed_other_run() {
+    let s = scenario("[[phase]]\nsteps = 300\nred_fraction = 0.3\n");
+    for variant in &s.variants {
+        let policy = BuiltinPolicy::from_spec(variant.policy);
+        let a = simulate(&s, variant, &policy, RunSeed(5));
+        let b = simulate(&s, variant, &policy, RunSeed(5));
+        let c = simulate(&s, variant, &policy, RunSeed(6));
+        assert_eq!(a, b, "{}: the same seed must give the same run", variant.name);
+        assert_ne!(a, c, "{}: another seed should give another run", variant.name);
+    }
+}
+
+#[test]
+fn phases_recolour_pucks_to_the_target_share() {
+    let s = scenario(
+        "[[phase]]\nsteps = 5\nred_fraction = 0.3\n[[phase]]\nsteps = 5\nred_fraction = 0.8\n[[phase]]\nsteps = 5\nred_fraction = 0.5\n",
+    );
+    let variant = &s.variants[0];
+    let policy = BuiltinPolicy::from_spec(variant.policy);
+    let result = simulate(&s, variant, &policy, RunSeed(1));
+    let shares: Vec<f64> = [0usize, 5, 6, 10, 11, 15].iter().map(|&i| result.steps[i].red_puck_fraction).collect();
+    assert_eq!(shares, [0.3, 0.3, 0.8, 0.8, 0.5, 0.5]);
+}
+
+#[test]
+fn half_the_robots_start_red() {
+    for robots in [1, 2, 7, 20] {
+        let s = scenario(&format!("[world]\nrobots = {robots}\n"));
+        let variant = &s.variants[0];
+        let policy = BuiltinPolicy::from_spec(variant.policy);
+        let sim = Sim::new(&s, variant, &policy, RunSeed(3));
+        assert_eq!(sim.measures().red_robots as usize, robots / 2);
+    }
+}
+
+#[test]
+fn a_paused_robot_stands_still() {
+    // With a long pause, every switch freezes the robot; a robot that switched at some
+    // step must not move for the pause that follows.
+    let s = scenario("[robot]\nswitch_pause_steps = 16\n[[phase]]\nsteps = 400\nred_fraction = 0.8\n");
+    let variant = &s.variants[0];
+    let policy = BuiltinPolicy::from_spec(variant.policy);
+    let mut sim = Sim::new(&s, variant, &policy, RunSeed(2));
+    let mut checked = 0;
+    for _ in 0..400 {
+        let before: Vec<(Vec2, u32)> =
+            sim.robot_positions().iter().zip(sim.robots()).map(|(p, r)| (*p, r.pause_left)).collect();
+        sim.step();
+        for (robot_idx, (position, pause_left)) in before.into_iter().enumerate() {
+            if pause_left > 0 {
+                assert_eq!(sim.robot_positions()[robot_idx], position);
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 0, "no robot ever paused");
+}
+
+#[test]
+fn fixed_policy_never_switches_and_stochastic_switches_often() {
+    let s = scenario(
+        "[[phase]]\nsteps = 500\nred_fraction = 0.3\n[[variant]]\nname = \"F\"\npolicy = \"fixed\"\n[[variant]]\nname = \"S\"\npolicy = \"stochastic\"\n",
+    );
+    let fixed = simulate(&s, &s.variants[0], &BuiltinPolicy::from_spec(s.variants[0].policy), RunSeed(1));
+    let stochastic = simulate(&s, &s.variants[1], &BuiltinPolicy::from_spec(s.variants[1].policy), RunSeed(1));
+    assert_eq!(fixed.last().switches(), 0);
+    assert!(fixed.last().decisions > 0);
+    let rate = stochastic.last().switches() as f64 / stochastic.last().decisions as f64;
+    assert!((rate - 0.42).abs() < 0.05, "stochastic switches per decision {rate}, want ≈ 2·0.3·0.7");
+}

@@ -61,9 +61,18 @@ impl Staged {
         Staged { dir: dir.to_path_buf(), files: Vec::new() }
     }
 
-    /// The temporary path of `name`, registered for the commit; the caller writes it.
+    /// The temporary path of `name` (`.NAME.tmp`), registered for the commit; the caller writes it.
     pub fn path(&mut self, name: &str) -> PathBuf {
-        let temp = self.dir.join(format!(".{name}.tmp"));
+        self.register(name, format!(".{name}.tmp"))
+    }
+
+    /// As `path`, for writers that tell the format by the extension: `.STEM.tmp.EXT`.
+    pub fn path_keeping_extension(&mut self, stem: &str, extension: &str) -> PathBuf {
+        self.register(&format!("{stem}.{extension}"), format!(".{stem}.tmp.{extension}"))
+    }
+
+    fn register(&mut self, name: &str, temp_name: String) -> PathBuf {
+        let temp = self.dir.join(temp_name);
         self.files.push((temp.clone(), self.dir.join(name)));
         temp
     }

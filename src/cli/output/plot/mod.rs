@@ -79,14 +79,14 @@ fn plot_error<E: std::fmt::Debug>(e: E) -> anyhow::Error {
 
 /// Draws one figure to `NAME.svg` and `NAME.png`, each under its temporary name in `staged`.
 fn draw_both(staged: &mut Staged, name: &str, size: (u32, u32), figure: &Figure<'_>) -> Result<()> {
-    let svg_temp = staged.path(&format!("{name}.svg"));
+    let svg_temp = staged.path_keeping_extension(name, "svg");
     {
         let root = SVGBackend::new(&svg_temp, size).into_drawing_area();
         root.fill(&WHITE).map_err(plot_error)?;
         figure.draw(&root)?;
         root.present().map_err(plot_error)?;
     }
-    let png_temp = staged.path(&format!("{name}.png"));
+    let png_temp = staged.path_keeping_extension(name, "png");
     {
         let root = BitMapBackend::new(&png_temp, size).into_drawing_area();
         root.fill(&WHITE).map_err(plot_error)?;

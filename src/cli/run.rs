@@ -44,9 +44,9 @@ fn run_whole(args: &RunArgs, scenario: &Scenario, threads: usize) -> Result<()> 
     let pool = runtime::thread_pool(threads)?;
     output::prepare_dir(&out_dir)?;
     let store = store::store_dir(&out_dir);
-    let done = runtime::open_store(&store, scenario, args.resume, args.job.quiet)?;
+    let resumed = runtime::open_store(&store, scenario, args.resume, args.job.quiet)?;
     let units = job::units(scenario);
-    if args.resume && !args.job.quiet && done > 0 {
+    if let (Some(done), false) = (resumed, args.job.quiet) {
         eprintln!("resuming: {} of {} runs are already finished in {}", done.min(units.len()), units.len(), store.display());
     }
     let progress = runtime::progress_bar(units.len() as u64, &scenario.name, args.job.quiet);

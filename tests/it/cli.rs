@@ -81,7 +81,7 @@ fn a_short_scenario_writes_all_four_files() {
     let leftovers: Vec<_> = std::fs::read_dir(&out)
         .unwrap()
         .filter_map(|e| e.ok())
-        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
         .collect();
     assert!(leftovers.is_empty());
 
@@ -89,7 +89,7 @@ fn a_short_scenario_writes_all_four_files() {
     let mut lines = timeseries.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "variant,run,step,red_robots,foraged_red,foraged_green,switches_to_red,switches_to_green,red_puck_fraction,wandering_steps,blocked,decisions"
+        "variant,run,step,red_robots,foraged_red,foraged_green,switches_to_red,switches_to_green,red_puck_fraction,wandering_steps,blocked,decisions,moving_steps"
     );
     // 2 variants × 3 runs × (80 steps + step 0).
     assert_eq!(lines.count(), 2 * 3 * 81);

@@ -153,3 +153,80 @@ fn resume_with_nothing_to_resume_runs_the_whole_job() {
     assert!(stderr.contains("nothing to resume"), "{stderr}");
     assert!(tmp.path().join("o/summary.json").is_file());
 }
+
+/// Starts `forage ARGS` in `dir`, interrupts it once a unit file exists in `units`, and
+/// returns its exit code and stderr.
+fn interrupted(dir: &Path, args: &[&str], units: &str) -> (i32, String) {
+    let mut child = spawn(dir, args);
+    wait_for_a_unit(&mut child, &dir.join(units));
+    signal(&child, "-INT");
+    let output = child.wait_with_output().unwrap();
+    (output.status.code().expect("exited, not killed"), String::from_utf8_lossy(&output.stderr).into_owned())
+}
+
+/// Checks that an interrupted command said so as the runtime promises: exit 130, what was
+/// kept, how to go on, no panic and no error.
+fn check_interrupted(code: i32, stderr: &str, kept_in: &str) {
+    assert_eq!(code, 130, "{stderr}");
+    assert!(stderr.contains("interrupted") && stderr.contains(kept_in) && stderr.contains("--resume"), "{stderr}");
+    assert!(!stderr.contains("panicked") && !stderr.contains("error:"), "{stderr}");
+}
+
+fn same_files(a: &Path, b: &Path, names: &[&str]) {
+    for name in names {
+        let left = std::fs::read(a.join(name)).unwrap_or_else(|e| panic!("{}: {e}", a.join(name).display()));
+        let right = std::fs::read(b.join(name)).unwrap_or_else(|e| panic!("{}: {e}", b.join(name).display()));
+        assert!(left == right, "{name} differs between {} and {}", a.display(), b.display());
+    }
+}
+
+#[test]
+fn ctrl_c_stops_a_shard_and_resume_finishes_it_so_that_the_merge_is_the_whole_job() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    std::fs::write(dir.join("long.toml"), LONG).unwrap();
+    let (code, stderr) = run(dir, &["run", "long.toml", "--quiet", "--out", "whole"]);
+    assert_eq!(code, 0, "{stderr}");
+
+    let args = ["run", "long.toml", "--shard", "1/2", "--quiet", "--threads", "2", "--out", "s1"];
+    let (code, stderr) = interrupted(dir, &args, "s1");
+    check_interrupted(code, &stderr, "s1");
+    let kept = unit_files(&dir.join("s1"));
+    assert!(!kept.is_empty() && kept.len() < 24, "a shard of half of 48 runs kept {kept:?}");
+    assert!(!dir.join("s1/summary.json").exists());
+
+    let resume = ["run", "long.toml", "--shard", "1/2", "--quiet", "--out", "s1", "--resume"];
+    let (code, stderr) = run(dir, &resume);
+    assert_eq!(code, 0, "{stderr}");
+    let (code, stderr) = run(dir, &["run", "long.toml", "--shard", "2/2", "--quiet", "--out", "s2"]);
+    assert_eq!(code, 0, "{stderr}");
+    let (code, stderr) = run(dir, &["merge", "merged", "s1", "s2", "--quiet"]);
+    assert_eq!(code, 0, "{stderr}");
+    same_files(&dir.join("whole"), &dir.join("merged"), &OUTPUTS);
+}
+
+#[test]
+fn ctrl_c_stops_reproduce_and_resume_finishes_it_byte_for_byte() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let job = ["reproduce", "fig9", "fig10", "--runs", "3", "--quiet", "--threads", "2"];
+    let clean: Vec<&str> = job.iter().copied().chain(["--out", "clean"]).collect();
+    let (code, stderr) = run(dir, &clean);
+    assert_eq!(code, 0, "{stderr}");
+
+    // Stopped inside the second experiment: the first is finished, the second is kept in part.
+    let cut: Vec<&str> = job.iter().copied().chain(["--out", "cut"]).collect();
+    let (code, stderr) = interrupted(dir, &cut, "cut/fig10/units");
+    check_interrupted(code, &stderr, "fig10");
+    assert!(!dir.join("cut/REPRODUCTION.md").exists(), "an interrupted reproduce must not leave a report");
+    assert!(!dir.join("cut/fig10/summary.json").exists());
+    assert!(dir.join("cut/fig9/summary.json").is_file(), "the finished experiment keeps its outputs");
+
+    let resumed: Vec<&str> = cut.iter().copied().chain(["--resume"]).collect();
+    let (code, stderr) = run(dir, &resumed);
+    assert_eq!(code, 0, "{stderr}");
+    same_files(&dir.join("clean"), &dir.join("cut"), &["REPRODUCTION.md"]);
+    for id in ["fig9", "fig10"] {
+        same_files(&dir.join("clean").join(id), &dir.join("cut").join(id), &OUTPUTS);
+    }
+}

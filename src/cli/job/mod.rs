@@ -56,11 +56,11 @@ pub fn progress_bar(total: u64, message: &str, quiet: bool) -> ProgressBar {
 
 /// Makes `store` ready for a job: a new, empty store, or with `resume` the store of the same
 /// scenario left by an interrupted job (a store of another scenario is refused). Returns how
-/// many units it already holds.
-pub fn open_store(store: &Path, scenario: &Scenario, resume: bool, quiet: bool) -> Result<usize> {
+/// many units a resumed store already holds, `None` when the store is new.
+pub fn open_store(store: &Path, scenario: &Scenario, resume: bool, quiet: bool) -> Result<Option<usize>> {
     if !resume {
         store::create(store, scenario)?;
-        return Ok(0);
+        return Ok(None);
     }
     let hash = store::scenario_hash(scenario);
     match store::stored_hash(store) {
@@ -69,9 +69,9 @@ pub fn open_store(store: &Path, scenario: &Scenario, resume: bool, quiet: bool) 
                 eprintln!("nothing to resume in {} (no unit store); running every run", store.display());
             }
             store::create(store, scenario)?;
-            Ok(0)
+            Ok(None)
         }
-        Some(stored) if stored == hash => Ok(store::finished(store).len()),
+        Some(stored) if stored == hash => Ok(Some(store::finished(store).len())),
         Some(stored) => Err(UsageError(format!(
             "cannot resume: {} holds runs of another scenario (hash {stored}; this one is {hash}): the scenario \
              file, --runs or --seed changed since; run without --resume to start over, or compare with the \

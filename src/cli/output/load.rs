@@ -114,3 +114,33 @@ fn for_each_row<T: Default>(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cli::output::write_job;
+
+    /// A finished folder read back gives the job's results exactly, so its summary.json is
+    /// recomputed byte for byte (the energy included, which needs `moving_steps`), for a plain
+    /// scenario and for a sweep.
+    #[test]
+    fn a_folder_read_back_recomputes_summary_json_byte_for_byte() {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let texts = [
+            "runs = 2\n[energy]\nmove_cost = 0.5\ngrip_cost = 3.0\nswitch_cost = 2.0\n[[phase]]\nsteps = 60\nred_fraction = 0.3\n\
+             [[phase]]\nsteps = 40\nred_fraction = 0.8\n",
+            "runs = 2\n[[phase]]\nsteps = 50\nred_fraction = 0.3\n[sweep]\nkey = \"history_length\"\nvalues = [2, 5]\n",
+        ];
+        for text in texts {
+            let scenario = config::parse(text, "t").unwrap();
+            let results = forage::experiment::job::run_all(&scenario, &pool);
+            let tmp = tempfile::tempdir().unwrap();
+            write_job(tmp.path(), &scenario, &results, &|| true).unwrap().unwrap();
+            let (loaded_scenario, loaded) = load_job(tmp.path()).unwrap();
+            assert_eq!(loaded, results);
+            let summary = forage::experiment::summary::summarise(&loaded_scenario, &loaded);
+            let again = serde_json::to_string_pretty(&summary).unwrap() + "\n";
+            assert_eq!(again, std::fs::read_to_string(tmp.path().join(SUMMARY_FILE)).unwrap());
+        }
+    }
+}

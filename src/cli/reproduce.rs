@@ -134,11 +134,7 @@ fn run_experiment(
     let units = job::units(scenario);
     let hint = "run the same command with --resume to go on";
     let (results, _) = runtime::run_units(scenario, &units, &store, pool, progress, None, hint).map_err(|e| {
-        if e.is::<Interrupted>() {
-            anyhow::Error::new(Interrupted(format!("{e} (experiment {id})")))
-        } else {
-            e
-        }
+        if e.is::<Interrupted>() { anyhow::Error::new(Interrupted(format!("{e} (experiment {id})"))) } else { e }
     })?;
     let results = job::by_variant(scenario, results);
     let Ok((summary, _)) = output::write_job(dir, scenario, &results, keep_going)? else {

@@ -47,7 +47,12 @@ fn run_whole(args: &RunArgs, scenario: &Scenario, threads: usize) -> Result<()> 
     let resumed = runtime::open_store(&store, scenario, args.resume, args.job.quiet)?;
     let units = job::units(scenario);
     if let (Some(done), false) = (resumed, args.job.quiet) {
-        eprintln!("resuming: {} of {} runs are already finished in {}", done.min(units.len()), units.len(), store.display());
+        eprintln!(
+            "resuming: {} of {} runs are already finished in {}",
+            done.min(units.len()),
+            units.len(),
+            store.display()
+        );
     }
     let progress = runtime::progress_bar(units.len() as u64, &scenario.name, args.job.quiet);
     let hint = "run the same command with --resume to run the others";

@@ -6,9 +6,9 @@
 //! stated beside each check and were fixed before looking at the results; they are never
 //! tuned to make a claim pass.
 
+use crate::experiment::summary::{Stat, Summary, VariantSummary};
 use crate::model::measure::RunResult;
 use crate::model::scenario::Scenario;
-use crate::experiment::summary::{Stat, Summary, VariantSummary};
 
 /// "Far more" / "≫" in the paper is read as at least this factor.
 pub const FAR_MORE: f64 = 5.0;

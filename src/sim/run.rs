@@ -7,13 +7,16 @@ use crate::model::scenario::{Scenario, Variant};
 use crate::policy::Policy;
 use crate::rng::RunSeed;
 
+/// A read-only observer of a run: called with the state after set-up and after every step.
+pub type StepObserver<'o, P> = dyn FnMut(&Sim<'_, P>) + 'o;
+
 /// How [`run`] drives a run. Every option leaves the result unchanged: the parallelism and the
 /// observer cannot change a value, and a run that is not stopped is the same run.
 pub struct RunOptions<'o, P: Policy> {
     /// How each step spreads its work (a pool pays for swarms of tens of thousands of robots).
     pub parallelism: Parallelism<'o>,
     /// Called with the state after set-up and after every step; it only reads (a recorder).
-    pub on_step: Option<&'o mut dyn FnMut(&Sim<'_, P>)>,
+    pub on_step: Option<&'o mut StepObserver<'o, P>>,
     /// Asked before every step; a `false` stops the run (the binary's Ctrl-C).
     pub keep_going: Option<&'o (dyn Fn() -> bool + Sync)>,
 }

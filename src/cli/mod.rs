@@ -17,16 +17,9 @@ use args::Command;
 pub use job::interrupt;
 
 /// An error in what the user asked for (arguments or scenario): exit code 2.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
 pub struct UsageError(pub String);
-
-impl std::fmt::Display for UsageError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for UsageError {}
 
 pub fn execute(args: Args) -> anyhow::Result<()> {
     if matches!(args.command, Command::Run(_) | Command::Reproduce(_) | Command::Merge(_) | Command::Bench(_)) {

@@ -107,6 +107,16 @@ pub fn estimate_mean(estimates: &Ring<[f64; N_TASKS]>, weights: Weights) -> Opti
     Some(weighted.map(|w| w / total))
 }
 
+/// A history of `capacity` holding `colours`, oldest first: the tests' way to state one.
+#[cfg(test)]
+pub(crate) fn history_of(capacity: usize, colours: &[TaskIdx]) -> PuckHistory {
+    let mut ring = Ring::new(capacity);
+    for &c in colours {
+        ring.push(c);
+    }
+    ring
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -115,11 +125,7 @@ mod tests {
     const G: TaskIdx = TaskIdx::GREEN;
 
     fn history(capacity: usize, colours: &[TaskIdx]) -> PuckHistory {
-        let mut ring = Ring::new(capacity);
-        for &c in colours {
-            ring.push(c);
-        }
-        ring
+        history_of(capacity, colours)
     }
 
     #[test]

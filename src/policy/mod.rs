@@ -142,11 +142,7 @@ mod tests {
     const G: TaskIdx = TaskIdx::GREEN;
 
     fn history(capacity: usize, colours: &[TaskIdx]) -> PuckHistory {
-        let mut ring = Ring::new(capacity);
-        for &c in colours {
-            ring.push(c);
-        }
-        ring
+        history::history_of(capacity, colours)
     }
 
     fn observation<'a>(task: TaskIdx, theta_red: &'a [f64; 2], history: &'a PuckHistory) -> Observation<'a> {

@@ -29,13 +29,6 @@ pub fn requested() -> bool {
 
 /// A job that Ctrl-C stopped before it finished: exit code 130; the message says what was
 /// kept and how to go on.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
 pub struct Interrupted(pub String);
-
-impl std::fmt::Display for Interrupted {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for Interrupted {}

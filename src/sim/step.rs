@@ -114,6 +114,7 @@ impl<P: Policy> Sim<'_, P> {
         // grid holds every robot once (it is rebuilt with every robot included), so `order` is
         // a permutation of the robot indices.
         assert!(scratch.actions.len() == robots.len() && order.len() == robots.len());
+        debug_assert!(is_permutation(order), "the robot grid's order is not a permutation");
         let sense_one = |robot_idx: usize| {
             let mut rng = seed.robot_step(step, robot_idx as u64);
             let action = choose_action(&view, params, robot_idx, &robots[robot_idx], &mut rng);
@@ -407,6 +408,13 @@ impl<P: Policy> Sim<'_, P> {
             }
         }
     }
+}
+
+/// Whether `order` holds every index below its length exactly once (the parallel sense phase's
+/// safety rests on it; checked in debug builds, since the check costs a pass and an allocation).
+fn is_permutation(order: &[u32]) -> bool {
+    let mut seen = vec![false; order.len()];
+    order.iter().all(|&idx| seen.get_mut(idx as usize).is_some_and(|s| !std::mem::replace(s, true)))
 }
 
 /// How far short of contact a blocked move stops.

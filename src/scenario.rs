@@ -63,7 +63,8 @@ impl WorldParams {
 }
 
 /// When a robot's observation clock ticks (SPEC §2, Observation).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum VisionClock {
     /// Only steps in which the robot moved forward count (the paper's "every 2 m").
     Moving,
@@ -121,7 +122,8 @@ pub struct Phase {
 }
 
 /// How each robot's response thresholds are set (Eq. 5–6, §4.5).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum ThresholdScheme {
     /// θ_i,red = (i−1)/(M−1), evenly spaced over the swarm.
     Even,
@@ -130,7 +132,8 @@ pub enum ThresholdScheme {
 }
 
 /// How the entries of a history are weighted (Fig. 10).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Weights {
     Uniform,
     /// 1², 2², …, L² with the newest entry heaviest.
@@ -140,7 +143,8 @@ pub enum Weights {
 }
 
 /// When the ratio model switches once its condition holds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum RatioSwitch {
     /// With probability |p̂ − r̂|.
     Proportional,
@@ -149,7 +153,8 @@ pub enum RatioSwitch {
 }
 
 /// What the ratio model remembers.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum RatioHistory {
     /// One view history of the last L sightings, pucks and robots together.
     Shared,

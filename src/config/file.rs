@@ -1,0 +1,321 @@
+//! The scenario file's schema: serde structs that mirror the TOML format key for key (every key
+//! optional, unknown keys refused), and the value readers that word type errors in the file's
+//! terms rather than Rust's.
+
+use std::fmt;
+use std::sync::LazyLock;
+
+use serde::de::{self, Deserializer, Visitor};
+use serde::{Deserialize, Serialize, Serializer};
+
+use crate::scenario::{
+    EnergyParams, Phase, PolicySpec, RatioHistory, RatioSwitch, RobotParams, ThresholdScheme, VisionClock, Weights,
+    WorldParams,
+};
+
+/// A scenario file as written. Every field is optional; absent ones take the SPEC's default.
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, expecting = "a scenario table")]
+pub struct ScenarioFile {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    #[serde(default, deserialize_with = "whole", skip_serializing_if = "Option::is_none")]
+    pub runs: Option<i64>,
+    #[serde(default, deserialize_with = "whole", skip_serializing_if = "Option::is_none")]
+    pub seed: Option<i64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub world: Option<WorldFile>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robot: Option<RobotFile>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy: Option<EnergyFile>,
+    #[serde(rename = "phase", skip_serializing_if = "Option::is_none")]
+    pub phases: Option<Vec<PhaseFile>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sweep: Option<SweepFile>,
+    #[serde(rename = "variant", skip_serializing_if = "Option::is_none")]
+    pub variants: Option<Vec<VariantFile>>,
+}
+
+/// `[sweep]`: one variant key over a list of values, crossed with every variant.
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, expecting = "a table of sweep keys ([sweep])")]
+pub struct SweepFile {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub key: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub values: Option<Vec<toml::Value>>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, expecting = "a table of world keys ([world])")]
+pub struct WorldFile {
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub arena_area_m2: Option<f64>,
+    #[serde(default, deserialize_with = "whole", skip_serializing_if = "Option::is_none")]
+    pub robots: Option<i64>,
+    #[serde(default, deserialize_with = "whole", skip_serializing_if = "Option::is_none")]
+    pub pucks: Option<i64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub regenerate: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pucks_are_obstacles: Option<bool>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub puck_wall_margin_m: Option<f64>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub puck_radius_m: Option<f64>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, expecting = "a table of robot keys ([robot])")]
+pub struct RobotFile {
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub diameter_m: Option<f64>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub speed_m_per_step: Option<f64>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub ir_range_m: Option<f64>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub ir_noise_sd_m: Option<f64>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub grip_distance_m: Option<f64>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub camera_half_angle_deg: Option<f64>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub camera_range_m: Option<f64>,
+    #[serde(default, deserialize_with = "whole", skip_serializing_if = "Option::is_none")]
+    pub vision_period_steps: Option<i64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub vision_clock: Option<VisionClock>,
+    #[serde(default, deserialize_with = "whole", skip_serializing_if = "Option::is_none")]
+    pub switch_pause_steps: Option<i64>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub avoid_turn_deg: Option<f64>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub turn_noise_sd_deg: Option<f64>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub speed_noise_sd: Option<f64>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub heading_noise_sd_deg: Option<f64>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, expecting = "a table of energy keys ([energy])")]
+pub struct EnergyFile {
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub move_cost: Option<f64>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub grip_cost: Option<f64>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub switch_cost: Option<f64>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, expecting = "a table of phase keys ([[phase]])")]
+pub struct PhaseFile {
+    #[serde(default, deserialize_with = "whole", skip_serializing_if = "Option::is_none")]
+    pub steps: Option<i64>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub red_fraction: Option<f64>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, expecting = "a table of variant keys ([[variant]])")]
+pub struct VariantFile {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// The policy the file names. Only its name is read and written: the parameters are the
+    /// variant's other keys, so a policy read from a file has its default parameters until
+    /// resolution sets them.
+    #[serde(
+        default,
+        deserialize_with = "policy_by_name",
+        serialize_with = "policy_name",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub policy: Option<PolicySpec>,
+    #[serde(default, deserialize_with = "whole", skip_serializing_if = "Option::is_none")]
+    pub history_length: Option<i64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub thresholds: Option<ThresholdScheme>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub weights: Option<Weights>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub estimate_weights: Option<Weights>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ratio_switch: Option<RatioSwitch>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ratio_history: Option<RatioHistory>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub world: Option<WorldFile>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robot: Option<RobotFile>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy: Option<EnergyFile>,
+    /// The variant's own demand schedule, replacing the scenario's.
+    #[serde(rename = "phase", skip_serializing_if = "Option::is_none")]
+    pub phases: Option<Vec<PhaseFile>>,
+}
+
+// ---------------------------------------------------------------------------------------------
+// Policies by name.
+
+/// Every policy with the parameters it has when the variant sets none, in the order error
+/// messages list them. The names are the domain's own (`PolicySpec::key`).
+pub const POLICIES: [PolicySpec; 5] = [
+    PolicySpec::History1 { weights: Weights::Uniform },
+    PolicySpec::History2 { weights: Weights::Uniform, estimate_weights: Weights::Uniform },
+    PolicySpec::Ratio { switch: RatioSwitch::Proportional, history: RatioHistory::Shared },
+    PolicySpec::Stochastic,
+    PolicySpec::Fixed,
+];
+
+/// The policy names, kept for the life of the program because serde's errors want them so.
+static POLICY_NAMES: LazyLock<Vec<&'static str>> = LazyLock::new(|| POLICIES.iter().map(PolicySpec::key).collect());
+
+fn policy_by_name<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<PolicySpec>, D::Error> {
+    let name = String::deserialize(deserializer)?;
+    match POLICIES.iter().find(|p| p.key() == name) {
+        Some(policy) => Ok(Some(*policy)),
+        None => Err(de::Error::unknown_variant(&name, &POLICY_NAMES)),
+    }
+}
+
+/// Only called for `Some` (the field is skipped when `None`).
+fn policy_name<S: Serializer>(policy: &Option<PolicySpec>, serializer: S) -> Result<S::Ok, S::Error> {
+    match policy {
+        Some(policy) => serializer.serialize_str(policy.key()),
+        None => serializer.serialize_none(),
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Numbers in the file's terms.
+
+/// A whole number. Its own reader, so that a type error says "a whole number" and an integer
+/// beyond i64 says so with the range, where serde would name `i64` and `i128`.
+fn whole<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<i64>, D::Error> {
+    deserializer.deserialize_i64(WholeVisitor).map(Some)
+}
+
+struct WholeVisitor;
+
+impl WholeVisitor {
+    fn too_large<E: de::Error>(v: impl fmt::Display) -> E {
+        E::custom(format!("the integer `{v}` is too large; expected a whole number from {} to {}", i64::MIN, i64::MAX))
+    }
+}
+
+impl Visitor<'_> for WholeVisitor {
+    type Value = i64;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a whole number")
+    }
+
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<i64, E> {
+        Ok(v)
+    }
+
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<i64, E> {
+        i64::try_from(v).map_err(|_| Self::too_large(v))
+    }
+
+    fn visit_i128<E: de::Error>(self, v: i128) -> Result<i64, E> {
+        i64::try_from(v).map_err(|_| Self::too_large(v))
+    }
+
+    fn visit_u128<E: de::Error>(self, v: u128) -> Result<i64, E> {
+        i64::try_from(v).map_err(|_| Self::too_large(v))
+    }
+}
+
+/// A number, whole or not. Its own reader, so that a type error says "a number", not `f64`.
+fn number<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<f64>, D::Error> {
+    deserializer.deserialize_f64(NumberVisitor).map(Some)
+}
+
+struct NumberVisitor;
+
+impl Visitor<'_> for NumberVisitor {
+    type Value = f64;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a number")
+    }
+
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<f64, E> {
+        Ok(v)
+    }
+
+    // An integer is a number too, as it is to serde's own `f64` reader.
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<f64, E> {
+        Ok(v as f64)
+    }
+
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<f64, E> {
+        Ok(v as f64)
+    }
+
+    fn visit_i128<E: de::Error>(self, v: i128) -> Result<f64, E> {
+        Ok(v as f64)
+    }
+
+    fn visit_u128<E: de::Error>(self, v: u128) -> Result<f64, E> {
+        Ok(v as f64)
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Domain values in the file's form, every key spelled out.
+
+impl From<&WorldParams> for WorldFile {
+    fn from(w: &WorldParams) -> WorldFile {
+        WorldFile {
+            arena_area_m2: Some(w.arena_area_m2),
+            robots: Some(w.robots as i64),
+            pucks: Some(w.pucks as i64),
+            regenerate: Some(w.regenerate),
+            pucks_are_obstacles: Some(w.pucks_are_obstacles),
+            puck_wall_margin_m: Some(w.puck_wall_margin_m),
+            puck_radius_m: Some(w.puck_radius_m),
+        }
+    }
+}
+
+impl From<&RobotParams> for RobotFile {
+    fn from(r: &RobotParams) -> RobotFile {
+        RobotFile {
+            diameter_m: Some(r.diameter_m),
+            speed_m_per_step: Some(r.speed_m_per_step),
+            ir_range_m: Some(r.ir_range_m),
+            ir_noise_sd_m: Some(r.ir_noise_sd_m),
+            grip_distance_m: Some(r.grip_distance_m),
+            camera_half_angle_deg: Some(r.camera_half_angle_deg),
+            camera_range_m: Some(r.camera_range_m),
+            vision_period_steps: Some(r.vision_period_steps.into()),
+            vision_clock: Some(r.vision_clock),
+            switch_pause_steps: Some(r.switch_pause_steps.into()),
+            avoid_turn_deg: Some(r.avoid_turn_deg),
+            turn_noise_sd_deg: Some(r.turn_noise_sd_deg),
+            speed_noise_sd: Some(r.speed_noise_sd),
+            heading_noise_sd_deg: Some(r.heading_noise_sd_deg),
+        }
+    }
+}
+
+impl From<&EnergyParams> for EnergyFile {
+    fn from(e: &EnergyParams) -> EnergyFile {
+        EnergyFile { move_cost: Some(e.move_cost), grip_cost: Some(e.grip_cost), switch_cost: Some(e.switch_cost) }
+    }
+}
+
+impl From<&Phase> for PhaseFile {
+    fn from(p: &Phase) -> PhaseFile {
+        PhaseFile { steps: Some(p.steps as i64), red_fraction: Some(p.red_fraction) }
+    }
+}

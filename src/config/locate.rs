@@ -1,0 +1,142 @@
+//! Where a problem is in the file: key paths, the spans the TOML parser recorded for them, byte
+//! offsets as line and column, and the error type that carries all of it.
+
+use std::fmt;
+
+use toml::de::{DeTable, DeValue};
+
+/// A scenario that cannot be used, and where the problem is.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ScenarioError {
+    /// The file's path, or `built-in NAME`.
+    pub origin: String,
+    /// 1-based line and column, where the problem has a place in the file.
+    pub line: Option<usize>,
+    pub column: Option<usize>,
+    /// The dotted key, e.g. `variant[2].history_length`.
+    pub key: Option<String>,
+    pub message: String,
+}
+
+impl ScenarioError {
+    /// An error at byte `offset` of `text`, when the problem has a place.
+    pub(super) fn at(origin: &str, text: &str, offset: Option<usize>, key: Option<String>, message: String) -> Self {
+        let (line, column) = offset.map(|o| line_column(text, o)).unzip();
+        ScenarioError { origin: origin.to_string(), line, column, key, message }
+    }
+}
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.origin)?;
+        if let (Some(line), Some(column)) = (self.line, self.column) {
+            write!(f, ":{line}:{column}")?;
+        }
+        write!(f, ": ")?;
+        if let Some(key) = &self.key {
+            write!(f, "`{key}`: ")?;
+        }
+        write!(f, "{}", self.message)
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+/// One step of a key path inside the document.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(super) enum Seg {
+    Key(&'static str),
+    Index(usize),
+}
+
+pub(super) type Path = Vec<Seg>;
+
+/// `prefix` and then `key`.
+pub(super) fn with(prefix: &[Seg], key: &'static str) -> Path {
+    let mut path = prefix.to_vec();
+    path.push(Seg::Key(key));
+    path
+}
+
+/// The dotted form users read, with 1-based indices: `variant[2].world.robots`.
+pub(super) fn path_string(path: &[Seg]) -> String {
+    let mut out = String::new();
+    for seg in path {
+        match seg {
+            Seg::Key(k) => push_key(&mut out, k),
+            Seg::Index(i) => out.push_str(&format!("[{}]", i + 1)),
+        }
+    }
+    out
+}
+
+/// The dotted form of the path at which deserialization failed, as `path_string` writes it.
+/// `None` for the document itself.
+pub(super) fn serde_path_string(path: &serde_path_to_error::Path) -> Option<String> {
+    use serde_path_to_error::Segment;
+    let mut out = String::new();
+    for seg in path {
+        match seg {
+            Segment::Map { key } => push_key(&mut out, key),
+            Segment::Seq { index } => out.push_str(&format!("[{}]", index + 1)),
+            // The file's enums are bare strings, and a key that is not a string cannot occur in
+            // TOML: neither adds a step the user would recognise.
+            Segment::Enum { .. } | Segment::Unknown => {}
+        }
+    }
+    if out.is_empty() { None } else { Some(out) }
+}
+
+fn push_key(out: &mut String, key: &str) {
+    if !out.is_empty() {
+        out.push('.');
+    }
+    out.push_str(key);
+}
+
+/// A problem found while resolving, before it is placed in the file.
+pub(super) struct Problem {
+    pub(super) path: Path,
+    pub(super) message: String,
+}
+
+pub(super) fn problem(path: Path, message: impl Into<String>) -> Problem {
+    Problem { path, message: message.into() }
+}
+
+/// Where the parser saw `path`: the start of its key, of its array item, or, for a key the
+/// file left out (the problem is its absence), of the nearest enclosing key the file has.
+/// `None` when the file has none of it (the problem is a default's).
+pub(super) fn span_start(doc: &DeTable<'_>, path: &[Seg]) -> Option<usize> {
+    let mut found = None;
+    let mut table = doc;
+    let mut segs = path.iter();
+    while let Some(seg) = segs.next() {
+        let Seg::Key(name) = seg else { return found };
+        let Some((key, value)) = table.iter().find(|(k, _)| k.get_ref() == name) else { return found };
+        found = Some(key.span().start);
+        match value.get_ref() {
+            DeValue::Table(t) => table = t,
+            DeValue::Array(items) => {
+                let Some(Seg::Index(i)) = segs.next() else { return found };
+                let item = items.get(*i)?;
+                found = Some(item.span().start);
+                match item.get_ref() {
+                    DeValue::Table(t) => table = t,
+                    _ => return found,
+                }
+            }
+            _ => return found,
+        }
+    }
+    found
+}
+
+/// 1-based line and column of a byte offset.
+pub(super) fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    (line, before[line_start..].chars().count() + 1)
+}

@@ -1,0 +1,437 @@
+//! Validation: a file's values checked against their ranges and against each other (robots that
+//! fit, keys that apply to the variant's policy, unique names) and resolved, with the defaults
+//! for what the file leaves out, into a [`Scenario`].
+
+use super::defaults::{
+    DEFAULT_HISTORY_LENGTH, DEFAULT_POLICY, MAX_ARENA_AREA_M2, MAX_HISTORY_LENGTH, MAX_PHASE_STEPS, MAX_PUCKS,
+    MAX_ROBOTS, MAX_RUNS, MAX_TOTAL_STEPS, default_energy, default_phases, default_robot, default_variants,
+    default_world,
+};
+use super::file::{EnergyFile, PhaseFile, RobotFile, ScenarioFile, VariantFile, WorldFile};
+use super::locate::{Path, Problem, Seg, problem, with};
+use super::sweep::{expand_sweep, resolve_sweep};
+use crate::placement;
+use crate::scenario::{EnergyParams, Phase, PolicySpec, RobotParams, Scenario, ThresholdScheme, Variant, WorldParams};
+
+pub(super) fn resolve(file: &ScenarioFile, origin: &str) -> Result<Scenario, Problem> {
+    let name = match &file.name {
+        Some(name) if name.trim().is_empty() => {
+            return Err(problem(vec![Seg::Key("name")], "expected a non-empty name"));
+        }
+        Some(name) => name.clone(),
+        None => default_name(origin),
+    };
+    let runs = int_in(file.runs, 20, 1, MAX_RUNS, vec![Seg::Key("runs")], "a whole number of runs")? as u64;
+    let seed = int_in(file.seed, 1, 0, i64::MAX, vec![Seg::Key("seed")], "a seed")? as u64;
+
+    let mut world = default_world();
+    let mut robot = default_robot();
+    let mut energy = default_energy();
+    apply_world(&mut world, file.world.as_ref(), &[Seg::Key("world")])?;
+    apply_robot(&mut robot, file.robot.as_ref(), &[Seg::Key("robot")])?;
+    apply_energy(&mut energy, file.energy.as_ref(), &[Seg::Key("energy")])?;
+    check_fit(&world, &robot, &[], file.world.as_ref(), None)?;
+
+    let phase_files: Vec<PhaseFile> = match &file.phases {
+        None => default_phases().iter().map(PhaseFile::from).collect(),
+        Some(phases) => phases.clone(),
+    };
+    let phases = resolve_phases(&phase_files, &[Seg::Key("phase")])?;
+    let sweep = file.sweep.as_ref().map(resolve_sweep).transpose()?;
+
+    let variant_files = match &file.variants {
+        None => default_variants(),
+        Some(v) if v.is_empty() => return Err(problem(vec![Seg::Key("variant")], "expected at least one [[variant]]")),
+        Some(v) => v.clone(),
+    };
+    let context = VariantContext {
+        world: &world,
+        robot: &robot,
+        energy: &energy,
+        phases: &phases,
+        world_file: file.world.as_ref(),
+    };
+    let mut variants: Vec<Variant> = Vec::with_capacity(variant_files.len());
+    for (idx, vf) in variant_files.iter().enumerate() {
+        let base = resolve_variant(vf, idx, &context)?;
+        let expanded = match &sweep {
+            None => vec![base],
+            Some(sweep) => expand_sweep(sweep, vf, &base, &phase_files, |swept| resolve_variant(swept, idx, &context))?,
+        };
+        for variant in expanded {
+            if variants.iter().any(|v| v.name == variant.name) {
+                return Err(problem(
+                    vec![Seg::Key("variant"), Seg::Index(idx), Seg::Key("name")],
+                    format!("the variant name \"{}\" is used twice; names must be unique", variant.name),
+                ));
+            }
+            variants.push(variant);
+        }
+    }
+    Ok(Scenario {
+        name,
+        description: file.description.clone().unwrap_or_default(),
+        runs,
+        seed,
+        world,
+        robot,
+        energy,
+        phases,
+        sweep,
+        variants,
+    })
+}
+
+/// The scenario-level values a variant starts from.
+struct VariantContext<'a> {
+    world: &'a WorldParams,
+    robot: &'a RobotParams,
+    energy: &'a EnergyParams,
+    phases: &'a [Phase],
+    world_file: Option<&'a WorldFile>,
+}
+
+fn resolve_phases(files: &[PhaseFile], prefix: &[Seg]) -> Result<Vec<Phase>, Problem> {
+    if files.is_empty() {
+        return Err(problem(prefix.to_vec(), "expected at least one [[phase]]"));
+    }
+    let phases: Vec<Phase> =
+        files.iter().enumerate().map(|(i, p)| resolve_phase(p, prefix, i)).collect::<Result<_, _>>()?;
+    let total_steps: u64 = phases.iter().map(|p| p.steps).sum();
+    if total_steps > MAX_TOTAL_STEPS {
+        return Err(problem(
+            prefix.to_vec(),
+            format!("the phases add up to {total_steps} steps; at most {MAX_TOTAL_STEPS} are allowed"),
+        ));
+    }
+    Ok(phases)
+}
+
+/// Checks a `[sweep]` table: a key of the right shape, a non-empty list of distinct scalars.
+fn default_name(origin: &str) -> String {
+    let base = origin.rsplit(['/', '\\']).next().unwrap_or(origin);
+    let stem = base.strip_suffix(".toml").unwrap_or(base);
+    if stem.is_empty() { "scenario".into() } else { stem.into() }
+}
+
+fn int_in(value: Option<i64>, default: i64, min: i64, max: i64, path: Path, what: &str) -> Result<i64, Problem> {
+    let Some(v) = value else { return Ok(default) };
+    if v < min || v > max {
+        return Err(problem(path, format!("expected {what} from {min} to {max}, found {v}")));
+    }
+    Ok(v)
+}
+
+/// A finite float in [min, max] (`min_open` makes the lower bound exclusive).
+fn float_in(
+    value: Option<f64>,
+    default: f64,
+    min: f64,
+    min_open: bool,
+    max: f64,
+    path: Path,
+    what: &str,
+) -> Result<f64, Problem> {
+    let Some(v) = value else { return Ok(default) };
+    let low_ok = if min_open { v > min } else { v >= min };
+    if !v.is_finite() || !low_ok || v > max {
+        let low = if min_open { format!("greater than {min}") } else { format!("at least {min}") };
+        return Err(problem(path, format!("expected {what} {low} and at most {max}, found {}", number_text(v))));
+    }
+    Ok(v)
+}
+
+fn apply_world(world: &mut WorldParams, file: Option<&WorldFile>, prefix: &[Seg]) -> Result<(), Problem> {
+    let Some(f) = file else { return Ok(()) };
+    let p = |key| with(prefix, key);
+    world.arena_area_m2 = float_in(
+        f.arena_area_m2,
+        world.arena_area_m2,
+        0.0,
+        true,
+        MAX_ARENA_AREA_M2,
+        p("arena_area_m2"),
+        "an area in m²",
+    )?;
+    world.robots = int_in(f.robots, world.robots as i64, 1, MAX_ROBOTS, p("robots"), "a number of robots")? as usize;
+    world.pucks = int_in(f.pucks, world.pucks as i64, 0, MAX_PUCKS, p("pucks"), "a number of pucks")? as usize;
+    world.regenerate = f.regenerate.unwrap_or(world.regenerate);
+    world.pucks_are_obstacles = f.pucks_are_obstacles.unwrap_or(world.pucks_are_obstacles);
+    world.puck_wall_margin_m = float_in(
+        f.puck_wall_margin_m,
+        world.puck_wall_margin_m,
+        0.0,
+        false,
+        1e6,
+        p("puck_wall_margin_m"),
+        "a margin in m",
+    )?;
+    world.puck_radius_m =
+        float_in(f.puck_radius_m, world.puck_radius_m, 0.0, false, 10.0, p("puck_radius_m"), "a radius in m")?;
+    Ok(())
+}
+
+fn apply_robot(robot: &mut RobotParams, file: Option<&RobotFile>, prefix: &[Seg]) -> Result<(), Problem> {
+    let Some(f) = file else { return Ok(()) };
+    let p = |key| with(prefix, key);
+    robot.diameter_m = float_in(f.diameter_m, robot.diameter_m, 0.0, true, 100.0, p("diameter_m"), "a diameter in m")?;
+    robot.speed_m_per_step = float_in(
+        f.speed_m_per_step,
+        robot.speed_m_per_step,
+        0.0,
+        true,
+        100.0,
+        p("speed_m_per_step"),
+        "a speed in m per step",
+    )?;
+    robot.ir_range_m = float_in(f.ir_range_m, robot.ir_range_m, 0.0, false, 100.0, p("ir_range_m"), "a range in m")?;
+    robot.ir_noise_sd_m = float_in(
+        f.ir_noise_sd_m,
+        robot.ir_noise_sd_m,
+        0.0,
+        false,
+        100.0,
+        p("ir_noise_sd_m"),
+        "a standard deviation in m",
+    )?;
+    robot.grip_distance_m =
+        float_in(f.grip_distance_m, robot.grip_distance_m, 0.0, true, 100.0, p("grip_distance_m"), "a distance in m")?;
+    robot.camera_half_angle_deg = float_in(
+        f.camera_half_angle_deg,
+        robot.camera_half_angle_deg,
+        0.0,
+        true,
+        180.0,
+        p("camera_half_angle_deg"),
+        "a half-angle in degrees",
+    )?;
+    robot.camera_range_m =
+        float_in(f.camera_range_m, robot.camera_range_m, 0.0, true, 1000.0, p("camera_range_m"), "a range in m")?;
+    robot.vision_period_steps = int_in(
+        f.vision_period_steps,
+        robot.vision_period_steps.into(),
+        1,
+        1_000_000,
+        p("vision_period_steps"),
+        "a period in steps",
+    )? as u32;
+    robot.vision_clock = f.vision_clock.unwrap_or(robot.vision_clock);
+    robot.switch_pause_steps = int_in(
+        f.switch_pause_steps,
+        robot.switch_pause_steps.into(),
+        0,
+        1_000_000_000,
+        p("switch_pause_steps"),
+        "a pause in steps",
+    )? as u32;
+    robot.avoid_turn_deg = float_in(
+        f.avoid_turn_deg,
+        robot.avoid_turn_deg,
+        0.0,
+        false,
+        360.0,
+        p("avoid_turn_deg"),
+        "an angle in degrees",
+    )?;
+    robot.turn_noise_sd_deg = float_in(
+        f.turn_noise_sd_deg,
+        robot.turn_noise_sd_deg,
+        0.0,
+        false,
+        360.0,
+        p("turn_noise_sd_deg"),
+        "a standard deviation in degrees",
+    )?;
+    robot.speed_noise_sd = float_in(
+        f.speed_noise_sd,
+        robot.speed_noise_sd,
+        0.0,
+        false,
+        1.0,
+        p("speed_noise_sd"),
+        "a relative standard deviation",
+    )?;
+    robot.heading_noise_sd_deg = float_in(
+        f.heading_noise_sd_deg,
+        robot.heading_noise_sd_deg,
+        0.0,
+        false,
+        360.0,
+        p("heading_noise_sd_deg"),
+        "a standard deviation in degrees",
+    )?;
+    Ok(())
+}
+
+fn apply_energy(energy: &mut EnergyParams, file: Option<&EnergyFile>, prefix: &[Seg]) -> Result<(), Problem> {
+    let Some(f) = file else { return Ok(()) };
+    let p = |key| with(prefix, key);
+    energy.move_cost = float_in(f.move_cost, energy.move_cost, 0.0, false, 1e9, p("move_cost"), "a cost")?;
+    energy.grip_cost = float_in(f.grip_cost, energy.grip_cost, 0.0, false, 1e9, p("grip_cost"), "a cost")?;
+    energy.switch_cost = float_in(f.switch_cost, energy.switch_cost, 0.0, false, 1e9, p("switch_cost"), "a cost")?;
+    Ok(())
+}
+
+/// The robots must fit in the arena and the puck zone must exist. The problem is placed at the
+/// key the file wrote that most likely caused it.
+fn check_fit(
+    world: &WorldParams,
+    robot: &RobotParams,
+    prefix: &[Seg],
+    world_file: Option<&WorldFile>,
+    scenario_world_file: Option<&WorldFile>,
+) -> Result<(), Problem> {
+    let wrote = |f: Option<&WorldFile>, get: fn(&WorldFile) -> bool| f.is_some_and(get);
+    let place = |key: &'static str, get: fn(&WorldFile) -> bool| -> Path {
+        if wrote(world_file, get) {
+            with(&[prefix, &[Seg::Key("world")]].concat(), key)
+        } else if wrote(scenario_world_file, get) {
+            vec![Seg::Key("world"), Seg::Key(key)]
+        } else {
+            with(&[prefix, &[Seg::Key("world")]].concat(), key)
+        }
+    };
+    let radius = world.arena_radius_m();
+    let r = robot.radius_m();
+    let centre_limit = radius - r;
+    if centre_limit <= 0.0 {
+        return Err(problem(
+            place("arena_area_m2", |f| f.arena_area_m2.is_some()),
+            format!(
+                "an arena of {} m² (radius {radius:.3} m) cannot hold a robot of diameter {} m",
+                world.arena_area_m2, robot.diameter_m
+            ),
+        ));
+    }
+    // A crowd covering well under the lattice's density always fits; only count near the limit.
+    let loose = (world.robots as f64) * (2.0 * r) * (2.0 * r) <= 0.5 * centre_limit * centre_limit;
+    if !loose {
+        let capacity = placement::robot_capacity(centre_limit, r);
+        if world.robots > capacity {
+            return Err(problem(
+                place("robots", |f| f.robots.is_some()),
+                format!(
+                    "{} robots of diameter {} m do not fit in an arena of {} m²; at most {capacity} fit",
+                    world.robots, robot.diameter_m, world.arena_area_m2
+                ),
+            ));
+        }
+    }
+    if world.puck_wall_margin_m >= radius {
+        return Err(problem(
+            place("puck_wall_margin_m", |f| f.puck_wall_margin_m.is_some()),
+            format!("expected a margin below the arena radius ({radius:.3} m), found {}", world.puck_wall_margin_m),
+        ));
+    }
+    Ok(())
+}
+
+fn resolve_phase(file: &PhaseFile, prefix: &[Seg], idx: usize) -> Result<Phase, Problem> {
+    let mut base = prefix.to_vec();
+    base.push(Seg::Index(idx));
+    let Some(steps) = file.steps else {
+        return Err(problem(with(&base, "steps"), "every [[phase]] needs `steps`, a whole number of steps"));
+    };
+    let Some(red_fraction) = file.red_fraction else {
+        return Err(problem(with(&base, "red_fraction"), "every [[phase]] needs `red_fraction`, a number from 0 to 1"));
+    };
+    let steps = int_in(Some(steps), 0, 1, MAX_PHASE_STEPS, with(&base, "steps"), "a number of steps")? as u64;
+    let red_fraction = float_in(Some(red_fraction), 0.0, 0.0, false, 1.0, with(&base, "red_fraction"), "a fraction")?;
+    Ok(Phase { steps, red_fraction })
+}
+
+fn resolve_variant(file: &VariantFile, idx: usize, context: &VariantContext<'_>) -> Result<Variant, Problem> {
+    let base = vec![Seg::Key("variant"), Seg::Index(idx)];
+    // The named policy carries its default parameters; the variant's keys replace them.
+    let named = file.policy.unwrap_or(DEFAULT_POLICY);
+    let key = |k| with(&base, k);
+    let reject_unless = |present: bool, applies: bool, name: &'static str, for_what: &str| {
+        if present && !applies {
+            Err(problem(
+                key(name),
+                format!("`{name}` applies only to {for_what}; this variant's policy is \"{}\"", named.key()),
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    let threshold_policy = named.uses_thresholds();
+    let history2 = matches!(named, PolicySpec::History2 { .. });
+    let ratio = matches!(named, PolicySpec::Ratio { .. });
+    reject_unless(file.thresholds.is_some(), threshold_policy, "thresholds", "policies history1 and history2")?;
+    reject_unless(file.weights.is_some(), threshold_policy, "weights", "policies history1 and history2")?;
+    reject_unless(file.estimate_weights.is_some(), history2, "estimate_weights", "policy history2")?;
+    reject_unless(file.ratio_switch.is_some(), ratio, "ratio_switch", "policy ratio")?;
+    reject_unless(file.ratio_history.is_some(), ratio, "ratio_history", "policy ratio")?;
+
+    let policy = match named {
+        PolicySpec::History1 { weights } => PolicySpec::History1 { weights: file.weights.unwrap_or(weights) },
+        PolicySpec::History2 { weights, estimate_weights } => PolicySpec::History2 {
+            weights: file.weights.unwrap_or(weights),
+            estimate_weights: file.estimate_weights.unwrap_or(estimate_weights),
+        },
+        PolicySpec::Ratio { switch, history } => PolicySpec::Ratio {
+            switch: file.ratio_switch.unwrap_or(switch),
+            history: file.ratio_history.unwrap_or(history),
+        },
+        PolicySpec::Stochastic | PolicySpec::Fixed => named,
+    };
+    let name = match &file.name {
+        Some(n) if n.trim().is_empty() => return Err(problem(key("name"), "expected a non-empty variant name")),
+        Some(n) => n.clone(),
+        None => named.key().to_string(),
+    };
+    let history_length = int_in(
+        file.history_length,
+        DEFAULT_HISTORY_LENGTH as i64,
+        1,
+        MAX_HISTORY_LENGTH,
+        key("history_length"),
+        "a history length",
+    )? as usize;
+    let thresholds = file.thresholds.unwrap_or(ThresholdScheme::Even);
+
+    let mut v_world = context.world.clone();
+    let mut v_robot = context.robot.clone();
+    let mut v_energy = context.energy.clone();
+    apply_world(&mut v_world, file.world.as_ref(), &with(&base, "world"))?;
+    apply_robot(&mut v_robot, file.robot.as_ref(), &with(&base, "robot"))?;
+    apply_energy(&mut v_energy, file.energy.as_ref(), &with(&base, "energy"))?;
+    check_fit(&v_world, &v_robot, &base, file.world.as_ref(), context.world_file)?;
+    let phases = match &file.phases {
+        None => context.phases.to_vec(),
+        Some(files) => resolve_phases(files, &with(&base, "phase"))?,
+    };
+    Ok(Variant {
+        name,
+        policy,
+        history_length,
+        thresholds,
+        world: v_world,
+        robot: v_robot,
+        energy: v_energy,
+        phases,
+        overridden: overridden_keys(file),
+        sweep: None,
+    })
+}
+
+/// The `table.key` names a variant file sets under `[variant.world]`, `[variant.robot]` and
+/// `[variant.energy]`.
+fn overridden_keys(file: &VariantFile) -> Vec<String> {
+    let mut keys = Vec::new();
+    let mut add = |table: &str, value: Option<toml::Table>| {
+        for key in value.into_iter().flat_map(|t| t.into_iter().map(|(k, _)| k)) {
+            keys.push(format!("{table}.{key}"));
+        }
+    };
+    add("world", file.world.as_ref().and_then(|w| toml::Table::try_from(w).ok()));
+    add("robot", file.robot.as_ref().and_then(|r| toml::Table::try_from(r).ok()));
+    add("energy", file.energy.as_ref().and_then(|e| toml::Table::try_from(e).ok()));
+    keys
+}
+
+/// A number as an error message shows it: exponent notation when very large or small.
+fn number_text(v: f64) -> String {
+    if v.is_finite() && v != 0.0 && !(1e-6..1e9).contains(&v.abs()) { format!("{v:e}") } else { format!("{v}") }
+}

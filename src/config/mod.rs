@@ -168,6 +168,8 @@ mod tests {
             ("[robot]\nir_range_m = nan\n", Some(2), "robot.ir_range_m", "found NaN"),
             ("[robot]\ncamera_range_m = inf\n", Some(2), "robot.camera_range_m", "found inf"),
             ("runs = = 3\n", Some(1), "", "invalid"),
+            ("[robot]\ndiameter_m = \"big\"\n", Some(2), "robot.diameter_m", "expected a number"),
+            ("[[variant]]\npolicy = \"greedy\"\n", Some(2), "variant[1].policy", "`history1`, `history2`"),
             ("[sweep]\nkey = \"robot.nope\"\nvalues = [1]\n", Some(2), "sweep.key", "unknown field"),
             ("[sweep]\nkey = \"policy\"\nvalues = [\"ratio\"]\n", Some(2), "sweep.key", "cannot sweep"),
             (

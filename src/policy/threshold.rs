@@ -104,9 +104,26 @@ mod tests {
         }
     }
 
+    /// A tie that includes the current task keeps it, red or green, also when the two scores
+    /// differ only by rounding error (0.1 + 0.2 is not 0.3 in floating point). The other tie
+    /// rule of `choose`, "a tie the current task is not part of goes to the lowest index", cannot
+    /// be reached: `choose` takes arrays of `N_TASKS` = 2 scores, and a tie between both tasks
+    /// always includes the current one.
     #[test]
-    fn tie_between_other_tasks_goes_to_lowest_index() {
-        // Only meaningful with 2 tasks when the current task loses; check that path directly.
-        assert_eq!(choose(&[0.9, 0.1], &[0.1, 0.9], G), R);
+    fn tie_with_the_current_task_keeps_it_even_by_rounding_error() {
+        assert_eq!(N_TASKS, 2, "with more tasks, add a tie that excludes the current task");
+        let rounded = 0.1 + 0.2;
+        assert_ne!(rounded, 0.3);
+        for (s_red, theta_red) in [(0.5, 0.5), (rounded, 0.3), (0.3, rounded), (0.0, 0.0), (1.0, 1.0)] {
+            for current in [R, G] {
+                let got = choose(&[s_red, 1.0 - s_red], &[theta_red, 1.0 - theta_red], current);
+                assert_eq!(got, current, "S_red {s_red}, θ_red {theta_red}: a tie must keep {current:?}");
+            }
+        }
+        // Just beyond the tolerance the scores decide, whichever task is current.
+        for current in [R, G] {
+            assert_eq!(choose(&[0.5 + 1e-9, 0.5 - 1e-9], &[0.5, 0.5], current), R);
+            assert_eq!(choose(&[0.5 - 1e-9, 0.5 + 1e-9], &[0.5, 0.5], current), G);
+        }
     }
 }

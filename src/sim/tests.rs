@@ -70,10 +70,11 @@ proptest! {
              vision_period_steps = 3\n[[phase]]\nsteps = 60\nred_fraction = 0.3\n[[phase]]\nsteps = 60\nred_fraction = 0.9\n\
              [[variant]]\npolicy = \"{policy}\"\nhistory_length = {history_length}\n"
         );
-        let Ok(s) = config::parse(&text, "prop") else {
-            // Too many robots for a small arena: refused by validation, nothing to run.
-            return Ok(());
-        };
+        let parsed = config::parse(&text, "prop");
+        // Too many robots for a small arena is refused by validation: such a case tests
+        // nothing, so proptest discards it and draws another instead of counting it as passed.
+        prop_assume!(parsed.is_ok(), "refused: {:?}", parsed.as_ref().err());
+        let s = parsed.expect("assumed valid");
         let variant = &s.variants[0];
         let policy = BuiltinPolicy::from_spec(variant.policy);
         let mut sim = Sim::new(&s, variant, &policy, RunSeed(seed));

@@ -1,0 +1,207 @@
+//! The claims about who does which task and how closely the swarm's red-robot share follows
+//! the demand: per-robot specialisation (fig4), the share over time (fig5), the stochastic
+//! optimum with global knowledge (fig6), and camera width and puck density (fig14).
+
+use super::{
+    Check, MATCH, Outcome, TENS_OF_TIMES, check, foraged, mean_share_curve, pm, response, share_error, switches,
+    variant,
+};
+use crate::experiment::summary::Stat;
+
+/// The share of a robot's pucks that were red, averaged over runs.
+fn robot_red_share(o: &Outcome<'_>, variant_idx: usize, robot_idx: usize) -> f64 {
+    let runs = &o.results[variant_idx];
+    let (red, total) = runs.iter().fold((0u64, 0u64), |(r, t), run| {
+        let tally = &run.robots[robot_idx];
+        (r + tally.foraged[0], t + tally.foraged[0] + tally.foraged[1])
+    });
+    if total == 0 { 0.5 } else { red as f64 / total as f64 }
+}
+
+pub(super) fn fig4(o: &Outcome<'_>) -> Option<Vec<Check>> {
+    let mut checks = Vec::new();
+    for name in ["History1", "History2"] {
+        let (idx, _) = variant(o, name)?;
+        let n = o.scenario.variants[idx].world.robots;
+        if n < 4 {
+            return None;
+        }
+        let low = (robot_red_share(o, idx, 0) + robot_red_share(o, idx, 1)) / 2.0;
+        let high = (robot_red_share(o, idx, n - 1) + robot_red_share(o, idx, n - 2)) / 2.0;
+        checks.push(check(
+            low >= 0.9 && high <= 0.1,
+            format!(
+                "{name}: robots 0–1 (lowest θ_red) forage {:.0} % red, robots {}–{} (highest) {:.0} % red (want ≥ 90 % and ≤ 10 %)",
+                100.0 * low,
+                n - 2,
+                n - 1,
+                100.0 * high
+            ),
+        ));
+    }
+    let (idx, _) = variant(o, "Ratio")?;
+    let n = o.scenario.variants[idx].world.robots;
+    let shares: Vec<f64> = (0..n).map(|r| robot_red_share(o, idx, r)).collect();
+    let spread = Stat::of(shares.iter().copied()).sd;
+    let (h1_idx, _) = variant(o, "History1")?;
+    let h1_robots = o.scenario.variants[h1_idx].world.robots;
+    let h1_spread = Stat::of((0..h1_robots).map(|r| robot_red_share(o, h1_idx, r))).sd;
+    checks.push(check(
+        spread < 0.1 && spread < h1_spread / 3.0,
+        format!(
+            "Ratio robots alike: sd over robots of the red share foraged {spread:.3} (History1 {h1_spread:.3}; want < 0.1 and under a third of History1's)"
+        ),
+    ));
+    Some(checks)
+}
+
+/// After each change of demand, averaged over the changes: the steps until the mean red-robot
+/// share first covers half the way from the previous target to the new one (how fast the swarm
+/// *reacts*, whether or not it ends on target).
+fn half_way_time(o: &Outcome<'_>, variant_idx: usize) -> f64 {
+    let curve = mean_share_curve(o, variant_idx);
+    let variant = &o.scenario.variants[variant_idx];
+    let bounds = variant.phase_bounds();
+    let mut total = 0.0;
+    for (k, &(start, end)) in bounds.iter().enumerate().skip(1) {
+        let (from, to) = (variant.phases[k - 1].red_fraction, variant.phases[k].red_fraction);
+        let half = (from + to) / 2.0;
+        let phase = &curve[start as usize + 1..=end as usize];
+        let crossed = phase.iter().position(|&s| if to > from { s >= half } else { s <= half });
+        total += crossed.unwrap_or(phase.len()) as f64;
+    }
+    total / (bounds.len().saturating_sub(1)).max(1) as f64
+}
+
+pub(super) fn fig5(o: &Outcome<'_>) -> Option<Vec<Check>> {
+    let (i1, h1) = variant(o, "History1")?;
+    let (i2, h2) = variant(o, "History2")?;
+    let (ir, ratio) = variant(o, "Ratio")?;
+    let (t1, over1) = response(o, i1);
+    let (t2, over2) = response(o, i2);
+    let (h1_react, h2_react, ratio_react) = (half_way_time(o, i1), half_way_time(o, i2), half_way_time(o, ir));
+    let (_, over_ratio) = response(o, ir);
+    let minor_over = ratio.phases.iter().all(|p| {
+        let target = p.red_puck_fraction.mean;
+        let share = p.red_robot_fraction.mean;
+        if target < 0.45 {
+            share > target + 0.02
+        } else if target > 0.55 {
+            share < target - 0.02
+        } else {
+            true
+        }
+    });
+    Some(vec![
+        check(
+            share_error(h1) < MATCH && share_error(h2) < MATCH,
+            format!(
+                "History1 and History2 match the puck share: mean error {:.3} and {:.3} (want < {MATCH})",
+                share_error(h1),
+                share_error(h2)
+            ),
+        ),
+        check(
+            t1 < t2,
+            format!("History1 converges faster: {t1:.0} vs {t2:.0} steps to come within {MATCH} of a new demand"),
+        ),
+        check(
+            over1 > over2,
+            format!("History1 overshoots more: {over1:.3} vs {over2:.3} (largest excursion past the target)"),
+        ),
+        check(
+            ratio_react < h1_react && ratio_react < h2_react,
+            format!(
+                "Ratio reacts fastest: half way to a new demand in {ratio_react:.0} steps vs History1 {h1_react:.0}, History2 {h2_react:.0}"
+            ),
+        ),
+        check(
+            over_ratio > over1 && over_ratio > over2,
+            format!("Ratio overshoots most: {over_ratio:.3} vs History1 {over1:.3}, History2 {over2:.3}"),
+        ),
+        check(
+            minor_over,
+            format!(
+                "Ratio over-allocates the minor colour: red share {} at red pucks {}",
+                ratio.phases.iter().map(|p| format!("{:.2}", p.red_robot_fraction.mean)).collect::<Vec<_>>().join("/"),
+                ratio.phases.iter().map(|p| format!("{:.2}", p.red_puck_fraction.mean)).collect::<Vec<_>>().join("/")
+            ),
+        ),
+    ])
+}
+
+pub(super) fn fig6(o: &Outcome<'_>) -> Option<Vec<Check>> {
+    let (_, h1) = variant(o, "History1")?;
+    let (_, h2) = variant(o, "History2")?;
+    let (_, st) = variant(o, "Stochastic")?;
+    Some(vec![
+        check(
+            share_error(st) < share_error(h1) && share_error(st) < share_error(h2),
+            format!(
+                "most accurate share: error {:.3} vs History1 {:.3}, History2 {:.3}",
+                share_error(st),
+                share_error(h1),
+                share_error(h2)
+            ),
+        ),
+        check(
+            st.total.foraged_red.mean > h1.total.foraged_red.mean
+                && st.total.foraged_red.mean > h2.total.foraged_red.mean,
+            format!(
+                "more red foraged: {} vs History1 {}, History2 {}",
+                pm(st.total.foraged_red),
+                pm(h1.total.foraged_red),
+                pm(h2.total.foraged_red)
+            ),
+        ),
+        check(
+            switches(h2).mean > 0.0 && switches(st).mean >= TENS_OF_TIMES * switches(h2).mean,
+            format!(
+                "tens of times the switches (≥ {TENS_OF_TIMES}× History2): {} vs {} ({:.0}×)",
+                pm(switches(st)),
+                pm(switches(h2)),
+                switches(st).mean / switches(h2).mean
+            ),
+        ),
+    ])
+}
+
+pub(super) fn fig14(o: &Outcome<'_>) -> Option<Vec<Check>> {
+    let mut checks = Vec::new();
+    for base in ["History1", "History2"] {
+        let (_, wide) = variant(o, &format!("{base} cam30"))?;
+        let (i_narrow, narrow) = variant(o, &format!("{base} cam10"))?;
+        let (i_dense, dense) = variant(o, &format!("{base} cam10 150 pucks"))?;
+        let (i_wide, _) = variant(o, &format!("{base} cam30"))?;
+        let share = wide.phases[0].red_robot_fraction.mean;
+        let foraged_share = wide.total.foraged_red.mean / foraged(wide).max(1e-9);
+        checks.push(check(
+            (share - 0.3).abs() < MATCH && foraged_share < 0.3,
+            format!("{base} (±30°): robot share {share:.3} ≈ 0.3, foraged red share {foraged_share:.3} < 0.3 (square law 0.155)"),
+        ));
+        let settle = |idx: usize| {
+            let curve = mean_share_curve(o, idx);
+            curve.iter().position(|&s| (s - 0.3).abs() < MATCH).unwrap_or(curve.len())
+        };
+        checks.push(check(
+            share_error(narrow) > share_error(wide) && settle(i_narrow) > settle(i_wide),
+            format!(
+                "{base}: the narrow camera is less accurate (error {:.3} vs {:.3}) and slower ({} vs {} steps to within {MATCH})",
+                share_error(narrow),
+                share_error(wide),
+                settle(i_narrow),
+                settle(i_wide)
+            ),
+        ));
+        checks.push(check(
+            share_error(dense) < share_error(narrow),
+            format!(
+                "{base}: triple density restores accuracy: error {:.3} vs {:.3} with the narrow camera alone ({} steps to settle)",
+                share_error(dense),
+                share_error(narrow),
+                settle(i_dense)
+            ),
+        ));
+    }
+    Some(checks)
+}

@@ -1,0 +1,122 @@
+//! The claims that the threshold models keep working when the world or the robots change:
+//! no puck regeneration (fig12), random thresholds (fig13, compared with fig3's even ones),
+//! pucks as obstacles (fig15), and a pause on every switch (switch-cost).
+
+use super::{Check, FAR_MORE, Outcome, check, foraged, mean_share_curve, pm, share_error, swept, switches, variant};
+
+pub(super) fn fig12(o: &Outcome<'_>) -> Option<Vec<Check>> {
+    let (i1, h1) = variant(o, "History1")?;
+    let (_, h2) = variant(o, "History2")?;
+    let (_, ratio) = variant(o, "Ratio")?;
+    let both = [h1, h2, ratio].iter().all(|v| v.total.foraged_red.mean > 0.0 && v.total.foraged_green.mean > 0.0);
+    let curve = mean_share_curve(o, i1);
+    let third = curve.len() / 3;
+    let (min_idx, min) = curve[..third.max(1)]
+        .iter()
+        .enumerate()
+        .fold((0, f64::MAX), |best, (i, &s)| if s < best.1 { (i, s) } else { best });
+    let later_max = curve[min_idx..].iter().cloned().fold(f64::MIN, f64::max);
+    Some(vec![
+        check(
+            both,
+            format!(
+                "both colours foraged: red {:.0}, green {:.0} pucks (History1)",
+                h1.total.foraged_red.mean, h1.total.foraged_green.mean
+            ),
+        ),
+        check(
+            switches(h1).mean < switches(ratio).mean && switches(h2).mean < switches(ratio).mean,
+            format!(
+                "threshold models switch less: History1 {}, History2 {}, Ratio {}",
+                pm(switches(h1)),
+                pm(switches(h2)),
+                pm(switches(ratio))
+            ),
+        ),
+        check(
+            min < 0.4 && later_max > min + 0.1,
+            format!(
+                "History1 drifts to green first (red share falls to {min:.2} by step {min_idx}), then to red (rises to {later_max:.2})"
+            ),
+        ),
+    ])
+}
+
+pub(super) fn fig13(o: &Outcome<'_>, reference: Option<&Outcome<'_>>) -> Option<Vec<Check>> {
+    let (_, h1) = variant(o, "History1")?;
+    let (_, h2) = variant(o, "History2")?;
+    let (_, ratio) = variant(o, "Ratio")?;
+    let mut checks = Vec::new();
+    if let Some(reference) = reference {
+        let (_, e1) = variant(reference, "History1")?;
+        let (_, e2) = variant(reference, "History2")?;
+        checks.push(check(
+            share_error(h1) + share_error(h2) > share_error(e1) + share_error(e2),
+            format!(
+                "slightly less accurate than even thresholds: errors {:.3}/{:.3} (History1/History2) vs {:.3}/{:.3} in fig3",
+                share_error(h1),
+                share_error(h2),
+                share_error(e1),
+                share_error(e2)
+            ),
+        ));
+    }
+    checks.push(check(
+        switches(h1).mean > 0.0 && switches(ratio).mean >= FAR_MORE * switches(h1).mean,
+        format!(
+            "switches far below Ratio's (Ratio ≥ {FAR_MORE}× History1): History1 {}, History2 {}, Ratio {}",
+            pm(switches(h1)),
+            pm(switches(h2)),
+            pm(switches(ratio))
+        ),
+    ));
+    Some(checks)
+}
+
+pub(super) fn fig15(o: &Outcome<'_>) -> Option<Vec<Check>> {
+    let (_, h1) = variant(o, "History1")?;
+    let (_, h2) = variant(o, "History2")?;
+    let (_, ratio) = variant(o, "Ratio")?;
+    Some(vec![
+        check(
+            share_error(h1) < 0.1 && share_error(h2) < 0.1,
+            format!(
+                "only a slight mismatch: errors {:.3} (History1), {:.3} (History2) (want < 0.1)",
+                share_error(h1),
+                share_error(h2)
+            ),
+        ),
+        check(
+            switches(h2).mean < switches(h1).mean && switches(h2).mean < switches(ratio).mean,
+            format!(
+                "History2 switches least: {} vs History1 {}, Ratio {}",
+                pm(switches(h2)),
+                pm(switches(h1)),
+                pm(switches(ratio))
+            ),
+        ),
+    ])
+}
+
+pub(super) fn switch_cost(o: &Outcome<'_>) -> Option<Vec<Check>> {
+    let mut checks = Vec::new();
+    let mut losses = Vec::new();
+    for base in ["History1", "History2", "Ratio"] {
+        let points = swept(o, base);
+        let (first, last) = (points.first()?.1, points.last()?.1);
+        let loss = 1.0 - foraged(last) / foraged(first).max(1e-9);
+        losses.push((base, loss, foraged(last)));
+    }
+    let (_, ratio_loss, ratio_last) = losses[2];
+    for &(base, loss, last) in &losses[..2] {
+        checks.push(check(
+            loss < ratio_loss && last > ratio_last,
+            format!(
+                "{base} loses {:.1} % of its pucks at the longest pause ({last:.0} left) vs Ratio {:.1} % ({ratio_last:.0} left)",
+                100.0 * loss,
+                100.0 * ratio_loss
+            ),
+        ));
+    }
+    Some(checks)
+}

@@ -7,10 +7,10 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 
 use forage::experiment::builtin;
-use forage::experiment::claims::{self, Assessment, EXPERIMENTS, Outcome};
+use forage::experiment::claims::{self, Assessment, ClaimError, EXPERIMENTS, Outcome};
 use forage::experiment::job;
 use forage::experiment::summary::Summary;
 use forage::{RunResult, Scenario};
@@ -92,10 +92,15 @@ pub fn execute_reproduce(args: &ReproduceArgs) -> Result<()> {
         done.push(Done { id, scenario, summary, results });
     }
     progress.finish_and_clear();
-    let report = report(&done);
+    // A claim that cannot be checked means a built-in and its checks disagree: a bug of forage,
+    // not a verdict, so the command fails rather than print a report with a gap. The runs are
+    // kept in each experiment's folder, so `--resume` after the fix reruns nothing.
+    let report = report(&done).with_context(|| {
+        format!("no {REPORT_FILE} was written; the runs are kept in {}", out_dir.display())
+    })?;
     output::write_atomic(&out_dir, REPORT_FILE, |w| Ok(std::io::Write::write_all(w, report.as_bytes())?))?;
     if !args.job.quiet {
-        println!("{}", verdict_lines(&done));
+        println!("{}", verdict_lines(&done)?);
         println!(
             "ran {} experiments ({total} runs) in {:.1} s on {threads} threads; wrote {}",
             done.len(),
@@ -157,21 +162,22 @@ fn outcome(d: &Done) -> Outcome<'_> {
     Outcome { scenario: &d.scenario, summary: &d.summary, results: &d.results }
 }
 
-fn assessments(done: &[Done]) -> Vec<(&Done, Option<Assessment>)> {
+/// The assessment of every experiment but the ablation; fig13's compares with fig3, which
+/// `execute_reproduce` runs whenever fig13 runs.
+fn assessments(done: &[Done]) -> Result<Vec<(&Done, Assessment)>, ClaimError> {
     let reference = done.iter().find(|d| d.id == "fig3").map(outcome);
     done.iter()
         .filter(|d| d.id != ABLATION)
-        .map(|d| (d, claims::assess(&d.id, &outcome(d), reference.as_ref())))
+        .map(|d| Ok((d, claims::assess(&d.id, &outcome(d), reference.as_ref())?)))
         .collect()
 }
 
-fn verdict_lines(done: &[Done]) -> String {
+fn verdict_lines(done: &[Done]) -> Result<String, ClaimError> {
     let mut out = String::new();
-    for (d, assessment) in assessments(done) {
-        let verdict = assessment.map_or("not assessed", |a| a.verdict.label());
-        let _ = writeln!(out, "{:<12} {verdict}", d.id);
+    for (d, assessment) in assessments(done)? {
+        let _ = writeln!(out, "{:<12} {}", d.id, assessment.verdict.label());
     }
-    out
+    Ok(out)
 }
 
 /// Embeds figure `name` of experiment `id`, by a path relative to the report.
@@ -180,7 +186,7 @@ fn figure(out: &mut String, id: &str, name: &str, caption: &str) {
 }
 
 /// The report. It holds no timing, so the same runs give the same text.
-fn report(done: &[Done]) -> String {
+fn report(done: &[Done]) -> Result<String, ClaimError> {
     let mut out = String::new();
     let _ = writeln!(out, "# Reproduction of Lee & Kim (2017) with forage\n");
     let _ = writeln!(
@@ -195,12 +201,11 @@ fn report(done: &[Done]) -> String {
         claims::TENS_OF_TIMES,
         claims::MATCH
     );
-    let rows = assessments(done);
+    let rows = assessments(done)?;
     let _ = writeln!(out, "| experiment | runs | verdict |\n|---|---|---|");
     for (d, a) in &rows {
         let title = EXPERIMENTS.iter().find(|e| e.id == d.id).map_or("", |e| e.title);
-        let verdict = a.as_ref().map_or("not assessed", |a| a.verdict.label());
-        let _ = writeln!(out, "| [{}](#{}) {title} | {} | **{verdict}** |", d.id, d.id, d.scenario.runs);
+        let _ = writeln!(out, "| [{}](#{}) {title} | {} | **{}** |", d.id, d.id, d.scenario.runs, a.verdict.label());
     }
     let _ = writeln!(out);
     for (d, a) in &rows {
@@ -208,18 +213,11 @@ fn report(done: &[Done]) -> String {
         let _ = writeln!(out, "## {}\n", d.id);
         let _ = writeln!(out, "**{}.** {}\n", experiment.title, d.scenario.description);
         let _ = writeln!(out, "*The paper:* {}\n", experiment.claim);
-        match a {
-            Some(a) => {
-                let _ = writeln!(out, "*Verdict:* **{}**\n", a.verdict.label());
-                for c in &a.checks {
-                    let _ = writeln!(out, "- {} {}", if c.holds { "✔" } else { "✘" }, c.text);
-                }
-                let _ = writeln!(out);
-            }
-            None => {
-                let _ = writeln!(out, "*Verdict:* not assessed (the runs lack a variant the claim needs)\n");
-            }
+        let _ = writeln!(out, "*Verdict:* **{}**\n", a.verdict.label());
+        for c in &a.checks {
+            let _ = writeln!(out, "- {} {}", if c.holds { "✔" } else { "✘" }, c.text);
         }
+        let _ = writeln!(out);
         if let Some(why) = discussion(&d.id) {
             let _ = writeln!(out, "{why}\n");
         }
@@ -235,7 +233,7 @@ fn report(done: &[Done]) -> String {
     if let Some(ablation) = done.iter().find(|d| d.id == ABLATION) {
         ablation_section(&mut out, ablation);
     }
-    out
+    Ok(out)
 }
 
 /// Where our simulator and the paper may part, the likely reason. Written from the model's

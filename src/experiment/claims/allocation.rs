@@ -3,8 +3,8 @@
 //! optimum with global knowledge (fig6), and camera width and puck density (fig14).
 
 use super::{
-    Check, MATCH, Outcome, TENS_OF_TIMES, check, foraged, mean_share_curve, pm, response, share_error, switches,
-    variant,
+    Checks, MATCH, Missing, Outcome, TENS_OF_TIMES, check, foraged, mean_share_curve, pm, response, share_error,
+    switches, variant,
 };
 use crate::experiment::summary::Stat;
 
@@ -18,13 +18,13 @@ fn robot_red_share(o: &Outcome<'_>, variant_idx: usize, robot_idx: usize) -> f64
     if total == 0 { 0.5 } else { red as f64 / total as f64 }
 }
 
-pub(super) fn fig4(o: &Outcome<'_>) -> Option<Vec<Check>> {
+pub(super) fn fig4(o: &Outcome<'_>) -> Checks {
     let mut checks = Vec::new();
     for name in ["History1", "History2"] {
         let (idx, _) = variant(o, name)?;
         let n = o.scenario.variants[idx].world.robots;
         if n < 4 {
-            return None;
+            return Err(Missing::Robots { variant: name.to_string(), robots: n, needed: 4 });
         }
         let low = (robot_red_share(o, idx, 0) + robot_red_share(o, idx, 1)) / 2.0;
         let high = (robot_red_share(o, idx, n - 1) + robot_red_share(o, idx, n - 2)) / 2.0;
@@ -52,7 +52,7 @@ pub(super) fn fig4(o: &Outcome<'_>) -> Option<Vec<Check>> {
             "Ratio robots alike: sd over robots of the red share foraged {spread:.3} (History1 {h1_spread:.3}; want < 0.1 and under a third of History1's)"
         ),
     ));
-    Some(checks)
+    Ok(checks)
 }
 
 /// After each change of demand, averaged over the changes: the steps until the mean red-robot
@@ -73,7 +73,7 @@ fn half_way_time(o: &Outcome<'_>, variant_idx: usize) -> f64 {
     total / (bounds.len().saturating_sub(1)).max(1) as f64
 }
 
-pub(super) fn fig5(o: &Outcome<'_>) -> Option<Vec<Check>> {
+pub(super) fn fig5(o: &Outcome<'_>) -> Checks {
     let (i1, h1) = variant(o, "History1")?;
     let (i2, h2) = variant(o, "History2")?;
     let (ir, ratio) = variant(o, "Ratio")?;
@@ -92,7 +92,7 @@ pub(super) fn fig5(o: &Outcome<'_>) -> Option<Vec<Check>> {
             true
         }
     });
-    Some(vec![
+    Ok(vec![
         check(
             share_error(h1) < MATCH && share_error(h2) < MATCH,
             format!(
@@ -130,11 +130,11 @@ pub(super) fn fig5(o: &Outcome<'_>) -> Option<Vec<Check>> {
     ])
 }
 
-pub(super) fn fig6(o: &Outcome<'_>) -> Option<Vec<Check>> {
+pub(super) fn fig6(o: &Outcome<'_>) -> Checks {
     let (_, h1) = variant(o, "History1")?;
     let (_, h2) = variant(o, "History2")?;
     let (_, st) = variant(o, "Stochastic")?;
-    Some(vec![
+    Ok(vec![
         check(
             share_error(st) < share_error(h1) && share_error(st) < share_error(h2),
             format!(
@@ -166,7 +166,7 @@ pub(super) fn fig6(o: &Outcome<'_>) -> Option<Vec<Check>> {
     ])
 }
 
-pub(super) fn fig14(o: &Outcome<'_>) -> Option<Vec<Check>> {
+pub(super) fn fig14(o: &Outcome<'_>) -> Checks {
     let mut checks = Vec::new();
     for base in ["History1", "History2"] {
         let (_, wide) = variant(o, &format!("{base} cam30"))?;
@@ -203,5 +203,5 @@ pub(super) fn fig14(o: &Outcome<'_>) -> Option<Vec<Check>> {
             ),
         ));
     }
-    Some(checks)
+    Ok(checks)
 }

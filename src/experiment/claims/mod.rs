@@ -166,35 +166,75 @@ pub const EXPERIMENTS: &[Experiment] = &[
     },
 ];
 
-/// Checks the claim of experiment `id`. `reference` is fig3's outcome, for claims that compare
-/// with it. Returns `None` for an unknown id or an outcome that lacks the variants it needs.
-pub fn assess(id: &str, outcome: &Outcome<'_>, reference: Option<&Outcome<'_>>) -> Option<Assessment> {
-    let checks = match id {
-        "fig3" => switching::fig3(outcome)?,
-        "fig4" => allocation::fig4(outcome)?,
-        "fig5" => allocation::fig5(outcome)?,
-        "fig6" => allocation::fig6(outcome)?,
-        "fig7" => switching::fig7(outcome)?,
-        "fig8" => switching::fig8(outcome)?,
-        "fig9" => switching::fig9(outcome)?,
-        "fig10" => switching::fig10(outcome)?,
-        "fig11" => switching::fig11(outcome)?,
-        "fig12" => robustness::fig12(outcome)?,
-        "fig13" => robustness::fig13(outcome, reference)?,
-        "fig14" => allocation::fig14(outcome)?,
-        "fig15" => robustness::fig15(outcome)?,
-        "switch-cost" => robustness::switch_cost(outcome)?,
-        _ => return None,
-    };
-    let verdict = verdict(&checks);
-    Some(Assessment { checks, verdict })
+/// Why a claim could not be checked. Every experiment's built-in holds what its claim needs, so
+/// either error means the caller asked for an experiment that does not exist or the built-ins
+/// and the checks have drifted apart (a variant was renamed, a sweep shortened): a bug to fix,
+/// never a verdict to print.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ClaimError {
+    #[error("no experiment of the paper is named `{0}`")]
+    UnknownExperiment(String),
+    #[error("the claim of {experiment} cannot be checked: {missing}")]
+    Incomplete { experiment: String, missing: Missing },
 }
+
+/// What an outcome lacks that a claim needs.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum Missing {
+    #[error("the runs have no variant named `{0}`")]
+    Variant(String),
+    #[error("the runs sweep {base} over {found} values, the claim needs {needed}")]
+    Sweep { base: String, found: usize, needed: usize },
+    #[error("the sweep of {base} has no point at {value}")]
+    SweepPoint { base: String, value: String },
+    #[error("variant `{variant}` has {robots} robots, the claim needs at least {needed}")]
+    Robots { variant: String, robots: usize, needed: usize },
+    #[error("the claim compares with {0}, whose outcome was not given")]
+    Reference(&'static str),
+    #[error("its reference {reference} has no variant named `{variant}`")]
+    ReferenceVariant { reference: &'static str, variant: String },
+}
+
+/// Checks the claim of experiment `id`. `reference` is fig3's outcome, which fig13's claim
+/// compares with; the other experiments ignore it. Fails for an unknown id and for an outcome
+/// that lacks a variant (or sweep point, or reference) its claim needs.
+pub fn assess(id: &str, outcome: &Outcome<'_>, reference: Option<&Outcome<'_>>) -> Result<Assessment, ClaimError> {
+    let checks = match id {
+        "fig3" => switching::fig3(outcome),
+        "fig4" => allocation::fig4(outcome),
+        "fig5" => allocation::fig5(outcome),
+        "fig6" => allocation::fig6(outcome),
+        "fig7" => switching::fig7(outcome),
+        "fig8" => switching::fig8(outcome),
+        "fig9" => switching::fig9(outcome),
+        "fig10" => switching::fig10(outcome),
+        "fig11" => switching::fig11(outcome),
+        "fig12" => robustness::fig12(outcome),
+        "fig13" => robustness::fig13(outcome, reference),
+        "fig14" => allocation::fig14(outcome),
+        "fig15" => robustness::fig15(outcome),
+        "switch-cost" => robustness::switch_cost(outcome),
+        _ => return Err(ClaimError::UnknownExperiment(id.to_string())),
+    }
+    .map_err(|missing| ClaimError::Incomplete { experiment: id.to_string(), missing })?;
+    let verdict = verdict(&checks);
+    Ok(Assessment { checks, verdict })
+}
+
+/// What a claim's checks give: the checks, or what the outcome lacks for them.
+type Checks = Result<Vec<Check>, Missing>;
 
 // ---------------------------------------------------------------------------------------------
 // Measures derived from an outcome.
 
-fn variant<'a>(o: &'a Outcome<'_>, name: &str) -> Option<(usize, &'a VariantSummary)> {
-    o.summary.variants.iter().enumerate().find(|(_, v)| v.name == name)
+/// Variant `name` of the outcome, with its index.
+fn variant<'a>(o: &'a Outcome<'_>, name: &str) -> Result<(usize, &'a VariantSummary), Missing> {
+    o.summary
+        .variants
+        .iter()
+        .enumerate()
+        .find(|(_, v)| v.name == name)
+        .ok_or_else(|| Missing::Variant(name.to_string()))
 }
 
 fn pm(s: Stat) -> String {
@@ -255,6 +295,19 @@ fn swept<'a>(o: &'a Outcome<'_>, base: &str) -> Vec<(usize, &'a VariantSummary)>
     o.summary.variants.iter().enumerate().filter(|(_, v)| v.base.as_deref() == Some(base)).collect()
 }
 
+/// The swept variants of `base`, in sweep order, when there are at least `needed` of them.
+fn swept_at_least<'a>(
+    o: &'a Outcome<'_>,
+    base: &str,
+    needed: usize,
+) -> Result<Vec<(usize, &'a VariantSummary)>, Missing> {
+    let points = swept(o, base);
+    if points.len() < needed {
+        return Err(Missing::Sweep { base: base.to_string(), found: points.len(), needed });
+    }
+    Ok(points)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -272,5 +325,82 @@ mod tests {
         for e in EXPERIMENTS {
             assert!(crate::experiment::builtin::source(e.scenario).is_some(), "{} needs built-in {}", e.id, e.scenario);
         }
+    }
+
+    /// A finished experiment held by the test, for `Outcome` to borrow.
+    struct Finished {
+        scenario: Scenario,
+        summary: Summary,
+        results: Vec<Vec<RunResult>>,
+    }
+
+    impl Finished {
+        fn outcome(&self) -> Outcome<'_> {
+            Outcome { scenario: &self.scenario, summary: &self.summary, results: &self.results }
+        }
+    }
+
+    /// Built-in `name` cut to one run of 10 steps per phase: enough for every claim to find the
+    /// variants it needs, far too short for its verdict to mean anything.
+    fn tiny(name: &str) -> Finished {
+        let mut scenario = crate::experiment::builtin::load(name).unwrap().unwrap();
+        scenario.runs = 1;
+        for phase in scenario.phases.iter_mut().chain(scenario.variants.iter_mut().flat_map(|v| v.phases.iter_mut())) {
+            phase.steps = 10;
+        }
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let results = crate::experiment::job::run_all(&scenario, &pool);
+        let summary = crate::experiment::summary::summarise(&scenario, &results);
+        Finished { scenario, summary, results }
+    }
+
+    /// Renaming a variant the claim needs makes `assess` fail and name that variant, where it
+    /// once returned "not assessed". One case per way a claim looks a variant up: by name, by
+    /// a name built from a base (fig14), and as a sweep over a base (fig8, fig11).
+    #[test]
+    fn a_renamed_variant_fails_the_assessment_and_names_the_variant() {
+        let by_name = |v: &str| Missing::Variant(v.to_string());
+        let sweep = |base: &str, needed| Missing::Sweep { base: base.to_string(), found: 0, needed };
+        let cases = [
+            ("fig3", "History2", by_name("History2")),
+            ("fig9", "History1 (20)", by_name("History1 (20)")),
+            ("fig10", "History1 newest", by_name("History1 newest")),
+            ("fig14", "History2 cam10 150 pucks", by_name("History2 cam10 150 pucks")),
+            ("fig8", "History1", sweep("History1", 6)),
+            ("fig11", "Ratio", sweep("Ratio", 2)),
+        ];
+        for (id, renamed, missing) in cases {
+            let mut f = tiny(id);
+            assert!(assess(id, &f.outcome(), None).is_ok(), "{id} before renaming");
+            let mut hits = 0;
+            for v in &mut f.summary.variants {
+                if v.name == renamed {
+                    v.name = format!("{renamed}, renamed");
+                    hits += 1;
+                }
+                if v.base.as_deref() == Some(renamed) {
+                    v.base = Some(format!("{renamed}, renamed"));
+                    hits += 1;
+                }
+            }
+            assert!(hits > 0, "{id} has no variant {renamed} to rename");
+            let err = assess(id, &f.outcome(), None).unwrap_err();
+            assert_eq!(err, ClaimError::Incomplete { experiment: id.to_string(), missing }, "{id}");
+            let message = err.to_string();
+            assert!(message.contains(id) && message.contains(renamed), "{message}");
+        }
+    }
+
+    #[test]
+    fn an_unknown_experiment_and_fig13_without_its_reference_are_errors() {
+        let f = tiny("fig13");
+        assert_eq!(assess("fig99", &f.outcome(), None), Err(ClaimError::UnknownExperiment("fig99".to_string())));
+        let missing = Missing::Reference("fig3");
+        assert_eq!(
+            assess("fig13", &f.outcome(), None),
+            Err(ClaimError::Incomplete { experiment: "fig13".to_string(), missing })
+        );
+        let reference = tiny("fig3");
+        assert!(assess("fig13", &f.outcome(), Some(&reference.outcome())).is_ok());
     }
 }

@@ -2,9 +2,12 @@
 //! no puck regeneration (fig12), random thresholds (fig13, compared with fig3's even ones),
 //! pucks as obstacles (fig15), and a pause on every switch (switch-cost).
 
-use super::{Check, FAR_MORE, Outcome, check, foraged, mean_share_curve, pm, share_error, swept, switches, variant};
+use super::{
+    Checks, FAR_MORE, Missing, Outcome, check, foraged, mean_share_curve, pm, share_error, swept_at_least, switches,
+    variant,
+};
 
-pub(super) fn fig12(o: &Outcome<'_>) -> Option<Vec<Check>> {
+pub(super) fn fig12(o: &Outcome<'_>) -> Checks {
     let (i1, h1) = variant(o, "History1")?;
     let (_, h2) = variant(o, "History2")?;
     let (_, ratio) = variant(o, "Ratio")?;
@@ -16,7 +19,7 @@ pub(super) fn fig12(o: &Outcome<'_>) -> Option<Vec<Check>> {
         .enumerate()
         .fold((0, f64::MAX), |best, (i, &s)| if s < best.1 { (i, s) } else { best });
     let later_max = curve[min_idx..].iter().cloned().fold(f64::MIN, f64::max);
-    Some(vec![
+    Ok(vec![
         check(
             both,
             format!(
@@ -42,25 +45,29 @@ pub(super) fn fig12(o: &Outcome<'_>) -> Option<Vec<Check>> {
     ])
 }
 
-pub(super) fn fig13(o: &Outcome<'_>, reference: Option<&Outcome<'_>>) -> Option<Vec<Check>> {
+/// fig13's claim compares random thresholds with fig3's even ones, so it needs fig3's outcome as
+/// `reference`: without it a check of the claim would be dropped in silence.
+pub(super) fn fig13(o: &Outcome<'_>, reference: Option<&Outcome<'_>>) -> Checks {
     let (_, h1) = variant(o, "History1")?;
     let (_, h2) = variant(o, "History2")?;
     let (_, ratio) = variant(o, "Ratio")?;
+    let reference = reference.ok_or(Missing::Reference("fig3"))?;
+    let in_reference = |name: &str| {
+        variant(reference, name).map_err(|_| Missing::ReferenceVariant { reference: "fig3", variant: name.to_string() })
+    };
     let mut checks = Vec::new();
-    if let Some(reference) = reference {
-        let (_, e1) = variant(reference, "History1")?;
-        let (_, e2) = variant(reference, "History2")?;
-        checks.push(check(
-            share_error(h1) + share_error(h2) > share_error(e1) + share_error(e2),
-            format!(
-                "slightly less accurate than even thresholds: errors {:.3}/{:.3} (History1/History2) vs {:.3}/{:.3} in fig3",
-                share_error(h1),
-                share_error(h2),
-                share_error(e1),
-                share_error(e2)
-            ),
-        ));
-    }
+    let (_, e1) = in_reference("History1")?;
+    let (_, e2) = in_reference("History2")?;
+    checks.push(check(
+        share_error(h1) + share_error(h2) > share_error(e1) + share_error(e2),
+        format!(
+            "slightly less accurate than even thresholds: errors {:.3}/{:.3} (History1/History2) vs {:.3}/{:.3} in fig3",
+            share_error(h1),
+            share_error(h2),
+            share_error(e1),
+            share_error(e2)
+        ),
+    ));
     checks.push(check(
         switches(h1).mean > 0.0 && switches(ratio).mean >= FAR_MORE * switches(h1).mean,
         format!(
@@ -70,14 +77,14 @@ pub(super) fn fig13(o: &Outcome<'_>, reference: Option<&Outcome<'_>>) -> Option<
             pm(switches(ratio))
         ),
     ));
-    Some(checks)
+    Ok(checks)
 }
 
-pub(super) fn fig15(o: &Outcome<'_>) -> Option<Vec<Check>> {
+pub(super) fn fig15(o: &Outcome<'_>) -> Checks {
     let (_, h1) = variant(o, "History1")?;
     let (_, h2) = variant(o, "History2")?;
     let (_, ratio) = variant(o, "Ratio")?;
-    Some(vec![
+    Ok(vec![
         check(
             share_error(h1) < 0.1 && share_error(h2) < 0.1,
             format!(
@@ -98,12 +105,12 @@ pub(super) fn fig15(o: &Outcome<'_>) -> Option<Vec<Check>> {
     ])
 }
 
-pub(super) fn switch_cost(o: &Outcome<'_>) -> Option<Vec<Check>> {
+pub(super) fn switch_cost(o: &Outcome<'_>) -> Checks {
     let mut checks = Vec::new();
     let mut losses = Vec::new();
     for base in ["History1", "History2", "Ratio"] {
-        let points = swept(o, base);
-        let (first, last) = (points.first()?.1, points.last()?.1);
+        let points = swept_at_least(o, base, 1)?;
+        let (first, last) = (points[0].1, points[points.len() - 1].1);
         let loss = 1.0 - foraged(last) / foraged(first).max(1e-9);
         losses.push((base, loss, foraged(last)));
     }
@@ -118,5 +125,5 @@ pub(super) fn switch_cost(o: &Outcome<'_>) -> Option<Vec<Check>> {
             ),
         ));
     }
-    Some(checks)
+    Ok(checks)
 }

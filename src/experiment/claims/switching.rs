@@ -2,10 +2,13 @@
 //! also checks steady foraging), the red-share sweep (fig7), and the settings that change how
 //! often a robot switches: history length (fig8, fig9), weights (fig10) and vision period (fig11).
 
-use super::{Check, FAR_MORE, Outcome, check, foraged, pm, response, share_error, swept, switches, variant};
+use super::{
+    Checks, FAR_MORE, Missing, Outcome, check, foraged, pm, response, share_error, swept, swept_at_least, switches,
+    variant,
+};
 use crate::experiment::summary::VariantSummary;
 
-pub(super) fn fig3(o: &Outcome<'_>) -> Option<Vec<Check>> {
+pub(super) fn fig3(o: &Outcome<'_>) -> Checks {
     let (_, h1) = variant(o, "History1")?;
     let (_, h2) = variant(o, "History2")?;
     let (_, ratio) = variant(o, "Ratio")?;
@@ -21,7 +24,7 @@ pub(super) fn fig3(o: &Outcome<'_>) -> Option<Vec<Check>> {
             .collect::<Vec<_>>()
             .join("/")
     };
-    Some(vec![
+    Ok(vec![
         check(
             steady,
             format!(
@@ -56,12 +59,15 @@ pub(super) fn fig3(o: &Outcome<'_>) -> Option<Vec<Check>> {
     ])
 }
 
-pub(super) fn fig7(o: &Outcome<'_>) -> Option<Vec<Check>> {
-    let h1 = swept(o, "History1");
+pub(super) fn fig7(o: &Outcome<'_>) -> Checks {
+    let h1 = swept_at_least(o, "History1", 1)?;
     let h2 = swept(o, "History2");
     let ratio = swept(o, "Ratio");
-    if h1.is_empty() || h1.len() != h2.len() || h1.len() != ratio.len() {
-        return None;
+    // The policies are compared red share by red share, so their sweeps must pair up.
+    for (base, points) in [("History2", &h2), ("Ratio", &ratio)] {
+        if points.len() != h1.len() {
+            return Err(Missing::Sweep { base: base.to_string(), found: points.len(), needed: h1.len() });
+        }
     }
     let (mut forage_spread, mut wander_spread) = (0.0f64, 0.0f64);
     let (mut h1_above_h2, mut ratio_far) = (0, 0);
@@ -80,7 +86,7 @@ pub(super) fn fig7(o: &Outcome<'_>) -> Option<Vec<Check>> {
     let n = h1.len();
     let ratios: Vec<String> =
         (0..n).map(|k| format!("{:.1}", switches(ratio[k].1).mean / switches(h1[k].1).mean.max(1e-9))).collect();
-    Some(vec![
+    Ok(vec![
         check(
             forage_spread <= 0.1,
             format!(
@@ -103,14 +109,11 @@ pub(super) fn fig7(o: &Outcome<'_>) -> Option<Vec<Check>> {
     ])
 }
 
-pub(super) fn fig8(o: &Outcome<'_>) -> Option<Vec<Check>> {
+pub(super) fn fig8(o: &Outcome<'_>) -> Checks {
     let mut checks = Vec::new();
     let mut t20 = Vec::new();
     for base in ["History1", "History2"] {
-        let points = swept(o, base);
-        if points.len() < 6 {
-            return None;
-        }
+        let points = swept_at_least(o, base, 6)?;
         let errors: Vec<f64> = points.iter().map(|(_, v)| share_error(v)).collect();
         let sw: Vec<f64> = points.iter().map(|(_, v)| switches(v).mean).collect();
         let short = errors[..3].iter().sum::<f64>() / 3.0;
@@ -127,21 +130,24 @@ pub(super) fn fig8(o: &Outcome<'_>) -> Option<Vec<Check>> {
                 sw.iter().map(|s| format!("{s:.0}")).collect::<Vec<_>>().join(" → ")
             ),
         ));
-        let l20 = points.iter().find(|(_, v)| v.sweep_value.as_ref().and_then(|x| x.as_f64()) == Some(20.0))?;
+        let l20 = points
+            .iter()
+            .find(|(_, v)| v.sweep_value.as_ref().and_then(|x| x.as_f64()) == Some(20.0))
+            .ok_or_else(|| Missing::SweepPoint { base: base.to_string(), value: "L = 20".to_string() })?;
         t20.push(response(o, l20.0).0);
     }
     checks.push(check(
         t20[1] > t20[0],
         format!("History2 converges more slowly at L = 20: {:.0} vs {:.0} steps", t20[1], t20[0]),
     ));
-    Some(checks)
+    Ok(checks)
 }
 
-pub(super) fn fig9(o: &Outcome<'_>) -> Option<Vec<Check>> {
+pub(super) fn fig9(o: &Outcome<'_>) -> Checks {
     let (_, h1_10) = variant(o, "History1 (10)")?;
     let (_, h1_20) = variant(o, "History1 (20)")?;
     let (_, h2_10) = variant(o, "History2 (10)")?;
-    Some(vec![
+    Ok(vec![
         check(
             switches(h2_10).mean < switches(h1_20).mean,
             format!(
@@ -165,12 +171,12 @@ pub(super) fn fig9(o: &Outcome<'_>) -> Option<Vec<Check>> {
     ])
 }
 
-pub(super) fn fig10(o: &Outcome<'_>) -> Option<Vec<Check>> {
+pub(super) fn fig10(o: &Outcome<'_>) -> Checks {
     let (iu, uniform) = variant(o, "History1")?;
     let (inw, newest) = variant(o, "History1 newest")?;
     let (tu, _) = response(o, iu);
     let (tn, _) = response(o, inw);
-    Some(vec![
+    Ok(vec![
         check(tn < tu, format!("newest-weighted responds faster: {tn:.0} vs {tu:.0} steps")),
         check(
             switches(newest).mean < switches(uniform).mean,
@@ -179,14 +185,11 @@ pub(super) fn fig10(o: &Outcome<'_>) -> Option<Vec<Check>> {
     ])
 }
 
-pub(super) fn fig11(o: &Outcome<'_>) -> Option<Vec<Check>> {
+pub(super) fn fig11(o: &Outcome<'_>) -> Checks {
     let mut checks = Vec::new();
     let mut spans = Vec::new();
     for base in ["History1", "History2", "Ratio"] {
-        let points = swept(o, base);
-        if points.len() < 2 {
-            return None;
-        }
+        let points = swept_at_least(o, base, 2)?;
         let first = switches(points[0].1).mean;
         let last = switches(points[points.len() - 1].1).mean;
         checks.push(check(
@@ -202,5 +205,5 @@ pub(super) fn fig11(o: &Outcome<'_>) -> Option<Vec<Check>> {
             spans[0], spans[1], spans[2]
         ),
     ));
-    Some(checks)
+    Ok(checks)
 }

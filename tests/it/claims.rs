@@ -1,87 +1,75 @@
-//! The paper's claims that our simulator confirms, asserted on reduced runs (fewer runs per
-//! variant, the paper's steps), so that a change that breaks the science fails CI. The claim
-//! it does not reproduce in the paper's form (Ratio ≫ History1) is pinned at what we measure.
+//! The paper's claims on reduced runs (`runs::RUNS` runs per variant, the paper's steps): every
+//! experiment's assessment runs and must be well-formed, and the claims this simulator
+//! reproduces are asserted, so that a change that breaks the science fails CI. Every numeric
+//! bound comes from the paper, SPEC.md or a prediction; a number that is only descriptive of
+//! what we measure is tested by its sign or order, never pinned at its measured value.
 
-use forage::experiment::claims::{self, Outcome, Verdict};
-use forage::experiment::summary::{self, Summary, VariantSummary};
-use forage::experiment::{builtin, job};
-use forage::{RunResult, Scenario};
+use forage::experiment::claims::{self, EXPERIMENTS, Verdict};
 
-struct Experiment {
-    scenario: Scenario,
-    summary: Summary,
-    results: Vec<Vec<RunResult>>,
-}
+use crate::runs::{self, builtin};
 
-impl Experiment {
-    /// Built-in `name` with `runs` runs per variant.
-    fn run(name: &str, runs: u64) -> Experiment {
-        let mut scenario = builtin::load(name).unwrap().unwrap();
-        scenario.runs = runs;
-        let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
-        let results = job::run_all(&scenario, &pool);
-        let summary = summary::summarise(&scenario, &results);
-        Experiment { scenario, summary, results }
-    }
-
-    fn outcome(&self) -> Outcome<'_> {
-        Outcome { scenario: &self.scenario, summary: &self.summary, results: &self.results }
-    }
-
-    fn variant(&self, name: &str) -> &VariantSummary {
-        self.summary.variants.iter().find(|v| v.name == name).unwrap_or_else(|| panic!("no variant {name}"))
-    }
-
-    fn switches(&self, name: &str) -> f64 {
-        self.variant(name).total.switches.mean
-    }
-
-    /// The swept variants of `base`, in sweep order, as their switch counts.
-    fn swept_switches(&self, base: &str) -> Vec<f64> {
-        self.summary
-            .variants
-            .iter()
-            .filter(|v| v.base.as_deref() == Some(base))
-            .map(|v| v.total.switches.mean)
-            .collect()
+/// Every experiment of `EXPERIMENTS` is assessed, fig13 against fig3's runs as `forage
+/// reproduce` does, and gives checks whose verdict follows the rule. The verdicts themselves
+/// are whatever the reduced runs give: they are printed, not pinned.
+#[test]
+fn every_claim_is_assessed_on_reduced_runs() {
+    let reference = builtin("fig3").outcome();
+    for e in EXPERIMENTS {
+        let a = claims::assess(e.id, &builtin(e.scenario).outcome(), Some(&reference))
+            .unwrap_or_else(|err| panic!("{}: {err}", e.id));
+        assert!(!a.checks.is_empty(), "{} has no checks", e.id);
+        assert!(a.checks.iter().all(|c| !c.text.is_empty()), "{}: a check without its text", e.id);
+        let held = a.checks.iter().filter(|c| c.holds).count();
+        let want = match held {
+            n if n == a.checks.len() => Verdict::Confirmed,
+            0 => Verdict::NotReproduced,
+            _ => Verdict::Partly,
+        };
+        assert_eq!(a.verdict, want, "{}: {held} of {} checks hold", e.id, a.checks.len());
+        eprintln!("{:<12} {:<15} ({held} of {} checks, {} runs)", e.id, a.verdict.label(), a.checks.len(), runs::RUNS);
     }
 }
 
-fn assert_decreasing(values: &[f64], what: &str) {
-    assert!(values.windows(2).all(|w| w[1] <= w[0]), "{what} should fall: {values:?}");
+/// The claims whose every check holds at 20 runs and on the reduced runs. The checks' own
+/// thresholds are the claims module's readings of the paper, fixed before any run.
+#[test]
+fn the_claims_the_simulator_reproduces_are_confirmed() {
+    for id in ["fig4", "fig9", "fig12", "fig15"] {
+        let a = claims::assess(id, &builtin(id).outcome(), None).unwrap();
+        assert_eq!(a.verdict, Verdict::Confirmed, "{id}: {:#?}", a.checks);
+    }
 }
 
 #[test]
-fn fig3_history1_switches_more_than_history2_and_ratio_is_about_twice_history1() {
-    let e = Experiment::run("fig3", 4);
+fn fig3_history2_switches_least_and_ratio_switches_more_than_history2() {
+    let e = builtin("fig3");
     let (h1, h2, ratio) = (e.switches("History1"), e.switches("History2"), e.switches("Ratio"));
-    assert!(h1 > h2, "History1 {h1} vs History2 {h2}");
-    // Not the paper's "Ratio ≫ History1": what this simulator measures (2.1× over 20 runs),
-    // pinned so that a change to the model that moves it shows up here.
+    // The paper's ordering (Fig. 3c), and SPEC §6's reference: History2 switches about four
+    // times less than History1 under independent observations.
+    assert!(h2 < h1, "History1 {h1} vs History2 {h2}");
+    assert!(ratio > h2, "Ratio {ratio} vs History2 {h2}");
+    // How far Ratio's switches exceed History1's is SPEC §6's open question: the paper says
+    // "far more", and no prediction covers Ratio (it estimates from robots seen, which the
+    // non-spatial reference has none of). So no bound on the factor is principled; the test
+    // asks only that Ratio switches at all, which makes the factor finite and positive.
     let factor = ratio / h1;
-    assert!((1.6..2.7).contains(&factor), "Ratio/History1 switch ratio {factor} moved from the measured 2.1");
+    assert!(ratio > 0.0 && factor.is_finite() && factor > 0.0, "Ratio/History1 switch ratio {factor}");
 }
 
 #[test]
-fn fig4_low_thresholds_specialise_in_red_and_ratio_robots_are_alike() {
-    let e = Experiment::run("fig4", 4);
-    let a = claims::assess("fig4", &e.outcome(), None).unwrap();
-    assert_eq!(a.verdict, Verdict::Confirmed, "{:#?}", a.checks);
-}
-
-#[test]
-fn fig6_stochastic_switches_at_least_ten_times_history2() {
-    let e = Experiment::run("fig6", 3);
+fn fig6_stochastic_switches_tens_of_times_more_than_history2() {
+    let e = builtin("fig6");
     let (stochastic, h2) = (e.switches("Stochastic"), e.switches("History2"));
-    assert!(stochastic >= 10.0 * h2, "Stochastic {stochastic} vs History2 {h2}");
+    // The paper's "tens of times", read as the claims' factor of ten.
+    assert!(h2 > 0.0 && stochastic >= claims::TENS_OF_TIMES * h2, "Stochastic {stochastic} vs History2 {h2}");
 }
 
 #[test]
 fn fig7_history1_switches_more_than_history2_at_every_red_share() {
-    let e = Experiment::run("fig7", 3);
+    let e = builtin("fig7");
     let h1 = e.swept_switches("History1");
     let h2 = e.swept_switches("History2");
-    assert_eq!(h1.len(), 9);
+    assert_eq!((h1.len(), h2.len()), (9, 9), "fig7 sweeps red shares 0.1 to 0.9");
     for (k, (a, b)) in h1.iter().zip(&h2).enumerate() {
         assert!(a > b, "red share {}: History1 {a} vs History2 {b}", (k + 1) as f64 / 10.0);
     }
@@ -89,49 +77,35 @@ fn fig7_history1_switches_more_than_history2_at_every_red_share() {
 
 #[test]
 fn fig8_longer_histories_switch_less() {
-    let e = Experiment::run("fig8", 3);
-    assert_decreasing(&e.swept_switches("History1"), "History1 switches over L = 1..40");
-    assert_decreasing(&e.swept_switches("History2"), "History2 switches over L = 1..40");
-}
-
-#[test]
-fn fig9_history2_l10_switches_less_than_history1_l20() {
-    let e = Experiment::run("fig9", 4);
-    let a = claims::assess("fig9", &e.outcome(), None).unwrap();
-    assert_eq!(a.verdict, Verdict::Confirmed, "{:#?}", a.checks);
+    let e = builtin("fig8");
+    for base in ["History1", "History2"] {
+        let sw = e.swept_switches(base);
+        assert_eq!(sw.len(), 7, "{base}: fig8 sweeps L over 1, 2, 5, 10, 20, 30, 40");
+        assert!(sw.windows(2).all(|w| w[1] <= w[0]), "{base} switches should fall over L = 1..40: {sw:?}");
+    }
 }
 
 #[test]
 fn fig11_shorter_vision_periods_switch_more() {
-    let e = Experiment::run("fig11", 3);
+    let e = builtin("fig11");
     for base in ["History1", "History2", "Ratio"] {
         let sw = e.swept_switches(base);
+        assert!(sw.len() >= 2, "{base}: no sweep of the vision period");
         assert!(sw[0] > sw[sw.len() - 1], "{base}: period 2 {} vs period 10 {}", sw[0], sw[sw.len() - 1]);
     }
 }
 
-#[test]
-fn fig12_both_colours_foraged_and_thresholds_switch_less() {
-    let e = Experiment::run("fig12", 4);
-    let a = claims::assess("fig12", &e.outcome(), None).unwrap();
-    assert_eq!(a.verdict, Verdict::Confirmed, "{:#?}", a.checks);
-}
-
+/// fig14: the threshold models put about 30 % of the robots on red yet forage less than that
+/// share of red pucks (the paper's square law predicts 0.3²/(0.3² + 0.7²) = 15.5 %).
 #[test]
 fn fig14_threshold_policies_forage_less_red_than_their_red_share() {
-    let e = Experiment::run("fig14", 3);
+    let e = builtin("fig14");
     for name in ["History1 cam30", "History2 cam30"] {
-        let v = e.variant(name);
+        let (v, variant) = e.variant(name);
         let robots = v.phases[0].red_robot_fraction.mean;
         let foraged = v.total.foraged_red.mean / (v.total.foraged_red.mean + v.total.foraged_green.mean);
         assert!(foraged < robots && foraged < 0.3, "{name}: foraged red share {foraged} vs red robots {robots}");
-        assert!((robots - 0.3).abs() < 0.05, "{name}: red robots {robots}");
+        let (tracks, gap, bound) = runs::tracks_reference(variant, v.phases[0].red_puck_fraction.mean, robots);
+        assert!(tracks, "{name}: red robots {robots}, {gap:.3} from the non-spatial prediction (bound {bound:.3})");
     }
-}
-
-#[test]
-fn fig15_history2_still_switches_least_with_pucks_as_obstacles() {
-    let e = Experiment::run("fig15", 3);
-    let a = claims::assess("fig15", &e.outcome(), None).unwrap();
-    assert_eq!(a.verdict, Verdict::Confirmed, "{:#?}", a.checks);
 }

@@ -1,24 +1,16 @@
-//! The paper's claims that the core issue asks for, checked on fig3 with fewer runs.
+//! The paper's core claims checked on fig3's reduced runs against what the decision logic
+//! alone predicts (SPEC §6's non-spatial reference): History2 switches less than History1, and
+//! both track the changing demand and forage both colours in every phase.
 
-use forage::experiment::summary::{self, Summary};
-use forage::experiment::{builtin, job};
-
-/// fig3 with `runs` runs per variant, summarised.
-fn fig3(runs: u64) -> Summary {
-    let mut scenario = builtin::load("fig3").unwrap().unwrap();
-    scenario.runs = runs;
-    let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
-    let results = job::run_all(&scenario, &pool);
-    summary::summarise(&scenario, &results)
-}
+use crate::runs::{self, builtin};
 
 #[test]
 fn fig3_history2_switches_less_and_both_track_the_demand() {
-    let summary = fig3(6);
-    let variant = |name: &str| summary.variants.iter().find(|v| v.name == name).unwrap();
-    let (h1, h2, ratio) = (variant("History1"), variant("History2"), variant("Ratio"));
+    let e = builtin("fig3");
+    let (h1, h2, ratio) = (e.variant("History1").0, e.variant("History2").0, e.variant("Ratio").0);
     eprintln!(
-        "fig3, 6 runs: switches History1 {:.1} ± {:.1}, History2 {:.1} ± {:.1}, Ratio {:.1} ± {:.1}",
+        "fig3, {} runs: switches History1 {:.1} ± {:.1}, History2 {:.1} ± {:.1}, Ratio {:.1} ± {:.1}",
+        runs::RUNS,
         h1.total.switches.mean,
         h1.total.switches.sd,
         h2.total.switches.mean,
@@ -32,22 +24,34 @@ fn fig3_history2_switches_less_and_both_track_the_demand() {
         h2.total.switches.mean,
         h1.total.switches.mean
     );
-    for v in [h1, h2] {
-        for phase in &v.phases {
-            let gap = (phase.red_robot_fraction.mean - phase.red_puck_fraction.mean).abs();
-            assert!(
-                gap < 0.1,
-                "{} steps {}-{}: red robots {:.3} vs red pucks {:.3}",
-                v.name,
-                phase.start,
-                phase.end,
-                phase.red_robot_fraction.mean,
-                phase.red_puck_fraction.mean
+    for name in ["History1", "History2"] {
+        let (v, variant) = e.variant(name);
+        // The summary has one entry per phase of the variant's schedule, in order.
+        assert_eq!(v.phases.len(), variant.phases.len());
+        for (phase, scheduled) in v.phases.iter().zip(&variant.phases) {
+            let (red_pucks, red_robots) = (phase.red_puck_fraction.mean, phase.red_robot_fraction.mean);
+            let (tracks, gap, bound) = runs::tracks_reference(variant, red_pucks, red_robots);
+            eprintln!(
+                "{name} at red pucks {red_pucks:.3}: red robots {red_robots:.3}, {gap:.3} from the prediction (bound {bound:.3})"
             );
-        }
-        // All forage steadily: every phase forages both colours.
-        for phase in &v.phases {
-            assert!(phase.foraged_red.mean > 50.0 && phase.foraged_green.mean > 50.0, "{} forages too little", v.name);
+            assert!(
+                tracks,
+                "{name} steps {}-{}: red robots {red_robots:.3} at red pucks {red_pucks:.3}, {gap:.3} from the \
+                 non-spatial prediction (bound: its sd {bound:.3})",
+                phase.start, phase.end
+            );
+            // Every phase forages both colours, and more of the colour most pucks have: the
+            // robots' share follows the pucks', and the square law (SPEC §6, fig14) skews the
+            // foraged share further the same way. An even demand predicts no order.
+            let (red, green) = (phase.foraged_red.mean, phase.foraged_green.mean);
+            assert!(red > 0.0 && green > 0.0, "{name} steps {}-{}: red {red}, green {green}", phase.start, phase.end);
+            let (majority_red, majority_green) = (scheduled.red_fraction > 0.5, scheduled.red_fraction < 0.5);
+            assert!(
+                !(majority_red && red <= green) && !(majority_green && green <= red),
+                "{name} steps {}-{}: red {red} vs green {green} foraged",
+                phase.start,
+                phase.end
+            );
         }
     }
 }

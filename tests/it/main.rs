@@ -10,5 +10,6 @@ mod fuzz_check;
 mod parallel;
 mod reliability;
 mod replay;
+mod runs;
 mod scenario_props;
 mod shards;

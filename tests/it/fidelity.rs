@@ -45,12 +45,19 @@ fn fig3_history2_switches_less_and_both_track_the_demand() {
             // foraged share further the same way. An even demand predicts no order.
             let (red, green) = (phase.foraged_red.mean, phase.foraged_green.mean);
             assert!(red > 0.0 && green > 0.0, "{name} steps {}-{}: red {red}, green {green}", phase.start, phase.end);
-            let (majority_red, majority_green) = (scheduled.red_fraction > 0.5, scheduled.red_fraction < 0.5);
+            let majority_foraged_more = if scheduled.red_fraction > 0.5 {
+                red > green
+            } else if scheduled.red_fraction < 0.5 {
+                green > red
+            } else {
+                true
+            };
             assert!(
-                !(majority_red && red <= green) && !(majority_green && green <= red),
-                "{name} steps {}-{}: red {red} vs green {green} foraged",
+                majority_foraged_more,
+                "{name} steps {}-{}: red {red} vs green {green} foraged at red share {}",
                 phase.start,
-                phase.end
+                phase.end,
+                scheduled.red_fraction
             );
         }
     }

@@ -95,9 +95,8 @@ pub fn execute_reproduce(args: &ReproduceArgs) -> Result<()> {
     // A claim that cannot be checked means a built-in and its checks disagree: a bug of forage,
     // not a verdict, so the command fails rather than print a report with a gap. The runs are
     // kept in each experiment's folder, so `--resume` after the fix reruns nothing.
-    let report = report(&done).with_context(|| {
-        format!("no {REPORT_FILE} was written; the runs are kept in {}", out_dir.display())
-    })?;
+    let report = report(&done)
+        .with_context(|| format!("no {REPORT_FILE} was written; the runs are kept in {}", out_dir.display()))?;
     output::write_atomic(&out_dir, REPORT_FILE, |w| Ok(std::io::Write::write_all(w, report.as_bytes())?))?;
     if !args.job.quiet {
         println!("{}", verdict_lines(&done)?);
@@ -139,11 +138,7 @@ fn run_experiment(
     let units = job::units(scenario);
     let hint = "run the same command with --resume to go on";
     let (results, _) = runtime::run_units(scenario, &units, &store, pool, progress, None, hint).map_err(|e| {
-        if e.is::<Interrupted>() {
-            anyhow::Error::new(Interrupted(format!("{e} (experiment {id})")))
-        } else {
-            e
-        }
+        if e.is::<Interrupted>() { anyhow::Error::new(Interrupted(format!("{e} (experiment {id})"))) } else { e }
     })?;
     let results = job::by_variant(scenario, results);
     let Ok((summary, _)) = output::write_job(dir, scenario, &results, keep_going)? else {

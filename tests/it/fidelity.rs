@@ -55,9 +55,7 @@ fn fig3_history2_switches_less_and_both_track_the_demand() {
             assert!(
                 majority_foraged_more,
                 "{name} steps {}-{}: red {red} vs green {green} foraged at red share {}",
-                phase.start,
-                phase.end,
-                scheduled.red_fraction
+                phase.start, phase.end, scheduled.red_fraction
             );
         }
     }

@@ -4,12 +4,12 @@
 //! demand for the other task beats its threshold by more than `margin`. Run it with
 //! `cargo run --release --example custom_policy`.
 
+use forage::experiment::builtin;
+use forage::experiment::summary::Stat;
+use forage::model::scenario::{TaskIdx, Weights};
 use forage::policy::history::history_estimate;
 use forage::policy::{BuiltinPolicy, Observation, Policy};
 use forage::rng::{Rng, RunSeed};
-use forage::model::scenario::{TaskIdx, Weights};
-use forage::experiment::summary::Stat;
-use forage::experiment::builtin;
 use forage::simulate;
 
 /// History1 with a dead band of `margin` around each threshold.

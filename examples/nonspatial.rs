@@ -5,9 +5,9 @@
 
 use forage::experiment::meanfield::history1_red_share;
 use forage::experiment::nonspatial::{self, NonSpatial};
+use forage::model::scenario::{ThresholdScheme, Weights};
 use forage::policy::{History1, History2, Policy, Stochastic};
 use forage::rng::RunSeed;
-use forage::model::scenario::{ThresholdScheme, Weights};
 
 fn row<P: Policy>(name: &str, policy: &P, p: f64) {
     let settings = NonSpatial {

@@ -9,11 +9,11 @@ use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
-use crate::world::placement;
 use crate::model::scenario::{
     EnergyParams, Phase, PolicySpec, RatioHistory, RatioSwitch, RobotParams, Scenario, Sweep, SweepPoint, SweepValue,
     ThresholdScheme, Variant, VisionClock, Weights, WorldParams,
 };
+use crate::world::placement;
 
 // ---------------------------------------------------------------------------------------------
 // The file format.

@@ -6,13 +6,13 @@
 //! the `on_step` observer of `sim::run`); it only reads, so a recorded run is the same run. Encoding the
 //! recording into a file is the binary's business.
 
-use crate::world::geometry::Vec2;
-use crate::policy::history::history_estimate;
 use crate::model::measure::StepMeasures;
-use crate::policy::Policy;
 use crate::model::scenario::{PolicySpec, TaskIdx, Weights};
-use crate::world::sensor::Puck;
+use crate::policy::Policy;
+use crate::policy::history::history_estimate;
 use crate::sim::{Action, Sim};
+use crate::world::geometry::Vec2;
+use crate::world::sensor::Puck;
 
 /// What a robot did in the step that led to a frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

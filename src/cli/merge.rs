@@ -139,4 +139,3 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf], quiet: bool) -> Result<()> {
     }
     Ok(())
 }
-

@@ -47,7 +47,12 @@ fn run_whole(args: &RunArgs, scenario: &Scenario, threads: usize) -> Result<()> 
     let done = runtime::open_store(&store, scenario, args.resume, args.job.quiet)?;
     let units = job::units(scenario);
     if args.resume && !args.job.quiet && done > 0 {
-        eprintln!("resuming: {} of {} runs are already finished in {}", done.min(units.len()), units.len(), store.display());
+        eprintln!(
+            "resuming: {} of {} runs are already finished in {}",
+            done.min(units.len()),
+            units.len(),
+            store.display()
+        );
     }
     let progress = runtime::progress_bar(units.len() as u64, &scenario.name, args.job.quiet);
     let hint = "run the same command with --resume to run the others";

@@ -45,7 +45,8 @@ pub fn execute_slurm(args: &SlurmArgs) -> Result<()> {
     }
     std::fs::create_dir_all(dir.join("logs"))
         .map_err(|e| UsageError(format!("cannot create {}: {e}", dir.join("logs").display())))?;
-    let write = |name: &str, text: &str| write_atomic(&dir, name, |w| Ok(std::io::Write::write_all(w, text.as_bytes())?));
+    let write =
+        |name: &str, text: &str| write_atomic(&dir, name, |w| Ok(std::io::Write::write_all(w, text.as_bytes())?));
     write("scenario.toml", &config::to_toml(&scenario))?;
     let forage = std::env::current_exe().context("cannot find the forage binary's own path")?;
     let scripts = Scripts::new(&scenario, args, &forage, &out);
@@ -157,7 +158,8 @@ echo "forage shard $SLURM_ARRAY_TASK_ID/{n} of $NAME on $(hostname), ${{SLURM_CP
 "$FORAGE" run "$SCENARIO" --shard "$SLURM_ARRAY_TASK_ID/{n}" --threads {threads} --out "$SHARD_DIR" --quiet
 "#,
             cpus = args.cpus_per_task,
-            threads = args.job.threads.map_or_else(|| String::from(r#""${SLURM_CPUS_PER_TASK:-1}""#), |t| t.to_string()),
+            threads =
+                args.job.threads.map_or_else(|| String::from(r#""${SLURM_CPUS_PER_TASK:-1}""#), |t| t.to_string()),
             logs = quote(&dir.join("logs")),
             forage = quote(forage),
             scenario = quote(&dir.join("scenario.toml")),

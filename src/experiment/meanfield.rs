@@ -6,9 +6,9 @@
 //! and approaches pucks of its own colour; the difference between this prediction and the
 //! simulated share measures those spatial correlations.
 
-use crate::rng::RunSeed;
 use crate::model::scenario::ThresholdScheme;
 use crate::policy::threshold;
+use crate::rng::RunSeed;
 
 /// The steady-state share of robots on red under History1 with uniform weights and `even`
 /// thresholds. Two robots are exceptions because of the tie rule: the one with θ_red = 0 never

@@ -3,13 +3,13 @@
 //! SPEC's reference values (§6); comparing the arena's figures with it shows what repeated
 //! sightings of the same pucks and the robots' own foraging do to the estimates.
 
-use crate::policy::history::PuckHistory;
 #[cfg(test)]
 use crate::experiment::meanfield::history1_red_share;
+use crate::model::scenario::{N_TASKS, TaskIdx, ThresholdScheme};
+use crate::policy::history::PuckHistory;
+use crate::policy::threshold;
 use crate::policy::{Observation, Policy};
 use crate::rng::{self, RunSeed};
-use crate::model::scenario::{N_TASKS, TaskIdx, ThresholdScheme};
-use crate::policy::threshold;
 
 /// The settings of a non-spatial run.
 #[derive(Clone, Copy, Debug)]
@@ -87,8 +87,8 @@ pub fn run<P: Policy>(settings: &NonSpatial, policy: &P, seed: RunSeed) -> NonSp
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::policy::{History1, History2, Stochastic};
     use crate::model::scenario::Weights;
+    use crate::policy::{History1, History2, Stochastic};
 
     fn settings(red_fraction: f64) -> NonSpatial {
         NonSpatial {

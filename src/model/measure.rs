@@ -132,7 +132,8 @@ pub const STEP_FIELDS: &[Field<StepMeasures>] = &[
     field!("foraged_green", Count, |m| m.foraged[1], |m, v| m.foraged[1] = v),
     field!("switches_to_red", Count, |m| m.switches_to[0], |m, v| m.switches_to[0] = v),
     field!("switches_to_green", Count, |m| m.switches_to[1], |m, v| m.switches_to[1] = v),
-    field!("red_puck_fraction", Real, |m| m.red_puck_fraction.to_bits(), |m, v| m.red_puck_fraction = f64::from_bits(v)),
+    field!("red_puck_fraction", Real, |m| m.red_puck_fraction.to_bits(), |m, v| m.red_puck_fraction =
+        f64::from_bits(v)),
     field!("wandering_steps", Count, |m| m.wandering_steps, |m, v| m.wandering_steps = v),
     field!("blocked", Count, |m| m.blocked, |m, v| m.blocked = v),
     field!("decisions", Count, |m| m.decisions, |m, v| m.decisions = v),

@@ -1,8 +1,8 @@
 //! Response thresholds (Eq. 2, 5, 6): how each robot's thresholds are set, and the choice
 //! rule that turns demand estimates and thresholds into a task.
 
-use crate::rng::{self, Rng};
 use crate::model::scenario::{N_TASKS, TaskIdx, ThresholdScheme};
+use crate::rng::{self, Rng};
 
 /// Two scores closer than this are a tie: estimates and thresholds are computed in floating
 /// point, and a difference of rounding error must not decide a task.

@@ -25,7 +25,6 @@ pub use run::{RunOptions, run, simulate};
 use std::f64::consts::{PI, TAU};
 
 use crate::model::measure::{RobotTally, StepMeasures};
-use parallel::CHUNK_ROBOTS;
 use crate::model::scenario::{N_TASKS, Phase, Scenario, TaskIdx, Variant};
 use crate::policy::Policy;
 use crate::policy::history::PuckHistory;
@@ -36,6 +35,7 @@ use crate::world::geometry::Vec2;
 use crate::world::grid::Grid;
 use crate::world::placement;
 use crate::world::sensor::{Body, Puck};
+use parallel::CHUNK_ROBOTS;
 
 /// An observing robot's camera buffers; one set per chunk, so that chunks can run at once.
 #[derive(Debug, Default)]

@@ -7,7 +7,7 @@ use super::parallel::{CHUNK_ROBOTS, Parallelism, Scatter};
 use super::{CameraScratch, Sim, count_present, red_target, share_of};
 use crate::model::scenario::{N_TASKS, TaskIdx, VisionClock};
 use crate::policy::{Observation, Policy};
-use crate::rng::{Rng};
+use crate::rng::Rng;
 use crate::robot::{Action, Robot, choose_action};
 use crate::world::geometry::{self, Vec2, wrap_angle_rad};
 use crate::world::placement;

@@ -96,7 +96,13 @@ fn parallel_step_matches_sequential_step() {
         let variant = &s.variants[0];
         let policy = BuiltinPolicy::from_spec(variant.policy);
         let sequential = simulate(&s, variant, &policy, RunSeed(8));
-        let parallel = run(&s, variant, &policy, RunSeed(8), RunOptions { parallelism: Parallelism::Pool(&pool), ..RunOptions::default() });
+        let parallel = run(
+            &s,
+            variant,
+            &policy,
+            RunSeed(8),
+            RunOptions { parallelism: Parallelism::Pool(&pool), ..RunOptions::default() },
+        );
         assert_eq!(Some(sequential), parallel, "{policy_name}");
     }
 }

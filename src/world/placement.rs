@@ -3,8 +3,8 @@
 
 use std::f64::consts::{PI, TAU};
 
-use crate::world::geometry::Vec2;
 use crate::rng::{self, Rng};
+use crate::world::geometry::Vec2;
 
 /// Tries per robot before rejection sampling gives way to the lattice.
 const TRIES_PER_ROBOT: usize = 1000;

@@ -1,10 +1,10 @@
 //! The robot's sensors as pure functions of a read-only view of the world: the eight IR
 //! rays of obstacle avoidance and the forward camera (SPEC §2).
 
+use crate::model::scenario::{RobotParams, TaskIdx, WorldParams};
+use crate::rng::{self, Rng};
 use crate::world::geometry::{self, Vec2};
 use crate::world::grid::Grid;
-use crate::rng::{self, Rng};
-use crate::model::scenario::{RobotParams, TaskIdx, WorldParams};
 
 /// The number of IR sensors; the first half look right of the heading, the second half left.
 pub const N_IR: usize = 8;

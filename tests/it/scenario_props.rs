@@ -3,9 +3,9 @@
 //! round trip through `to_toml`, and every variant runs a few steps with the step invariants
 //! holding: bodies inside the wall and apart, counts consistent, no NaN.
 
+use forage::model::scenario::TaskIdx;
 use forage::policy::BuiltinPolicy;
 use forage::rng::RunSeed;
-use forage::model::scenario::TaskIdx;
 use forage::{Policy, Sim, config};
 use proptest::prelude::*;
 

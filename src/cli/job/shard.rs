@@ -105,7 +105,6 @@ pub fn sibling_log(infos: &[ShardInfo], index: usize) -> Option<String> {
     })
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;

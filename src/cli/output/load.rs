@@ -37,7 +37,9 @@ pub fn load_job(dir: &Path) -> Result<(Scenario, Vec<Vec<RunResult>>)> {
                 .collect()
         })
         .collect();
-    for_each_row(&dir.join(TIMESERIES_FILE), &scenario, &mut results, 2, STEP_FIELDS, |result, m| result.steps.push(m))?;
+    for_each_row(&dir.join(TIMESERIES_FILE), &scenario, &mut results, 2, STEP_FIELDS, |result, m| {
+        result.steps.push(m)
+    })?;
     for_each_row(&dir.join(ROBOTS_FILE), &scenario, &mut results, 3, ROBOT_FIELDS, |result, t| result.robots.push(t))?;
     for (variant, runs) in scenario.variants.iter().zip(&results) {
         for (run_idx, run) in runs.iter().enumerate() {
@@ -85,7 +87,11 @@ fn for_each_row<T: Default>(
         .iter()
         .map(|f| {
             header.iter().skip(n_keys).position(|c| c == f.name).map(|i| i + n_keys).with_context(|| {
-                format!("{}: no column `{}` (the file was written by another version of forage)", path.display(), f.name)
+                format!(
+                    "{}: no column `{}` (the file was written by another version of forage)",
+                    path.display(),
+                    f.name
+                )
             })
         })
         .collect::<Result<_>>()?;
@@ -103,10 +109,17 @@ fn for_each_row<T: Default>(
         let mut value = T::default();
         for (field, &column) in fields.iter().zip(&positions) {
             let raw = field.kind.parse(row.field(column)).with_context(|| {
-                format!("{}:{}: column {} ({}) is not a {}", path.display(), row.line, column + 1, field.name, match field.kind {
-                    forage::model::measure::FieldKind::Real => "number",
-                    _ => "count",
-                })
+                format!(
+                    "{}:{}: column {} ({}) is not a {}",
+                    path.display(),
+                    row.line,
+                    column + 1,
+                    field.name,
+                    match field.kind {
+                        forage::model::measure::FieldKind::Real => "number",
+                        _ => "count",
+                    }
+                )
             })?;
             (field.set)(&mut value, raw);
         }

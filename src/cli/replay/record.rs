@@ -88,11 +88,10 @@ impl Measures {
 
     /// The column `name` as numbers; a recording without it is of another format.
     pub fn column(&self, name: &str) -> Result<Vec<f64>, UsageError> {
-        let (_, values) = self
-            .0
-            .iter()
-            .find(|(n, _)| n == name)
-            .ok_or_else(|| UsageError(format!("the recording has no `{name}` measure (another format version?)")))?;
+        let (_, values) =
+            self.0.iter().find(|(n, _)| n == name).ok_or_else(|| {
+                UsageError(format!("the recording has no `{name}` measure (another format version?)"))
+            })?;
         Ok(values.iter().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect())
     }
 }

@@ -13,9 +13,9 @@ use forage::record::Behaviour;
 
 use super::raster::{self, Canvas};
 use super::record::{Decoded, RecordingFile};
+use crate::cli::UsageError;
 use crate::cli::args::ViewArgs;
 use crate::cli::output::{self, REPLAY_FILE};
-use crate::cli::UsageError;
 
 const TEMPLATE: &str = include_str!("../../../assets/replay.html");
 const DATA_MARK: &str = "__FORAGE_DATA__";

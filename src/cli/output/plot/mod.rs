@@ -8,14 +8,13 @@
 //! - `fig-robots`: per-robot pucks and switches (Fig. 4);
 //! - `fig-sweep`: for a numeric sweep, each measure against the swept value (Figs. 7, 8, 11).
 
-
 use anyhow::{Result, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use forage::experiment::meanfield;
-use forage::model::scenario::{PolicySpec, ThresholdScheme, Weights};
 use forage::experiment::summary::{Stat, Summary};
+use forage::model::scenario::{PolicySpec, ThresholdScheme, Weights};
 use forage::{RunResult, Scenario, StepMeasures, Variant};
 
 use super::Staged;
@@ -474,4 +473,3 @@ fn draw_robots<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &FigureD
     }
     Ok(())
 }
-

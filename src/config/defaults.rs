@@ -2,7 +2,7 @@
 //! scenario within what the simulator's index types and a machine can hold.
 
 use super::file::{POLICIES, VariantFile};
-use crate::scenario::{EnergyParams, Phase, RobotParams, VisionClock, WorldParams};
+use crate::model::scenario::{EnergyParams, Phase, RobotParams, VisionClock, WorldParams};
 
 pub(super) fn default_world() -> WorldParams {
     WorldParams {
@@ -54,7 +54,7 @@ pub(super) fn default_variants() -> Vec<VariantFile> {
 }
 
 /// The policy of a variant that names none.
-pub(super) const DEFAULT_POLICY: crate::scenario::PolicySpec = POLICIES[0];
+pub(super) const DEFAULT_POLICY: crate::model::scenario::PolicySpec = POLICIES[0];
 
 pub(super) const DEFAULT_HISTORY_LENGTH: usize = 20;
 

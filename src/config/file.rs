@@ -8,7 +8,7 @@ use std::sync::LazyLock;
 use serde::de::{self, Deserializer, Visitor};
 use serde::{Deserialize, Serialize, Serializer};
 
-use crate::scenario::{
+use crate::model::scenario::{
     EnergyParams, Phase, PolicySpec, RatioHistory, RatioSwitch, RobotParams, ThresholdScheme, VisionClock, Weights,
     WorldParams,
 };

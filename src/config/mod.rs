@@ -20,7 +20,7 @@ pub use file::{EnergyFile, PhaseFile, RobotFile, ScenarioFile, SweepFile, Varian
 pub use locate::ScenarioError;
 pub use write::to_toml;
 
-use crate::scenario::Scenario;
+use crate::model::scenario::Scenario;
 
 /// The scenario every key's default describes: fig3.
 pub fn defaults() -> Scenario {
@@ -48,7 +48,7 @@ pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::Variant;
+    use crate::model::scenario::Variant;
 
     fn err(text: &str) -> ScenarioError {
         parse(text, "test.toml").expect_err("this scenario should be refused")

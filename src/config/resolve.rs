@@ -10,8 +10,10 @@ use super::defaults::{
 use super::file::{EnergyFile, PhaseFile, RobotFile, ScenarioFile, VariantFile, WorldFile};
 use super::locate::{Path, Problem, Seg, problem, with};
 use super::sweep::{expand_sweep, resolve_sweep};
-use crate::placement;
-use crate::scenario::{EnergyParams, Phase, PolicySpec, RobotParams, Scenario, ThresholdScheme, Variant, WorldParams};
+use crate::model::scenario::{
+    EnergyParams, Phase, PolicySpec, RobotParams, Scenario, ThresholdScheme, Variant, WorldParams,
+};
+use crate::world::placement;
 
 pub(super) fn resolve(file: &ScenarioFile, origin: &str) -> Result<Scenario, Problem> {
     let name = match &file.name {

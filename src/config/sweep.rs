@@ -2,7 +2,7 @@
 
 use super::file::{PhaseFile, SweepFile, VariantFile};
 use super::locate::{Problem, Seg, problem};
-use crate::scenario::{Sweep, SweepPoint, SweepValue, Variant};
+use crate::model::scenario::{Sweep, SweepPoint, SweepValue, Variant};
 
 /// Checks a `[sweep]` table: a key of the right shape, a non-empty list of distinct scalars.
 pub(super) fn resolve_sweep(file: &SweepFile) -> Result<Sweep, Problem> {

@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use super::file::{EnergyFile, PhaseFile, RobotFile, ScenarioFile, SweepFile, VariantFile, WorldFile};
 use super::sweep::sweep_value_to_toml;
-use crate::scenario::{PolicySpec, Scenario, Variant};
+use crate::model::scenario::{PolicySpec, Scenario, Variant};
 
 /// Keeps only the keys of `full` that `overridden` lists under `table`.
 fn only_overridden<T: Serialize + serde::de::DeserializeOwned>(

@@ -1,0 +1,406 @@
+//! The paper's claims (SPEC §6) as checks computed from a finished experiment, and the rule
+//! that turns them into a verdict. Each experiment lists the claim as the paper states it and
+//! a few checks, each a comparison of measured numbers written out with those numbers. The
+//! verdict rule is the same everywhere: *confirmed* when every check holds, *not reproduced*
+//! when none does, *partly* otherwise. Thresholds that read words such as "far more" are
+//! stated beside each check and were fixed before looking at the results; they are never
+//! tuned to make a claim pass.
+
+mod allocation;
+mod robustness;
+mod switching;
+
+use crate::experiment::summary::{Stat, Summary, VariantSummary};
+use crate::model::measure::RunResult;
+use crate::model::scenario::Scenario;
+
+/// "Far more" / "≫" in the paper is read as at least this factor.
+pub const FAR_MORE: f64 = 5.0;
+/// "Tens of times" is read as at least this factor.
+pub const TENS_OF_TIMES: f64 = 10.0;
+/// A red-robot share "matches" the puck share within this distance.
+pub const MATCH: f64 = 0.05;
+
+/// A finished experiment: its scenario, summary and per-run results.
+#[derive(Clone, Copy)]
+pub struct Outcome<'a> {
+    pub scenario: &'a Scenario,
+    pub summary: &'a Summary,
+    pub results: &'a [Vec<RunResult>],
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Verdict {
+    Confirmed,
+    Partly,
+    NotReproduced,
+}
+
+impl Verdict {
+    pub fn label(self) -> &'static str {
+        match self {
+            Verdict::Confirmed => "confirmed",
+            Verdict::Partly => "partly",
+            Verdict::NotReproduced => "not reproduced",
+        }
+    }
+}
+
+/// One comparison behind a claim, with the numbers it compared.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Check {
+    pub text: String,
+    pub holds: bool,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Assessment {
+    pub checks: Vec<Check>,
+    pub verdict: Verdict,
+}
+
+/// The verdict rule: every check holds → confirmed; none → not reproduced; else partly.
+pub fn verdict(checks: &[Check]) -> Verdict {
+    let held = checks.iter().filter(|c| c.holds).count();
+    if held == checks.len() {
+        Verdict::Confirmed
+    } else if held == 0 {
+        Verdict::NotReproduced
+    } else {
+        Verdict::Partly
+    }
+}
+
+/// An experiment of the paper: which built-in scenario runs it and what the paper claims.
+pub struct Experiment {
+    pub id: &'static str,
+    pub scenario: &'static str,
+    pub title: &'static str,
+    pub claim: &'static str,
+}
+
+pub const EXPERIMENTS: &[Experiment] = &[
+    Experiment {
+        id: "fig3",
+        scenario: "fig3",
+        title: "Demand change (Fig. 3)",
+        claim: "All methods forage steadily; History2 forages most; task switches: History2 < History1 ≪ Ratio.",
+    },
+    Experiment {
+        id: "fig4",
+        scenario: "fig4",
+        title: "Per-robot specialisation (Fig. 4)",
+        claim: "Robots with a low red threshold forage red almost only, those with a high one green; Ratio robots all behave alike.",
+    },
+    Experiment {
+        id: "fig5",
+        scenario: "fig5",
+        title: "Red-robot share over time (Fig. 5)",
+        claim: "History1 and History2 match the puck share; History1 converges faster with more overshoot; Ratio reacts fastest but overshoots and over-allocates the minor colour.",
+    },
+    Experiment {
+        id: "fig6",
+        scenario: "fig6",
+        title: "Stochastic optimum (Fig. 6)",
+        claim: "With global knowledge the swarm gets the most accurate share and forages more red, at tens of times the switches.",
+    },
+    Experiment {
+        id: "fig7",
+        scenario: "fig7",
+        title: "Red share from 10 % to 90 % (Fig. 7)",
+        claim: "Foraged pucks and wandering steps are about equal across policies; switches: Ratio ≫ History1 > History2.",
+    },
+    Experiment {
+        id: "fig8",
+        scenario: "fig8",
+        title: "History length (Fig. 8)",
+        claim: "A longer history gives a more accurate share and fewer switches; History2 converges more slowly.",
+    },
+    Experiment {
+        id: "fig9",
+        scenario: "fig9",
+        title: "History1 (L=10, 20) vs History2 (L=10) (Fig. 9)",
+        claim: "History2 with L = 10 switches less than History1 with L = 20, though History1 (L = 20) is more accurate.",
+    },
+    Experiment {
+        id: "fig10",
+        scenario: "fig10",
+        title: "Weighted histories (Fig. 10)",
+        claim: "Weighting the newest entries responds a bit faster, with fewer switches.",
+    },
+    Experiment {
+        id: "fig11",
+        scenario: "fig11",
+        title: "Vision period (Fig. 11)",
+        claim: "More frequent sensing means more switches; the threshold models are more robust to the period than Ratio.",
+    },
+    Experiment {
+        id: "fig12",
+        scenario: "fig12",
+        title: "No regeneration (Fig. 12)",
+        claim: "Both colours are foraged; threshold models switch less; the swarm drifts to green first, then to red.",
+    },
+    Experiment {
+        id: "fig13",
+        scenario: "fig13",
+        title: "Random thresholds (Fig. 13)",
+        claim: "The share is slightly less accurate than with even thresholds; switches stay far below Ratio's.",
+    },
+    Experiment {
+        id: "fig14",
+        scenario: "fig14",
+        title: "Camera width and density (Fig. 14)",
+        claim: "The robot share is about 30 %, but the foraged red share is below 30 % for threshold models; a narrow camera is slower and less accurate; triple density restores accuracy.",
+    },
+    Experiment {
+        id: "fig15",
+        scenario: "fig15",
+        title: "Pucks as obstacles (Fig. 15)",
+        claim: "The share mismatches slightly; History2 still switches least.",
+    },
+    Experiment {
+        id: "switch-cost",
+        scenario: "switch-cost",
+        title: "The cost of switching (§4.1)",
+        claim: "When switching costs time, the response threshold model is the better choice: it loses fewer pucks than Ratio.",
+    },
+];
+
+/// Why a claim could not be checked. Every experiment's built-in holds what its claim needs, so
+/// either error means the caller asked for an experiment that does not exist or the built-ins
+/// and the checks have drifted apart (a variant was renamed, a sweep shortened): a bug to fix,
+/// never a verdict to print.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ClaimError {
+    #[error("no experiment of the paper is named `{0}`")]
+    UnknownExperiment(String),
+    #[error("the claim of {experiment} cannot be checked: {missing}")]
+    Incomplete { experiment: String, missing: Missing },
+}
+
+/// What an outcome lacks that a claim needs.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum Missing {
+    #[error("the runs have no variant named `{0}`")]
+    Variant(String),
+    #[error("the runs sweep {base} over {found} values, the claim needs {needed}")]
+    Sweep { base: String, found: usize, needed: usize },
+    #[error("the sweep of {base} has no point at {value}")]
+    SweepPoint { base: String, value: String },
+    #[error("variant `{variant}` has {robots} robots, the claim needs at least {needed}")]
+    Robots { variant: String, robots: usize, needed: usize },
+    #[error("the claim compares with {0}, whose outcome was not given")]
+    Reference(&'static str),
+    #[error("its reference {reference} has no variant named `{variant}`")]
+    ReferenceVariant { reference: &'static str, variant: String },
+}
+
+/// Checks the claim of experiment `id`. `reference` is fig3's outcome, which fig13's claim
+/// compares with; the other experiments ignore it. Fails for an unknown id and for an outcome
+/// that lacks a variant (or sweep point, or reference) its claim needs.
+pub fn assess(id: &str, outcome: &Outcome<'_>, reference: Option<&Outcome<'_>>) -> Result<Assessment, ClaimError> {
+    let checks = match id {
+        "fig3" => switching::fig3(outcome),
+        "fig4" => allocation::fig4(outcome),
+        "fig5" => allocation::fig5(outcome),
+        "fig6" => allocation::fig6(outcome),
+        "fig7" => switching::fig7(outcome),
+        "fig8" => switching::fig8(outcome),
+        "fig9" => switching::fig9(outcome),
+        "fig10" => switching::fig10(outcome),
+        "fig11" => switching::fig11(outcome),
+        "fig12" => robustness::fig12(outcome),
+        "fig13" => robustness::fig13(outcome, reference),
+        "fig14" => allocation::fig14(outcome),
+        "fig15" => robustness::fig15(outcome),
+        "switch-cost" => robustness::switch_cost(outcome),
+        _ => return Err(ClaimError::UnknownExperiment(id.to_string())),
+    }
+    .map_err(|missing| ClaimError::Incomplete { experiment: id.to_string(), missing })?;
+    let verdict = verdict(&checks);
+    Ok(Assessment { checks, verdict })
+}
+
+/// What a claim's checks give: the checks, or what the outcome lacks for them.
+type Checks = Result<Vec<Check>, Missing>;
+
+// ---------------------------------------------------------------------------------------------
+// Measures derived from an outcome.
+
+/// Variant `name` of the outcome, with its index.
+fn variant<'a>(o: &'a Outcome<'_>, name: &str) -> Result<(usize, &'a VariantSummary), Missing> {
+    o.summary
+        .variants
+        .iter()
+        .enumerate()
+        .find(|(_, v)| v.name == name)
+        .ok_or_else(|| Missing::Variant(name.to_string()))
+}
+
+fn pm(s: Stat) -> String {
+    format!("{:.1} ± {:.1}", s.mean, s.sd)
+}
+
+/// Mean over phases of |red-robot share − red puck share| (each phase's second half).
+pub fn share_error(v: &VariantSummary) -> f64 {
+    v.phases.iter().map(|p| (p.red_robot_fraction.mean - p.red_puck_fraction.mean).abs()).sum::<f64>()
+        / v.phases.len().max(1) as f64
+}
+
+fn switches(v: &VariantSummary) -> Stat {
+    v.total.switches
+}
+
+fn foraged(v: &VariantSummary) -> f64 {
+    v.total.foraged_red.mean + v.total.foraged_green.mean
+}
+
+/// The mean over runs of the red-robot share at every step.
+fn mean_share_curve(o: &Outcome<'_>, variant_idx: usize) -> Vec<f64> {
+    let runs = &o.results[variant_idx];
+    let robots = o.scenario.variants[variant_idx].world.robots as f64;
+    let n_steps = runs.first().map_or(0, |r| r.steps.len());
+    (0..n_steps)
+        .map(|s| runs.iter().map(|r| f64::from(r.steps[s].red_robots) / robots).sum::<f64>() / runs.len() as f64)
+        .collect()
+}
+
+/// After each change of demand: the steps until the mean red-robot share first comes within
+/// `MATCH` of the new target (the phase length when it never does: how fast it *converges*),
+/// and the largest excursion past the target, averaged over the changes.
+fn response(o: &Outcome<'_>, variant_idx: usize) -> (f64, f64) {
+    let curve = mean_share_curve(o, variant_idx);
+    let variant = &o.scenario.variants[variant_idx];
+    let bounds = variant.phase_bounds();
+    let (mut time, mut overshoot, mut changes) = (0.0, 0.0, 0.0);
+    for (k, &(start, end)) in bounds.iter().enumerate().skip(1) {
+        let target = variant.phases[k].red_fraction;
+        let rising = target > variant.phases[k - 1].red_fraction;
+        let phase = &curve[start as usize + 1..=end as usize];
+        let reached = phase.iter().position(|&s| (s - target).abs() < MATCH).unwrap_or(phase.len());
+        let past = phase.iter().map(|&s| if rising { s - target } else { target - s }).fold(0.0, f64::max);
+        time += reached as f64;
+        overshoot += past;
+        changes += 1.0;
+    }
+    if changes == 0.0 { (0.0, 0.0) } else { (time / changes, overshoot / changes) }
+}
+
+fn check(holds: bool, text: String) -> Check {
+    Check { text, holds }
+}
+
+/// The swept variants of `base`, in sweep order.
+fn swept<'a>(o: &'a Outcome<'_>, base: &str) -> Vec<(usize, &'a VariantSummary)> {
+    o.summary.variants.iter().enumerate().filter(|(_, v)| v.base.as_deref() == Some(base)).collect()
+}
+
+/// The swept variants of `base`, in sweep order, when there are at least `needed` of them.
+fn swept_at_least<'a>(
+    o: &'a Outcome<'_>,
+    base: &str,
+    needed: usize,
+) -> Result<Vec<(usize, &'a VariantSummary)>, Missing> {
+    let points = swept(o, base);
+    if points.len() < needed {
+        return Err(Missing::Sweep { base: base.to_string(), found: points.len(), needed });
+    }
+    Ok(points)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn verdict_rule() {
+        let c = |holds| Check { text: String::new(), holds };
+        assert_eq!(verdict(&[c(true), c(true)]), Verdict::Confirmed);
+        assert_eq!(verdict(&[c(true), c(false)]), Verdict::Partly);
+        assert_eq!(verdict(&[c(false), c(false)]), Verdict::NotReproduced);
+    }
+
+    #[test]
+    fn every_experiment_names_a_builtin() {
+        for e in EXPERIMENTS {
+            assert!(crate::experiment::builtin::source(e.scenario).is_some(), "{} needs built-in {}", e.id, e.scenario);
+        }
+    }
+
+    /// A finished experiment held by the test, for `Outcome` to borrow.
+    struct Finished {
+        scenario: Scenario,
+        summary: Summary,
+        results: Vec<Vec<RunResult>>,
+    }
+
+    impl Finished {
+        fn outcome(&self) -> Outcome<'_> {
+            Outcome { scenario: &self.scenario, summary: &self.summary, results: &self.results }
+        }
+    }
+
+    /// Built-in `name` cut to one run of 10 steps per phase: enough for every claim to find the
+    /// variants it needs, far too short for its verdict to mean anything.
+    fn tiny(name: &str) -> Finished {
+        let mut scenario = crate::experiment::builtin::load(name).unwrap().unwrap();
+        scenario.runs = 1;
+        for phase in scenario.phases.iter_mut().chain(scenario.variants.iter_mut().flat_map(|v| v.phases.iter_mut())) {
+            phase.steps = 10;
+        }
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let results = crate::experiment::job::run_all(&scenario, &pool);
+        let summary = crate::experiment::summary::summarise(&scenario, &results);
+        Finished { scenario, summary, results }
+    }
+
+    /// Renaming a variant the claim needs makes `assess` fail and name that variant, where it
+    /// once returned "not assessed". One case per way a claim looks a variant up: by name, by
+    /// a name built from a base (fig14), and as a sweep over a base (fig8, fig11).
+    #[test]
+    fn a_renamed_variant_fails_the_assessment_and_names_the_variant() {
+        let by_name = |v: &str| Missing::Variant(v.to_string());
+        let sweep = |base: &str, needed| Missing::Sweep { base: base.to_string(), found: 0, needed };
+        let cases = [
+            ("fig3", "History2", by_name("History2")),
+            ("fig9", "History1 (20)", by_name("History1 (20)")),
+            ("fig10", "History1 newest", by_name("History1 newest")),
+            ("fig14", "History2 cam10 150 pucks", by_name("History2 cam10 150 pucks")),
+            ("fig8", "History1", sweep("History1", 6)),
+            ("fig11", "Ratio", sweep("Ratio", 2)),
+        ];
+        for (id, renamed, missing) in cases {
+            let mut f = tiny(id);
+            assert!(assess(id, &f.outcome(), None).is_ok(), "{id} before renaming");
+            let mut hits = 0;
+            for v in &mut f.summary.variants {
+                if v.name == renamed {
+                    v.name = format!("{renamed}, renamed");
+                    hits += 1;
+                }
+                if v.base.as_deref() == Some(renamed) {
+                    v.base = Some(format!("{renamed}, renamed"));
+                    hits += 1;
+                }
+            }
+            assert!(hits > 0, "{id} has no variant {renamed} to rename");
+            let err = assess(id, &f.outcome(), None).unwrap_err();
+            assert_eq!(err, ClaimError::Incomplete { experiment: id.to_string(), missing }, "{id}");
+            let message = err.to_string();
+            assert!(message.contains(id) && message.contains(renamed), "{message}");
+        }
+    }
+
+    #[test]
+    fn an_unknown_experiment_and_fig13_without_its_reference_are_errors() {
+        let f = tiny("fig13");
+        assert_eq!(assess("fig99", &f.outcome(), None), Err(ClaimError::UnknownExperiment("fig99".to_string())));
+        let missing = Missing::Reference("fig3");
+        assert_eq!(
+            assess("fig13", &f.outcome(), None),
+            Err(ClaimError::Incomplete { experiment: "fig13".to_string(), missing })
+        );
+        let reference = tiny("fig3");
+        assert!(assess("fig13", &f.outcome(), Some(&reference.outcome())).is_ok());
+    }
+}

@@ -3,8 +3,8 @@
 //! optimum with global knowledge (fig6), and camera width and puck density (fig14).
 
 use super::{
-    Checks, MATCH, Missing, Outcome, TENS_OF_TIMES, check, foraged, mean_share_curve, pm, response, share_error,
-    switches, variant,
+    Checks, MATCH, Missing, Outcome, TENS_OF_TIMES, at_least, check, foraged, mean_share_curve, pm, response,
+    share_error, switches, variant,
 };
 use crate::experiment::summary::Stat;
 
@@ -155,7 +155,7 @@ pub(super) fn fig6(o: &Outcome<'_>) -> Checks {
             ),
         ),
         check(
-            switches(h2).mean > 0.0 && switches(st).mean >= TENS_OF_TIMES * switches(h2).mean,
+            at_least(switches(st), switches(h2), TENS_OF_TIMES),
             format!(
                 "tens of times the switches (≥ {TENS_OF_TIMES}× History2): {} vs {} ({:.0}×)",
                 pm(switches(st)),

@@ -290,6 +290,12 @@ fn check(holds: bool, text: String) -> Check {
     Check { text, holds }
 }
 
+/// Whether `more` is at least `factor` times `less` on average, with `less` above zero (a
+/// ratio to nothing says nothing): the reading of "far more" and "tens of times".
+fn at_least(more: Stat, less: Stat, factor: f64) -> bool {
+    less.mean > 0.0 && more.mean >= factor * less.mean
+}
+
 /// The swept variants of `base`, in sweep order.
 fn swept<'a>(o: &'a Outcome<'_>, base: &str) -> Vec<(usize, &'a VariantSummary)> {
     o.summary.variants.iter().enumerate().filter(|(_, v)| v.base.as_deref() == Some(base)).collect()

@@ -3,8 +3,8 @@
 //! pucks as obstacles (fig15), and a pause on every switch (switch-cost).
 
 use super::{
-    Checks, FAR_MORE, Missing, Outcome, check, foraged, mean_share_curve, pm, share_error, swept_at_least, switches,
-    variant,
+    Checks, FAR_MORE, Missing, Outcome, at_least, check, foraged, mean_share_curve, pm, share_error, swept_at_least,
+    switches, variant,
 };
 
 pub(super) fn fig12(o: &Outcome<'_>) -> Checks {
@@ -69,7 +69,7 @@ pub(super) fn fig13(o: &Outcome<'_>, reference: Option<&Outcome<'_>>) -> Checks 
         ),
     ));
     checks.push(check(
-        switches(h1).mean > 0.0 && switches(ratio).mean >= FAR_MORE * switches(h1).mean,
+        at_least(switches(ratio), switches(h1), FAR_MORE),
         format!(
             "switches far below Ratio's (Ratio ≥ {FAR_MORE}× History1): History1 {}, History2 {}, Ratio {}",
             pm(switches(h1)),

@@ -3,8 +3,8 @@
 //! often a robot switches: history length (fig8, fig9), weights (fig10) and vision period (fig11).
 
 use super::{
-    Checks, FAR_MORE, Missing, Outcome, check, foraged, pm, response, share_error, swept, swept_at_least, switches,
-    variant,
+    Checks, FAR_MORE, Missing, Outcome, at_least, check, foraged, pm, response, share_error, swept, swept_at_least,
+    switches, variant,
 };
 use crate::experiment::summary::VariantSummary;
 
@@ -48,7 +48,7 @@ pub(super) fn fig3(o: &Outcome<'_>) -> Checks {
             format!("History2 switches less than History1: {} vs {}", pm(switches(h2)), pm(switches(h1))),
         ),
         check(
-            switches(h1).mean > 0.0 && switches(ratio).mean >= FAR_MORE * switches(h1).mean,
+            at_least(switches(ratio), switches(h1), FAR_MORE),
             format!(
                 "Ratio switches far more (≥ {FAR_MORE}×) than History1: {} vs {} ({:.1}×)",
                 pm(switches(ratio)),
@@ -80,8 +80,7 @@ pub(super) fn fig7(o: &Outcome<'_>) -> Checks {
         forage_spread = forage_spread.max(spread(&f));
         wander_spread = wander_spread.max(spread(&w));
         h1_above_h2 += usize::from(switches(h1[k].1).mean > switches(h2[k].1).mean);
-        ratio_far +=
-            usize::from(switches(h1[k].1).mean > 0.0 && switches(ratio[k].1).mean >= FAR_MORE * switches(h1[k].1).mean);
+        ratio_far += usize::from(at_least(switches(ratio[k].1), switches(h1[k].1), FAR_MORE));
     }
     let n = h1.len();
     let ratios: Vec<String> =

@@ -99,6 +99,10 @@ pub struct RunArgs {
     pub scenario: String,
     #[command(flatten)]
     pub job: JobArgs,
+    /// What the ± of the printed table shows: the sd over runs, the standard error of the mean,
+    /// or half the 95 % confidence interval of the mean.
+    #[arg(long, value_enum, default_value_t = crate::cli::output::table::Interval::Sd)]
+    pub interval: crate::cli::output::table::Interval,
     /// Run only the I-th of N cost-balanced slices of the job's (variant, run) units into a
     /// shard folder, for `forage merge` (see `forage slurm`).
     #[arg(long, value_name = "I/N", conflicts_with = "record")]

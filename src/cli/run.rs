@@ -84,7 +84,7 @@ fn run_whole(args: &RunArgs, scenario: &Scenario, threads: usize) -> Result<()> 
     // The job is complete and marked by summary.json, so its units are no longer needed.
     store::clear(&store)?;
     if !args.job.quiet {
-        print_report(scenario, &summary, &written, threads, started.elapsed().as_secs_f64());
+        print_report(scenario, &summary, &written, threads, started.elapsed().as_secs_f64(), args.interval);
     }
     if let Some(path) = replay {
         // The replay's path is what --view asked for, so it is printed even when quiet.
@@ -141,7 +141,14 @@ fn same_slice(dir: &Path, info: &ShardInfo) -> bool {
     })
 }
 
-fn print_report(scenario: &Scenario, summary: &Summary, written: &[PathBuf], threads: usize, seconds: f64) {
+fn print_report(
+    scenario: &Scenario,
+    summary: &Summary,
+    written: &[PathBuf],
+    threads: usize,
+    seconds: f64,
+    interval: table::Interval,
+) {
     println!(
         "{}: {} variants × {} runs × {} steps, seed {} ({:.2} s on {threads} threads)\n",
         scenario.name,
@@ -151,7 +158,7 @@ fn print_report(scenario: &Scenario, summary: &Summary, written: &[PathBuf], thr
         scenario.seed,
         seconds
     );
-    print!("{}", table::summary_table(scenario, summary));
+    print!("{}", table::summary_table(scenario, summary, interval));
     println!();
     for path in written {
         println!("wrote {}", path.display());

@@ -1,16 +1,22 @@
 //! Statistics over runs: the per-phase and whole-run figures of `summary.json`, each a mean
-//! and a standard deviation over the runs of a variant (the paper's error bars).
+//! over the runs of a variant with its standard deviation (the paper's error bars), its
+//! standard error and a 95 % confidence interval from Student's t.
 
 use serde::Serialize;
 
 use crate::model::measure::{RunResult, StepMeasures};
 use crate::model::scenario::{Scenario, Sweep, SweepValue, TaskIdx};
 
-/// A mean and sample standard deviation (n − 1 in the denominator; 0 for a single run).
+/// A measure over runs: the mean, the sample standard deviation (n − 1 in the denominator;
+/// 0 for a single run), the standard error of the mean (sd / √n), and the 95 % confidence
+/// interval of the mean, mean ± t(0.975, n − 1) × se (`null` for fewer than two runs, where
+/// it is not defined).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Stat {
     pub mean: f64,
     pub sd: f64,
+    pub se: f64,
+    pub ci95: Option<[f64; 2]>,
 }
 
 impl Stat {
@@ -18,7 +24,7 @@ impl Stat {
         let values: Vec<f64> = values.into_iter().collect();
         let n = values.len();
         if n == 0 {
-            return Stat { mean: 0.0, sd: 0.0 };
+            return Stat { mean: 0.0, sd: 0.0, se: 0.0, ci95: None };
         }
         let mean = values.iter().sum::<f64>() / n as f64;
         let sd = if n > 1 {
@@ -26,7 +32,79 @@ impl Stat {
         } else {
             0.0
         };
-        Stat { mean, sd }
+        Stat::from_moments(mean, sd, n)
+    }
+
+    /// The statistics of `n` values with this mean and sample standard deviation.
+    pub fn from_moments(mean: f64, sd: f64, n: usize) -> Stat {
+        let se = if n > 0 { sd / (n as f64).sqrt() } else { 0.0 };
+        let ci95 = (n > 1).then(|| {
+            let half = t_975(n as u64 - 1) * se;
+            [mean - half, mean + half]
+        });
+        Stat { mean, sd, se, ci95 }
+    }
+
+    /// Half the width of the 95 % interval (0 when it is not defined).
+    pub fn ci95_half(&self) -> f64 {
+        self.ci95.map_or(0.0, |[lo, hi]| (hi - lo) / 2.0)
+    }
+}
+
+/// The 0.975 quantile of Student's t with `df` degrees of freedom (df ≥ 1): the factor of a
+/// two-sided 95 % interval. Exact up to bisection for df ≤ 1000 (by the closed form of the t
+/// distribution for whole df, Abramowitz & Stegun 26.7.3–4); above, the Cornish–Fisher
+/// expansion around the normal quantile, whose error there is below 10⁻⁹.
+pub fn t_975(df: u64) -> f64 {
+    assert!(df >= 1, "a t quantile needs at least one degree of freedom");
+    if df > 1000 {
+        let z = 1.959_963_984_540_054_f64;
+        let v = df as f64;
+        let g1 = (z.powi(3) + z) / 4.0;
+        let g2 = (5.0 * z.powi(5) + 16.0 * z.powi(3) + 3.0 * z) / 96.0;
+        let g3 = (3.0 * z.powi(7) + 19.0 * z.powi(5) + 17.0 * z.powi(3) - 15.0 * z) / 384.0;
+        return z + g1 / v + g2 / (v * v) + g3 / (v * v * v);
+    }
+    // P(|T| < t) rises from 0 to 1 with t; find where it is 0.95.
+    let (mut lo, mut hi) = (0.0f64, 1000.0f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if t_central_probability(mid, df) < 0.95 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// P(|T| < t) for Student's t with whole `df` (Abramowitz & Stegun 26.7.3 and 26.7.4).
+fn t_central_probability(t: f64, df: u64) -> f64 {
+    let theta = (t / (df as f64).sqrt()).atan();
+    let (sin, cos) = theta.sin_cos();
+    let c2 = cos * cos;
+    if df % 2 == 1 {
+        // (2/π)(θ + sin θ cos θ (1 + 2/3 cos²θ + … + (2·4…(df−3))/(3·5…(df−2)) cos^(df−3) θ))
+        let mut term = 1.0;
+        let mut sum = if df > 1 { 1.0 } else { 0.0 };
+        let mut k = 2u64;
+        while k + 1 < df {
+            term *= k as f64 / (k + 1) as f64 * c2;
+            sum += term;
+            k += 2;
+        }
+        2.0 / std::f64::consts::PI * (theta + sin * cos * sum)
+    } else {
+        // sin θ (1 + 1/2 cos²θ + … + (1·3…(df−3))/(2·4…(df−2)) cos^(df−2) θ)
+        let mut term = 1.0;
+        let mut sum = 1.0;
+        let mut k = 1u64;
+        while k + 1 < df {
+            term *= k as f64 / (k + 1) as f64 * c2;
+            sum += term;
+            k += 2;
+        }
+        sin * sum
     }
 }
 
@@ -179,6 +257,40 @@ mod tests {
         let s = Stat::of([2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]);
         assert_eq!(s.mean, 5.0);
         assert!((s.sd - (32.0f64 / 7.0).sqrt()).abs() < 1e-12);
-        assert_eq!(Stat::of([3.0]), Stat { mean: 3.0, sd: 0.0 });
+        assert_eq!(Stat::of([3.0]), Stat { mean: 3.0, sd: 0.0, se: 0.0, ci95: None });
+    }
+
+    /// Published 0.975 quantiles of Student's t (to the printed digits), and the normal limit.
+    #[test]
+    fn t_quantiles_match_the_tables() {
+        for (df, t) in [
+            (1, 12.7062),
+            (2, 4.3027),
+            (3, 3.1824),
+            (4, 2.7764),
+            (5, 2.5706),
+            (9, 2.2622),
+            (10, 2.2281),
+            (19, 2.0930),
+            (20, 2.0860),
+            (30, 2.0423),
+            (60, 2.0003),
+            (120, 1.9799),
+            (1000, 1.9623),
+            (1001, 1.9623),
+            (1_000_000, 1.9600),
+        ] {
+            assert!((t_975(df) - t).abs() < 5e-5, "df {df}: {} vs {t}", t_975(df));
+        }
+    }
+
+    #[test]
+    fn the_interval_is_the_mean_plus_minus_t_times_the_standard_error() {
+        let s = Stat::of([1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(s.mean, 2.5);
+        assert!((s.se - s.sd / 2.0).abs() < 1e-15);
+        let [lo, hi] = s.ci95.unwrap();
+        assert!((hi - lo - 2.0 * 3.182446 * s.se).abs() < 1e-5);
+        assert!((s.ci95_half() - 3.182446 * s.se).abs() < 1e-5);
     }
 }

@@ -4,11 +4,40 @@
 use forage::Scenario;
 use forage::experiment::summary::{Stat, Summary};
 
-fn pm(stat: Stat, decimals: usize) -> String {
-    format!("{:.*} ± {:.*}", decimals, stat.mean, decimals, stat.sd)
+/// What the ± of the table shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Interval {
+    /// The standard deviation over runs (the spread of single runs).
+    #[default]
+    Sd,
+    /// The standard error of the mean over runs.
+    Se,
+    /// Half the width of the 95 % confidence interval of the mean (Student's t over runs).
+    Ci95,
 }
 
-pub fn summary_table(scenario: &Scenario, summary: &Summary) -> String {
+impl Interval {
+    fn of(self, stat: Stat) -> f64 {
+        match self {
+            Interval::Sd => stat.sd,
+            Interval::Se => stat.se,
+            Interval::Ci95 => stat.ci95_half(),
+        }
+    }
+
+    fn meaning(self) -> &'static str {
+        match self {
+            Interval::Sd => "the sd over runs",
+            Interval::Se => "the standard error of the mean over runs",
+            Interval::Ci95 => "half the 95 % confidence interval of the mean (Student's t over runs)",
+        }
+    }
+}
+
+/// The table of `summary`: a row per variant and phase, and a total row per variant when it has
+/// more than one phase; each cell is the mean over runs ± `interval`.
+pub fn summary_table(scenario: &Scenario, summary: &Summary, interval: Interval) -> String {
+    let pm = |stat: Stat, decimals: usize| format!("{:.*} ± {:.*}", decimals, stat.mean, decimals, interval.of(stat));
     let header = ["variant", "steps", "target red", "red robots", "foraged red", "foraged green", "switches"];
     let mut rows: Vec<[String; 7]> = Vec::new();
     for (variant_idx, variant) in summary.variants.iter().enumerate() {
@@ -22,6 +51,10 @@ pub fn summary_table(scenario: &Scenario, summary: &Summary) -> String {
                 pm(phase.foraged_green, 1),
                 pm(phase.switches, 1),
             ]);
+        }
+        if variant.phases.len() < 2 {
+            // One phase is the whole run: a total row would repeat it.
+            continue;
         }
         let t = &variant.total;
         rows.push([
@@ -60,9 +93,10 @@ pub fn summary_table(scenario: &Scenario, summary: &Summary) -> String {
     for row in &rows {
         out.push_str(&line(row));
     }
-    out.push_str(
-        "\nred robots: share of robots on red, mean over the second half of the phase; ± is the sd over runs.\n",
-    );
+    out.push_str(&format!(
+        "\nred robots: share of robots on red, mean over the second half of the phase; ± is {}.\n",
+        interval.meaning()
+    ));
     out.push_str("switches: task switches in both directions; foraged and switches are counts within the phase.\n");
     out
 }

@@ -61,13 +61,14 @@ impl SweepData {
                     / n_phases
             });
             let total = &vs.total;
-            let foraged = Stat {
-                mean: total.foraged_red.mean + total.foraged_green.mean,
-                sd: (total.foraged_red.sd.powi(2) + total.foraged_green.sd.powi(2)).sqrt(),
-            };
+            let foraged = Stat::from_moments(
+                total.foraged_red.mean + total.foraged_green.mean,
+                (total.foraged_red.sd.powi(2) + total.foraged_green.sd.powi(2)).sqrt(),
+                summary.runs as usize,
+            );
             let stats = SweepPointStats {
                 value: point.value.as_f64()?,
-                error: Stat { mean: error_mean, sd: error_sd },
+                error: Stat::from_moments(error_mean, error_sd, summary.runs as usize),
                 predicted_error,
                 switches: total.switches,
                 foraged,

@@ -1,4 +1,4 @@
-//! The decision logic alone (SPEC §6's reference setting): every observation is one puck
+//! The decision logic alone (the non-spatial reference, docs/model.md §7.2): every observation is one puck
 //! colour drawn independently with the true red share, no arena. Prints the red-robot share,
 //! its spread and the switch rate of History1, History2 and the stochastic policy, beside
 //! the mean-field prediction. `cargo run --release --example nonspatial`.

@@ -1,4 +1,4 @@
-//! The SPEC's defaults (§1–§5), which a file's absent keys take, and the limits that keep a
+//! The model's defaults (docs/model.md §1–§6), which a file's absent keys take, and the limits that keep a
 //! scenario within what the simulator's index types and a machine can hold.
 
 use super::file::{POLICIES, VariantFile};

@@ -13,7 +13,7 @@ use crate::model::scenario::{
     WorldParams,
 };
 
-/// A scenario file as written. Every field is optional; absent ones take the SPEC's default.
+/// A scenario file as written. Every field is optional; absent ones take the model's default (docs/model.md).
 #[derive(Clone, Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, expecting = "a scenario table")]
 pub struct ScenarioFile {

@@ -1,6 +1,6 @@
 //! The decision logic alone: a swarm with no arena, in which every observation is one puck
 //! colour drawn independently with the true red share. This is the idealised setting of the
-//! SPEC's reference values (§6); comparing the arena's figures with it shows what repeated
+//! reference values in docs/model.md §7.2; comparing the arena's figures with it shows what repeated
 //! sightings of the same pucks and the robots' own foraging do to the estimates.
 
 #[cfg(test)]
@@ -104,8 +104,8 @@ mod tests {
     const H1: History1 = History1 { weights: Weights::Uniform };
     const H2: History2 = History2 { weights: Weights::Uniform, estimate_weights: Weights::Uniform };
 
-    /// SPEC §6 says the expected share is p to within 0.001 for p in 0.1–0.8. Under the SPEC's
-    /// own tie rule that holds from p = 0.2 up; at p = 0.1 the robot with θ_red = 0 stays red
+    /// The expected share is p to within 0.001 for p in 0.2–0.8 (docs/model.md §7.1). Under the
+    /// tie rule that holds from p = 0.2 up; at p = 0.1 the robot with θ_red = 0 stays red
     /// when its history holds no red (probability 0.9²⁰ = 0.12), which adds 0.006.
     #[test]
     fn predicted_share_is_p_except_for_the_tie_at_low_p() {
@@ -117,7 +117,7 @@ mod tests {
         assert!((at_01 - (0.1 + 0.9f64.powi(20) / 20.0)).abs() < 1e-4, "p 0.1: predicted {at_01}");
     }
 
-    /// SPEC §6's reference values for the decision logic alone. Tolerances are a few standard
+    /// The reference values for the decision logic alone (docs/model.md §7.2). Tolerances are a few standard
     /// errors of 20,000 correlated rounds.
     #[test]
     fn history1_matches_the_reference_values() {

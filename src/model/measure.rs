@@ -1,4 +1,4 @@
-//! What a run measures (SPEC §5): the swarm's counters after every step and each robot's
+//! What a run measures (docs/model.md §6): the swarm's counters after every step and each robot's
 //! tallies at the end. Counts are cumulative from step 0.
 
 use crate::model::scenario::N_TASKS;

@@ -35,7 +35,7 @@ impl TaskIdx {
     }
 }
 
-/// The arena and what is in it (SPEC §1).
+/// The arena and what is in it (docs/model.md §1).
 /// Invariants: area > 0; the robots fit (see `config`); 0 ≤ margin < arena radius.
 #[derive(Clone, Debug, PartialEq)]
 pub struct WorldParams {
@@ -46,7 +46,7 @@ pub struct WorldParams {
     pub regenerate: bool,
     /// Pucks have bodies that robots must avoid (all but those of the robot's own task).
     pub pucks_are_obstacles: bool,
-    /// Pucks are placed no closer than this to the wall (SPEC §1, "Why the puck zone").
+    /// Pucks are placed no closer than this to the wall (docs/model.md, "The puck zone and the wall trap").
     pub puck_wall_margin_m: f64,
     /// A puck's radius when pucks are obstacles; pucks are points otherwise.
     pub puck_radius_m: f64,
@@ -62,7 +62,7 @@ impl WorldParams {
     }
 }
 
-/// When a robot's observation clock ticks (SPEC §2, Observation).
+/// When a robot's observation clock ticks (docs/model.md §2.9).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum VisionClock {
@@ -72,7 +72,7 @@ pub enum VisionClock {
     Steps,
 }
 
-/// A robot's body, sensors and noise (SPEC §2).
+/// A robot's body, sensors and noise (docs/model.md §2).
 /// Invariants: every length, speed and standard deviation is finite and ≥ 0; diameter,
 /// speed, camera range and vision period are > 0; the camera half-angle is in (0°, 180°].
 #[derive(Clone, Debug, PartialEq)]
@@ -106,7 +106,7 @@ impl RobotParams {
     }
 }
 
-/// Energy accounting (SPEC §5): energy = move × moving steps + grip × grips + switch × switches.
+/// Energy accounting (docs/model.md §6): energy = move × moving steps + grip × grips + switch × switches.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EnergyParams {
     pub move_cost: f64,
@@ -114,7 +114,7 @@ pub struct EnergyParams {
     pub switch_cost: f64,
 }
 
-/// One demand phase (SPEC §4). Invariants: steps ≥ 1; 0 ≤ red_fraction ≤ 1.
+/// One demand phase (docs/model.md §5). Invariants: steps ≥ 1; 0 ≤ red_fraction ≤ 1.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Phase {
     pub steps: u64,
@@ -162,7 +162,7 @@ pub enum RatioHistory {
     Separate,
 }
 
-/// A task policy and its parameters (SPEC §3).
+/// A task policy and its parameters (docs/model.md §4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PolicySpec {
     History1 { weights: Weights },

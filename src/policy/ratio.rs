@@ -13,7 +13,7 @@ pub enum Sighting {
     Robot(TaskIdx),
 }
 
-/// The ratio model of Jones & Matarić (2003), as the paper describes it (SPEC §3).
+/// The ratio model of Jones & Matarić (2003), as the paper describes it (docs/model.md §4.6).
 #[derive(Clone, Copy, Debug)]
 pub struct Ratio {
     pub switch: RatioSwitch,

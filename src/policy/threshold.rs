@@ -84,7 +84,7 @@ mod tests {
 
     #[test]
     fn two_task_rule_is_red_iff_demand_exceeds_threshold() {
-        // SPEC §3: with θ_green = 1 − θ_red the argmax rule is "red iff S_red > θ_red".
+        // With θ_green = 1 − θ_red the argmax rule is "red iff S_red > θ_red".
         for n in 0..=20 {
             for k in 0..20 {
                 let s = n as f64 / 20.0;

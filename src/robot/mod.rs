@@ -35,7 +35,7 @@ pub enum Action {
     Move { heading_rad: f64, distance_m: f64, wandering: bool, delta: Vec2, clear_t: Option<f64> },
 }
 
-/// The behaviour priorities of SPEC §2 for one robot: pause, avoid, grip, approach, wander.
+/// The behaviour priorities (docs/model.md §2) for one robot: pause, avoid, grip, approach, wander.
 pub fn choose_action(
     view: &WorldView<'_>,
     params: &RobotParams,

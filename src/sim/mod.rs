@@ -2,7 +2,7 @@
 //!
 //! A step reads as sense → act → observe:
 //! 1. **sense**: every robot reads its sensors from the world as it was at the start of the
-//!    step and picks one action by the behaviour priorities of SPEC §2 (a pure function of
+//!    step and picks one action by the behaviour priorities of docs/model.md §2 (a pure function of
 //!    that snapshot and the robot's own random stream);
 //! 2. **act**: actions are applied in robot order; a move is shortened where it would overlap
 //!    a body or cross the wall, and a puck two robots reach in one step goes to the first;
@@ -20,7 +20,7 @@ mod step;
 mod tests;
 
 pub use parallel::Parallelism;
-pub use run::{RunOptions, run, simulate};
+pub use run::{RunOptions, StepObserver, run, simulate};
 
 use std::f64::consts::{PI, TAU};
 

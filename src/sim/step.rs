@@ -37,7 +37,7 @@ impl<P: Policy> Sim<'_, P> {
     }
 
     /// At the first step of every phase but the first, recolours pucks of the surplus colour,
-    /// chosen uniformly, until the phase's share is red (SPEC §4).
+    /// chosen uniformly, until the phase's share is red (docs/model.md §5).
     fn begin_phase_if_due(&mut self) {
         let mut start = 0;
         let mut phase = None;

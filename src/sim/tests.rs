@@ -11,7 +11,7 @@ fn scenario(text: &str) -> Scenario {
     config::parse(text, "test").unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// Checks the invariants of SPEC §1–§5 on a run's state.
+/// Checks the invariants of docs/model.md §1–§6 on a run's state.
 fn check_invariants<P: Policy>(sim: &Sim<'_, P>, n_pucks: usize, regenerate: bool) {
     let body = sim.body();
     let positions = sim.robot_positions();

@@ -1,5 +1,5 @@
 //! The robot's sensors as pure functions of a read-only view of the world: the eight IR
-//! rays of obstacle avoidance and the forward camera (SPEC §2).
+//! rays of obstacle avoidance and the forward camera (docs/model.md §2).
 
 use crate::model::scenario::{RobotParams, TaskIdx, WorldParams};
 use crate::rng::{self, Rng};

@@ -1,7 +1,7 @@
 //! The paper's claims on reduced runs (`runs::RUNS` runs per variant, the paper's steps): every
 //! experiment's assessment runs and must be well-formed, and the claims this simulator
 //! reproduces are asserted, so that a change that breaks the science fails CI. Every numeric
-//! bound comes from the paper, SPEC.md or a prediction; a number that is only descriptive of
+//! bound comes from the paper, docs/model.md or a prediction; a number that is only descriptive of
 //! what we measure is tested by its sign or order, never pinned at its measured value.
 
 use forage::experiment::claims::{self, EXPERIMENTS, Verdict};
@@ -44,11 +44,11 @@ fn the_claims_the_simulator_reproduces_are_confirmed() {
 fn fig3_history2_switches_least_and_ratio_switches_more_than_history2() {
     let e = builtin("fig3");
     let (h1, h2, ratio) = (e.switches("History1"), e.switches("History2"), e.switches("Ratio"));
-    // The paper's ordering (Fig. 3c), and SPEC §6's reference: History2 switches about four
+    // The paper's ordering (Fig. 3c), and the non-spatial reference (docs/model.md §7.2): History2 switches about four
     // times less than History1 under independent observations.
     assert!(h2 < h1, "History1 {h1} vs History2 {h2}");
     assert!(ratio > h2, "Ratio {ratio} vs History2 {h2}");
-    // How far Ratio's switches exceed History1's is SPEC §6's open question: the paper says
+    // How far Ratio's switches exceed History1's is an open question (docs/model.md, "The ratio model's history and switching"): the paper says
     // "far more", and no prediction covers Ratio (it estimates from robots seen, which the
     // non-spatial reference has none of). So no bound on the factor is principled; the test
     // asks only that Ratio switches at all, which makes the factor finite and positive.

@@ -1,5 +1,5 @@
 //! The paper's core claims checked on fig3's reduced runs against what the decision logic
-//! alone predicts (SPEC §6's non-spatial reference): History2 switches less than History1, and
+//! alone predicts (the non-spatial reference, docs/model.md §7.2): History2 switches less than History1, and
 //! both track the changing demand and forage both colours in every phase.
 
 use crate::runs::{self, builtin};
@@ -41,7 +41,7 @@ fn fig3_history2_switches_less_and_both_track_the_demand() {
                 phase.start, phase.end
             );
             // Every phase forages both colours, and more of the colour most pucks have: the
-            // robots' share follows the pucks', and the square law (SPEC §6, fig14) skews the
+            // robots' share follows the pucks', and the square law (fig14) skews the
             // foraged share further the same way. An even demand predicts no order.
             let (red, green) = (phase.foraged_red.mean, phase.foraged_green.mean);
             assert!(red > 0.0 && green > 0.0, "{name} steps {}-{}: red {red}, green {green}", phase.start, phase.end);

@@ -1,7 +1,7 @@
 //! Reduced runs of the built-in experiments, shared by the tests of the paper's claims: each
 //! built-in runs once per test binary (the first test that needs it runs it, the others wait
 //! for it), so that fig3's runs serve fig3's claim, fig13's reference and the fidelity checks.
-//! Also the non-spatial reference (SPEC §6) that bounds are derived from.
+//! Also the non-spatial reference (docs/model.md §7.2) that bounds are derived from.
 
 use std::collections::HashMap;
 use std::sync::{Mutex, OnceLock};
@@ -72,7 +72,7 @@ pub fn builtin(name: &str) -> &'static Experiment {
     cell.get_or_init(|| Experiment::run(name))
 }
 
-/// The non-spatial reference (SPEC §6) for `variant`'s decision logic at puck share
+/// The non-spatial reference (docs/model.md §7.2) for `variant`'s decision logic at puck share
 /// `red_fraction`: the same policy, history length, thresholds and swarm size, with every
 /// observation an independent draw. Long enough (20,000 observations per robot) that its mean
 /// is known to a few thousandths, as the library's own tests of it check.
@@ -90,7 +90,7 @@ pub fn reference(variant: &Variant, red_fraction: f64) -> NonSpatialStats {
 
 /// Whether the arena's mean red-robot share `share` at puck share `red_fraction` is as close
 /// to the non-spatial prediction as one swarm's share strays from it under the decision logic
-/// alone (the prediction's sd, SPEC §6: about 0.054 at p = 0.3). That spread is one run's
+/// alone (the prediction's sd, docs/model.md §7.2: about 0.054 at p = 0.3). That spread is one run's
 /// snapshot noise; `share` is a mean over runs and steps, so without spatial effects it would
 /// lie far closer, and a larger gap is an effect of the arena bigger than a run's own noise,
 /// which the paper's "matches the puck ratio" excludes. Returns the gap and the bound.

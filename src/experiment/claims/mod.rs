@@ -1,4 +1,4 @@
-//! The paper's claims (SPEC §6) as checks computed from a finished experiment, and the rule
+//! The paper's claims (its Figs. 3–15, REPRODUCTION.md) as checks computed from a finished experiment, and the rule
 //! that turns them into a verdict. Each experiment lists the claim as the paper states it and
 //! a few checks, each a comparison of measured numbers written out with those numbers. The
 //! verdict rule is the same everywhere: *confirmed* when every check holds, *not reproduced*

@@ -183,6 +183,9 @@ pub struct MergeArgs {
     /// Print only errors.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Write into an output folder that holds files forage did not write.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// A limit in GB: a finite number above 0.

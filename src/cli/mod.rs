@@ -28,7 +28,9 @@ pub fn execute(args: Args) -> anyhow::Result<()> {
     match args.command {
         Command::Run(run_args) => run::execute_run(&run_args),
         Command::Reproduce(reproduce_args) => reproduce::execute_reproduce(&reproduce_args),
-        Command::Merge(merge_args) => merge::merge(&merge_args.out, &merge_args.shards, merge_args.quiet),
+        Command::Merge(merge_args) => {
+            merge::merge(&merge_args.out, &merge_args.shards, merge_args.quiet, merge_args.force)
+        }
         Command::Slurm(slurm_args) => slurm::execute_slurm(&slurm_args),
         Command::Scenarios => {
             for name in forage::experiment::builtin::names() {

@@ -66,7 +66,17 @@ pub fn execute_reproduce(args: &ReproduceArgs) -> Result<()> {
             guard::check(scenario, threads, args.guards.max_output_gb, args.guards.max_memory_gb)?;
         }
     }
-    std::fs::create_dir_all(&out_dir).map_err(|e| UsageError(format!("cannot create {}: {e}", out_dir.display())))?;
+    // The folder holds the report and one subfolder per experiment, which stay forage's
+    // (listed in its manifest) from the start, so that an interrupted reproduction resumes.
+    output::prepare_dir(&out_dir, args.guards.force)?;
+    let mut owned: Vec<String> = output::read_manifest(&out_dir);
+    for (id, _) in &scenarios {
+        let entry = format!("{id}/");
+        if !owned.contains(&entry) {
+            owned.push(entry);
+        }
+    }
+    output::write_manifest(&out_dir, &owned)?;
     // The report is rewritten only when every experiment is done.
     let report_path = out_dir.join(REPORT_FILE);
     if report_path.exists() {
@@ -97,6 +107,8 @@ pub fn execute_reproduce(args: &ReproduceArgs) -> Result<()> {
     // kept in each experiment's folder, so `--resume` after the fix reruns nothing.
     let report = report(&done)
         .with_context(|| format!("no {REPORT_FILE} was written; the runs are kept in {}", out_dir.display()))?;
+    owned.push(REPORT_FILE.to_string());
+    output::write_manifest(&out_dir, &owned)?;
     output::write_atomic(&out_dir, REPORT_FILE, |w| Ok(std::io::Write::write_all(w, report.as_bytes())?))?;
     if !args.job.quiet {
         println!("{}", verdict_lines(&done)?);
@@ -132,7 +144,7 @@ fn run_experiment(
             }
         }
     }
-    output::prepare_dir(dir)?;
+    output::prepare_dir(dir, args.guards.force)?;
     let store = store::store_dir(dir);
     runtime::open_store(&store, scenario, args.resume, true)?;
     let units = job::units(scenario);
@@ -141,7 +153,7 @@ fn run_experiment(
         if e.is::<Interrupted>() { anyhow::Error::new(Interrupted(format!("{e} (experiment {id})"))) } else { e }
     })?;
     let results = job::by_variant(scenario, results);
-    let Ok((summary, _)) = output::write_job(dir, scenario, &results, keep_going)? else {
+    let Ok((summary, _)) = output::write_job(dir, scenario, &results, &[], keep_going)? else {
         return Err(Interrupted(format!(
             "interrupted while writing the outputs of {id}: its runs are kept in {}; no REPRODUCTION.md was \
              written; run the same command with --resume to go on",

@@ -42,7 +42,7 @@ fn run_whole(args: &RunArgs, scenario: &Scenario, threads: usize) -> Result<()> 
         .map(|unit| RecordUnit { unit, every: args.record_every.unwrap_or(1) });
     let started = Instant::now();
     let pool = runtime::thread_pool(threads)?;
-    output::prepare_dir(&out_dir)?;
+    output::prepare_dir(&out_dir, args.guards.force)?;
     let store = store::store_dir(&out_dir);
     let resumed = runtime::open_store(&store, scenario, args.resume, args.job.quiet)?;
     let units = job::units(scenario);
@@ -67,11 +67,13 @@ fn run_whole(args: &RunArgs, scenario: &Scenario, threads: usize) -> Result<()> 
         let file = record::encode(scenario, record.unit, &recording);
         written.push(record::write(&out_dir, &file)?);
         if args.view {
-            replay = Some(view::write_html(&out_dir, &file)?);
+            let path = view::write_html(&out_dir, &file)?;
+            written.push(path.clone());
+            replay = Some(path);
         }
     }
     let keep_going = || !interrupt::requested();
-    let Ok((summary, job_files)) = output::write_job(&out_dir, scenario, &results, &keep_going)? else {
+    let Ok((summary, job_files)) = output::write_job(&out_dir, scenario, &results, &written, &keep_going)? else {
         return Err(Interrupted(format!(
             "interrupted while writing the outputs: all {} runs are finished and kept in {}; no output was put in \
              place and no summary.json was written; run the same command with --resume to write them",
@@ -86,8 +88,7 @@ fn run_whole(args: &RunArgs, scenario: &Scenario, threads: usize) -> Result<()> 
     if !args.job.quiet {
         print_report(scenario, &summary, &written, threads, started.elapsed().as_secs_f64(), args.interval);
     }
-    if let Some(path) = replay {
-        // The replay's path is what --view asked for, so it is printed even when quiet.
+    if let (Some(path), false) = (replay, args.job.quiet) {
         println!("replay: {}", path.display());
     }
     Ok(())
@@ -105,8 +106,7 @@ fn run_shard(args: &RunArgs, scenario: &Scenario, spec: &str, threads: usize) ->
         PathBuf::from("forage-out").join(format!("{}-shard-{}-of-{}", scenario.name, shard.index, shard.count))
     });
     let units = shard::assign(scenario, shard.count).swap_remove(shard.index - 1);
-    std::fs::create_dir_all(&dir)
-        .map_err(|e| UsageError(format!("cannot create shard folder {}: {e}", dir.display())))?;
+    output::prepare_dir_owning(&dir, args.guards.force, &|name| store::owns(name) || name == shard::SHARD_FILE)?;
     let info = ShardInfo {
         scenario: scenario.name.clone(),
         scenario_hash: store::scenario_hash(scenario),

@@ -33,7 +33,7 @@ fn recording_changes_no_other_output_byte() {
     }
     assert!(!tmp.path().join("plain/recording.json").exists());
     let replay = tmp.path().join("rec/replay.html");
-    assert!(recorded.stdout().contains(&format!("replay: {}", std::path::Path::new("rec/replay.html").display())));
+    assert_eq!(recorded.stdout(), "", "--quiet prints nothing, not even the replay's path");
     assert!(replay.is_file(), "--view writes the replay");
 
     // The recording holds the run asked for, and its measures are that run's rows.

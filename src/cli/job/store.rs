@@ -111,17 +111,22 @@ fn parse_unit_name(name: &str) -> Option<Unit> {
     Some(Unit { variant_idx: variant.parse().ok()?, run_idx: run.parse().ok()? })
 }
 
+/// Whether a file named `name` in a store folder is the store's: a unit, its temporary file,
+/// the hash or the scenario.
+pub fn owns(name: &str) -> bool {
+    parse_unit_name(name).is_some()
+        || name == HASH_FILE
+        || name == SCENARIO_FILE
+        || (name.starts_with('.') && name.ends_with(".tmp"))
+}
+
 /// Removes a store: its unit files, temporary files, hash and scenario, then the folder if
 /// that left it empty. Files the store does not own are left alone.
 pub fn clear(dir: &Path) -> Result<()> {
     let Ok(entries) = fs::read_dir(dir) else { return Ok(()) };
     for entry in entries.filter_map(|e| e.ok()) {
         let name = entry.file_name().to_string_lossy().into_owned();
-        let ours = parse_unit_name(&name).is_some()
-            || name == HASH_FILE
-            || name == SCENARIO_FILE
-            || (name.starts_with('.') && name.ends_with(".tmp"));
-        if ours {
+        if owns(&name) {
             fs::remove_file(entry.path()).with_context(|| format!("cannot remove {}", entry.path().display()))?;
         }
     }

@@ -74,3 +74,19 @@ pub fn write_robots(w: &mut impl Write, scenario: &Scenario, results: &[Vec<RunR
         run.robots.iter().enumerate().map(|(robot_idx, t)| (Some(robot_idx), t)).collect()
     })
 }
+
+/// `runs.csv`: one row per run of every variant with the seed its random streams derive from
+/// (`RunSeed::for_run(job seed, run)`; run r of every variant shares it), so that any run can
+/// be named and rerun alone (`forage run SCENARIO --only VARIANT:RUN`).
+pub fn write_runs(w: &mut impl Write, scenario: &Scenario, results: &[Vec<RunResult>]) -> Result<()> {
+    let mut csv = ::csv::Writer::from_writer(w);
+    csv.write_record(["variant", "run", "seed"])?;
+    for (variant, runs) in scenario.variants.iter().zip(results) {
+        for run_idx in 0..runs.len() as u64 {
+            let seed = forage::rng::RunSeed::for_run(scenario.seed, run_idx);
+            csv.write_record([variant.name.clone(), run_idx.to_string(), seed.0.to_string()])?;
+        }
+    }
+    csv.flush()?;
+    Ok(())
+}

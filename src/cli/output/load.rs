@@ -148,7 +148,7 @@ mod tests {
             let scenario = config::parse(text, "t").unwrap();
             let results = forage::experiment::job::run_all(&scenario, &pool);
             let tmp = tempfile::tempdir().unwrap();
-            write_job(tmp.path(), &scenario, &results, &|| true).unwrap().unwrap();
+            write_job(tmp.path(), &scenario, &results, &[], &|| true).unwrap().unwrap();
             let (loaded_scenario, loaded) = load_job(tmp.path()).unwrap();
             assert_eq!(loaded, results);
             let summary = forage::experiment::summary::summarise(&loaded_scenario, &loaded);

@@ -27,17 +27,85 @@ pub const ROBOTS_FILE: &str = "robots.csv";
 pub const SUMMARY_FILE: &str = "summary.json";
 pub const RECORDING_FILE: &str = "recording.json";
 pub const REPLAY_FILE: &str = "replay.html";
+pub const RUNS_FILE: &str = "runs.csv";
+/// The list of the files the last job wrote into a folder; its presence marks the folder as
+/// forage's. One name a line after a header line; a name ending in `/` is a subfolder of
+/// forage's own (an experiment of `forage reproduce`), cleaned by its own job.
+pub const MANIFEST_FILE: &str = ".forage";
+const MANIFEST_HEADER: &str = "# files forage wrote here (the next job into this folder removes them first)";
+/// Subfolders forage keeps inside an output folder: the unit store and the Slurm scripts and
+/// shards of `forage slurm`.
+const OWN_DIRS: [&str; 2] = ["units", "slurm"];
 
-/// Creates the output folder and removes a previous job's completion marker from it, and its
-/// recording and replay, which would otherwise sit beside outputs of another job.
-pub fn prepare_dir(dir: &Path) -> Result<()> {
+/// Makes `dir` ready for a job: creates it, refuses it (unless `force`) when it holds files
+/// forage did not write, removes every file of the job it held before (figures included, as
+/// the folder's manifest lists them), and marks it as forage's. `also_owned` names further
+/// files that belong to forage here (a shard folder's unit store).
+pub fn prepare_dir_owning(dir: &Path, force: bool, also_owned: &dyn Fn(&str) -> bool) -> Result<()> {
     fs::create_dir_all(dir).map_err(|e| UsageError(format!("cannot create output folder {}: {e}", dir.display())))?;
-    for name in [SUMMARY_FILE, RECORDING_FILE, REPLAY_FILE] {
+    let listed = read_manifest(dir);
+    let entries =
+        fs::read_dir(dir).map_err(|e| UsageError(format!("cannot read output folder {}: {e}", dir.display())))?;
+    let mut foreign: Vec<String> = entries
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|name| {
+            let listed_here = listed.iter().any(|l| l == name || l.strip_suffix('/') == Some(name));
+            !(listed_here
+                || name == MANIFEST_FILE
+                || OWN_DIRS.contains(&name.as_str())
+                || (name.starts_with('.') && name.contains(".tmp"))
+                || also_owned(name))
+        })
+        .collect();
+    foreign.sort();
+    if !foreign.is_empty() && !force {
+        let shown: Vec<&str> = foreign.iter().take(5).map(|s| s.as_str()).collect();
+        let more = if foreign.len() > 5 { format!(" and {} more", foreign.len() - 5) } else { String::new() };
+        return Err(UsageError(format!(
+            "{} holds files forage did not write ({}{more}); choose another --out, empty the folder, or pass --force to \
+             write into it anyway (files of forage's names there would be replaced)",
+            dir.display(),
+            shown.join(", ")
+        ))
+        .into());
+    }
+    for name in listed.iter().filter(|l| !l.ends_with('/')).map(String::as_str).chain([
+        SUMMARY_FILE,
+        RECORDING_FILE,
+        REPLAY_FILE,
+    ]) {
         let old = dir.join(name);
-        if old.exists() {
+        if old.is_file() {
             fs::remove_file(&old).with_context(|| format!("cannot remove the old {}", old.display()))?;
         }
     }
+    // Subfolders of forage's own stay listed, so that a later job still knows them as forage's.
+    let keep: Vec<String> = listed.into_iter().filter(|l| l.ends_with('/')).collect();
+    write_manifest(dir, &keep)
+}
+
+/// `prepare_dir_owning` for a job's usual output folder.
+pub fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
+    prepare_dir_owning(dir, force, &|_| false)
+}
+
+/// The names the manifest of `dir` lists (none when it has no manifest).
+pub fn read_manifest(dir: &Path) -> Vec<String> {
+    let Ok(text) = fs::read_to_string(dir.join(MANIFEST_FILE)) else { return Vec::new() };
+    text.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()).map(str::to_string).collect()
+}
+
+/// Writes the manifest of `dir`: the names of the files (and, ending in `/`, the subfolders)
+/// of forage's there.
+pub fn write_manifest(dir: &Path, names: &[String]) -> Result<()> {
+    let mut text = String::from(MANIFEST_HEADER);
+    text.push('\n');
+    for name in names {
+        text.push_str(name);
+        text.push('\n');
+    }
+    write_atomic(dir, MANIFEST_FILE, |w| Ok(w.write_all(text.as_bytes())?))?;
     Ok(())
 }
 
@@ -92,13 +160,14 @@ impl Staged {
         written.with_context(|| format!("cannot write {}", final_path.display()))
     }
 
-    /// Renames every file into place, in the order written; returns the final paths.
+    /// Renames every file into place, in the order written; returns the final paths. A rename
+    /// that fails stops the commit, and the files not yet renamed are removed (on drop).
     pub fn commit(mut self) -> Result<Vec<PathBuf>> {
-        let files = std::mem::take(&mut self.files);
-        let mut done = Vec::with_capacity(files.len());
-        for (temp, path) in files {
-            fs::rename(&temp, &path).with_context(|| format!("cannot move {} into place", path.display()))?;
-            done.push(path);
+        let mut done = Vec::with_capacity(self.files.len());
+        while !self.files.is_empty() {
+            let (temp, path) = &self.files[0];
+            fs::rename(temp, path).with_context(|| format!("cannot move {} into place", path.display()))?;
+            done.push(self.files.remove(0).1);
         }
         Ok(done)
     }
@@ -126,14 +195,16 @@ impl Drop for Staged {
 #[derive(Debug)]
 pub struct NotWritten;
 
-/// Writes a finished job into `dir`: the resolved scenario, both CSV files and the figures
-/// under temporary names, then (if `keep_going` still says so) all of them into place, and
-/// `summary.json` last. Returns the summary and the paths written, or `Ok(Err(NotWritten))`
+/// Writes a finished job into `dir`: the resolved scenario, the three CSV files and the figures
+/// under temporary names, then (if `keep_going` still says so) all of them into place, the
+/// folder's manifest (those files, `also_written` — the recording written before — and
+/// `summary.json`), and `summary.json` last. Returns the summary and the paths written, or `Ok(Err(NotWritten))`
 /// when stopped, with the folder as it was.
 pub fn write_job(
     dir: &Path,
     scenario: &Scenario,
     results: &[Vec<RunResult>],
+    also_written: &[PathBuf],
     keep_going: &dyn Fn() -> bool,
 ) -> Result<std::result::Result<(Summary, Vec<PathBuf>), NotWritten>> {
     let summary = summary::summarise(scenario, results);
@@ -141,6 +212,7 @@ pub fn write_job(
     staged.file(SCENARIO_FILE, |w| Ok(w.write_all(config::to_toml(scenario).as_bytes())?))?;
     staged.file(TIMESERIES_FILE, |w| csv::write_timeseries(w, scenario, results))?;
     staged.file(ROBOTS_FILE, |w| csv::write_robots(w, scenario, results))?;
+    staged.file(RUNS_FILE, |w| csv::write_runs(w, scenario, results))?;
     if !keep_going() {
         staged.discard();
         return Ok(Err(NotWritten));
@@ -151,6 +223,14 @@ pub fn write_job(
         return Ok(Err(NotWritten));
     }
     let mut written = staged.commit()?;
+    let names: Vec<String> = also_written
+        .iter()
+        .chain(&written)
+        .filter_map(|p| p.file_name())
+        .map(|n| n.to_string_lossy().into_owned())
+        .chain([SUMMARY_FILE.to_string()])
+        .collect();
+    write_manifest(dir, &names)?;
     written.push(write_atomic(dir, SUMMARY_FILE, |w| {
         serde_json::to_writer_pretty(&mut *w, &summary)?;
         Ok(w.write_all(b"\n")?)

@@ -26,6 +26,12 @@ const DEFAULT_MAX_FRAMES: u64 = 300;
 pub fn execute_view(args: &ViewArgs) -> Result<()> {
     let file = RecordingFile::read(&args.dir)?;
     let html = write_html(&args.dir, &file)?;
+    // The page is forage's: a later job into this folder removes it with the rest.
+    let mut listed = output::read_manifest(&args.dir);
+    if !listed.is_empty() && !listed.iter().any(|n| n == REPLAY_FILE) {
+        listed.push(REPLAY_FILE.to_string());
+        output::write_manifest(&args.dir, &listed)?;
+    }
     println!("replay: {}", html.display());
     if args.gif.is_none() && args.frames.is_none() {
         return Ok(());

@@ -1,0 +1,86 @@
+//! What a job leaves in its output folder, through the real command: a folder is cleaned of
+//! forage's own earlier outputs (figures included) before a job, a folder holding files forage
+//! did not write is refused unless `--force`, every run's seed is listed, and a failure while
+//! writing results exits 1 while an unusable path given by the user exits 2.
+
+use crate::cli::{SHORT, check_error, forage, read, write};
+
+/// SHORT swept over the history length: a job that draws `fig-sweep`.
+const SWEPT: &str =
+    "runs = 2\n[[phase]]\nsteps = 30\nred_fraction = 0.3\n[sweep]\nkey = \"history_length\"\nvalues = [2, 5]\n";
+
+fn names(dir: &std::path::Path) -> Vec<String> {
+    let mut names: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn a_later_job_removes_every_output_of_the_earlier_one_figures_included() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "swept.toml", SWEPT);
+    write(tmp.path(), "short.toml", SHORT);
+    let run = forage(tmp.path(), &["run", "swept.toml", "--out", "d", "--quiet"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    assert!(tmp.path().join("d/fig-sweep.png").is_file());
+    let run = forage(tmp.path(), &["run", "short.toml", "--out", "d", "--quiet"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    let left = names(&tmp.path().join("d"));
+    assert!(!left.iter().any(|n| n.starts_with("fig-sweep")), "the sweep's figure outlived its job: {left:?}");
+    // What is there is the second job's, and the manifest lists exactly that.
+    let manifest = read(tmp.path().join("d/.forage"));
+    for name in left.iter().filter(|n| n.as_str() != ".forage") {
+        assert!(manifest.lines().any(|l| l == name), "{name} is not in the manifest:\n{manifest}");
+    }
+}
+
+#[test]
+fn a_folder_with_files_forage_did_not_write_is_refused_unless_forced() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "short.toml", SHORT);
+    std::fs::create_dir(tmp.path().join("mydata")).unwrap();
+    write(&tmp.path().join("mydata"), "timeseries.csv", "my own measurements\n");
+    let refused = forage(tmp.path(), &["run", "short.toml", "--out", "mydata"]);
+    check_error(&refused, 2, &["mydata", "timeseries.csv", "did not write", "--force"]);
+    assert_eq!(read(tmp.path().join("mydata/timeseries.csv")), "my own measurements\n", "nothing was touched");
+    let forced = forage(tmp.path(), &["run", "short.toml", "--out", "mydata", "--quiet", "--force"]);
+    assert_eq!(forced.code(), 0, "{}", forced.stderr());
+    assert!(read(tmp.path().join("mydata/timeseries.csv")).starts_with("variant,run,step,"));
+    // The folder is forage's from then on: the next job needs no --force.
+    let again = forage(tmp.path(), &["run", "short.toml", "--out", "mydata", "--quiet"]);
+    assert_eq!(again.code(), 0, "{}", again.stderr());
+}
+
+#[test]
+fn runs_csv_lists_every_runs_seed() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "short.toml", SHORT);
+    let run = forage(tmp.path(), &["run", "short.toml", "--out", "o", "--quiet"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    let runs = read(tmp.path().join("o/runs.csv"));
+    let rows: Vec<&str> = runs.lines().collect();
+    assert_eq!(rows[0], "variant,run,seed");
+    assert_eq!(rows.len(), 1 + 2 * 3, "{runs}");
+    // Run r of every variant shares its seed (common random numbers), and runs differ.
+    let seed = |row: &str| row.rsplit(',').next().unwrap().to_string();
+    assert_eq!(seed(rows[1]), seed(rows[4]));
+    assert_ne!(seed(rows[1]), seed(rows[2]));
+    assert!(rows[4].starts_with("\"Ratio, always\",0,"), "{}", rows[4]);
+}
+
+#[test]
+fn a_path_the_user_gave_that_cannot_be_used_exits_2_and_a_failed_write_exits_1() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "short.toml", SHORT);
+    check_error(&forage(tmp.path(), &["run", "missing.toml"]), 2, &["missing.toml"]);
+    write(tmp.path(), "a-file", "x");
+    check_error(&forage(tmp.path(), &["run", "short.toml", "--out", "a-file"]), 2, &["a-file"]);
+    // A folder forage may write into, where writing a result fails: exit 1, and no summary.
+    std::fs::create_dir_all(tmp.path().join("broken/timeseries.csv")).unwrap();
+    let failed = forage(tmp.path(), &["run", "short.toml", "--out", "broken", "--force", "--quiet"]);
+    check_error(&failed, 1, &["timeseries.csv"]);
+    assert!(!tmp.path().join("broken/summary.json").exists());
+    let leftovers: Vec<String> = names(&tmp.path().join("broken")).into_iter().filter(|n| n.contains(".tmp")).collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}

@@ -169,7 +169,15 @@ pub struct GuardArgs {
     /// Refuse to start when the job would need more than this many GB of memory.
     #[arg(long, value_name = "GB", default_value_t = crate::cli::job::guard::DEFAULT_MAX_MEMORY_GB, value_parser = positive_gb)]
     pub max_memory_gb: f64,
-    /// Start even when the output or memory estimate exceeds its limit.
+    /// Refuse to start when the job's estimated time exceeds this many hours (the estimate
+    /// comes from the job's robot-steps and a rate measured on this machine at start).
+    #[arg(long, value_name = "H", value_parser = positive_hours)]
+    pub max_hours: Option<f64>,
+    /// Do not print the estimated time before a job that may take more than a minute.
+    #[arg(long)]
+    pub no_estimate: bool,
+    /// Start even when a guard would refuse the job (its output, memory or time), and write
+    /// into an output folder that holds files forage did not write.
     #[arg(long)]
     pub force: bool,
 }
@@ -186,6 +194,14 @@ pub struct MergeArgs {
     /// Write into an output folder that holds files forage did not write.
     #[arg(long)]
     pub force: bool,
+}
+
+/// A limit in hours: a finite number above 0.
+fn positive_hours(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("expected a number of hours above 0, found `{text}`")),
+    }
 }
 
 /// A limit in GB: a finite number above 0.

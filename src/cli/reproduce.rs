@@ -66,6 +66,7 @@ pub fn execute_reproduce(args: &ReproduceArgs) -> Result<()> {
             guard::check(scenario, threads, args.guards.max_output_gb, args.guards.max_memory_gb)?;
         }
     }
+    announce_time(args, &scenarios, threads)?;
     // The folder holds the report and one subfolder per experiment, which stay forage's
     // (listed in its manifest) from the start, so that an interrupted reproduction resumes.
     output::prepare_dir(&out_dir, args.guards.force)?;
@@ -117,6 +118,36 @@ pub fn execute_reproduce(args: &ReproduceArgs) -> Result<()> {
             done.len(),
             started.elapsed().as_secs_f64(),
             report_path.display()
+        );
+    }
+    Ok(())
+}
+
+/// The time guard and the estimate of the whole reproduction, as the arguments ask: one rate
+/// measured now, applied to every experiment's robot-steps.
+fn announce_time(args: &ReproduceArgs, scenarios: &[(String, Scenario)], threads: usize) -> Result<()> {
+    let max_hours = args.guards.max_hours.filter(|_| !args.guards.force);
+    let announce = !args.guards.no_estimate && !args.job.quiet;
+    if max_hours.is_none() && !announce {
+        return Ok(());
+    }
+    let seconds_at = |rate: f64| -> f64 {
+        scenarios.iter().map(|(_, s)| guard::job_seconds(s, &job::units(s), threads, rate)).sum()
+    };
+    if seconds_at(1e7) < guard::ANNOUNCE_SECONDS / 10.0 {
+        return Ok(());
+    }
+    let rate = guard::measured_rate();
+    let seconds = seconds_at(rate);
+    if let Some(max_hours) = max_hours {
+        guard::check_time("reproduce", seconds, rate, max_hours)?;
+    }
+    if announce && seconds > guard::ANNOUNCE_SECONDS {
+        eprintln!(
+            "estimated time: about {} for {} experiments ({rate:.1e} robot-steps/s per worker, measured now, on \
+             {threads} threads); --no-estimate skips this, --max-hours H refuses longer jobs",
+            guard::duration_text(seconds),
+            scenarios.len()
         );
     }
     Ok(())

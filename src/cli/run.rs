@@ -46,6 +46,7 @@ fn run_whole(args: &RunArgs, scenario: &Scenario, threads: usize) -> Result<()> 
     let store = store::store_dir(&out_dir);
     let resumed = runtime::open_store(&store, scenario, args.resume, args.job.quiet)?;
     let units = job::units(scenario);
+    announce_time(args, scenario, &units, threads)?;
     if let (Some(done), false) = (resumed, args.job.quiet) {
         eprintln!(
             "resuming: {} of {} runs are already finished in {}",
@@ -120,6 +121,7 @@ fn run_shard(args: &RunArgs, scenario: &Scenario, spec: &str, threads: usize) ->
     // old units.
     runtime::open_store(&dir, scenario, resume, args.job.quiet)?;
     info.write(&dir)?;
+    announce_time(args, scenario, &units, threads)?;
     let pool = runtime::thread_pool(threads)?;
     let label = format!("shard {}/{}", shard.index, shard.count);
     let progress = runtime::progress_bar(units.len() as u64, &label, args.job.quiet);
@@ -130,6 +132,14 @@ fn run_shard(args: &RunArgs, scenario: &Scenario, spec: &str, threads: usize) ->
     if !args.job.quiet {
         println!("{label} of {}: {} runs written to {}", scenario.name, units.len(), dir.display());
     }
+    Ok(())
+}
+
+/// The time guard and the estimate of a long job, as the arguments ask.
+fn announce_time(args: &RunArgs, scenario: &Scenario, units: &[job::Unit], threads: usize) -> Result<()> {
+    let max_hours = args.guards.max_hours.filter(|_| !args.guards.force);
+    let announce = !args.guards.no_estimate && !args.job.quiet;
+    guard::check_and_announce_time(scenario, units, threads, max_hours, announce)?;
     Ok(())
 }
 

@@ -1,6 +1,8 @@
-//! Resource guards: a job whose memory or output would be absurd is refused before any run
-//! starts, with the estimate and the flag that overrides the limit.
+//! Resource guards: a job whose memory, output or running time would be absurd is refused
+//! before any run starts, with the estimate and the flag that overrides the limit; and the
+//! estimate of a long job's time, printed before it starts.
 
+use forage::experiment::job::Unit;
 use forage::model::measure::{RobotTally, StepMeasures};
 use forage::{RunResult, Scenario};
 
@@ -87,6 +89,123 @@ pub fn check(scenario: &Scenario, threads: usize, max_output_gb: f64, max_memory
         )));
     }
     Ok(())
+}
+
+/// Jobs estimated to take longer than this are announced with their estimate.
+pub const ANNOUNCE_SECONDS: f64 = 60.0;
+
+/// Robot-steps per second assumed before anything is measured: above what one core does, so
+/// that a job this rate puts under a minute is certainly short and needs no measurement.
+const OPTIMISTIC_RATE: f64 = 1e7;
+
+/// The robot-steps of `units` of `scenario`, weighted by how a step's cost per robot grows
+/// with the swarm (measured by `forage bench`: about 2× from 10³ to 10⁶ robots, as caches
+/// stop holding the swarm), so that one rate measured on a small swarm serves every size.
+pub fn weighted_robot_steps(scenario: &Scenario, units: &[Unit]) -> f64 {
+    units
+        .iter()
+        .map(|u| {
+            let v = &scenario.variants[u.variant_idx];
+            let robots = v.world.robots as f64;
+            let growth = 1.0 + (robots / 1000.0).log10().max(0.0) / 3.0;
+            robots * v.total_steps() as f64 * growth
+        })
+        .sum()
+}
+
+/// The job's wall time in seconds at `rate` robot-steps per second per worker: units run in
+/// parallel on at most `threads` workers (a lone large unit spreads its steps, at about
+/// 1.6× on two, `forage bench`'s figure).
+pub fn job_seconds(scenario: &Scenario, units: &[Unit], threads: usize, rate: f64) -> f64 {
+    let across = threads.min(units.len()).max(1) as f64;
+    let robots = scenario.variants.iter().map(|v| v.world.robots).max().unwrap_or(0);
+    let within = if units.len() < threads && robots >= forage::experiment::job::IN_STEP_MIN_ROBOTS {
+        0.8 * threads as f64
+    } else {
+        0.0
+    };
+    weighted_robot_steps(scenario, units) / (rate * across.max(within))
+}
+
+/// One worker's robot-steps per second on this machine now: a 1,000-robot swarm at the paper's
+/// density stepped for about a tenth of a second. The shell's own clock; the runs never see it.
+pub fn measured_rate() -> f64 {
+    use forage::policy::BuiltinPolicy;
+    use forage::rng::RunSeed;
+    let scenario = forage::experiment::builtin::at_paper_density(1000, 1000, "history1", 20);
+    let variant = &scenario.variants[0];
+    let policy = BuiltinPolicy::from_spec(variant.policy);
+    let mut sim = forage::sim::Sim::new(&scenario, variant, &policy, RunSeed(1));
+    sim.step();
+    let started = std::time::Instant::now();
+    let mut steps = 0u64;
+    while steps < 1000 && started.elapsed().as_secs_f64() < 0.1 {
+        sim.step();
+        steps += 1;
+    }
+    1000.0 * steps as f64 / started.elapsed().as_secs_f64().max(1e-9)
+}
+
+/// The estimate of a job's time, for jobs that may take longer than a minute: `None` when the
+/// job is certainly short; otherwise (seconds, rate) from a rate measured now.
+pub fn time_estimate(scenario: &Scenario, units: &[Unit], threads: usize) -> Option<(f64, f64)> {
+    if job_seconds(scenario, units, threads, OPTIMISTIC_RATE) < ANNOUNCE_SECONDS / 10.0 {
+        return None;
+    }
+    let rate = measured_rate();
+    Some((job_seconds(scenario, units, threads, rate), rate))
+}
+
+/// Before a job of `units`: measures the rate and prints the estimate to stderr when the job may
+/// take more than a minute (unless `quiet` or `announce` is off), and refuses it above
+/// `max_hours`.
+pub fn check_and_announce_time(
+    scenario: &Scenario,
+    units: &[Unit],
+    threads: usize,
+    max_hours: Option<f64>,
+    announce: bool,
+) -> Result<(), UsageError> {
+    if !announce && max_hours.is_none() {
+        return Ok(());
+    }
+    let Some((seconds, rate)) = time_estimate(scenario, units, threads) else { return Ok(()) };
+    if let Some(max_hours) = max_hours {
+        check_time(&scenario.name, seconds, rate, max_hours)?;
+    }
+    if announce && seconds > ANNOUNCE_SECONDS {
+        eprintln!(
+            "estimated time: about {} for {} runs of `{}` ({rate:.1e} robot-steps/s per worker, measured now, on {threads} \
+             threads); --no-estimate skips this, --max-hours H refuses longer jobs",
+            duration_text(seconds),
+            units.len(),
+            scenario.name
+        );
+    }
+    Ok(())
+}
+
+/// Refuses a job estimated above `max_hours`; the message gives the estimate and the way out.
+pub fn check_time(name: &str, seconds: f64, rate: f64, max_hours: f64) -> Result<(), UsageError> {
+    if seconds / 3600.0 > max_hours {
+        return Err(UsageError(format!(
+            "refusing to start: `{name}` would take about {} ({rate:.1e} robot-steps/s per worker, measured now), \
+             above --max-hours {max_hours}; lower runs, steps or robots, raise the limit, or pass `--force`",
+            duration_text(seconds)
+        )));
+    }
+    Ok(())
+}
+
+/// A duration as people read it: seconds, minutes or hours.
+pub fn duration_text(seconds: f64) -> String {
+    if seconds < 90.0 {
+        format!("{seconds:.0} s")
+    } else if seconds < 5400.0 {
+        format!("{:.0} min", seconds / 60.0)
+    } else {
+        format!("{:.1} h", seconds / 3600.0)
+    }
 }
 
 fn gb_text(gb: f64) -> String {

@@ -1,12 +1,19 @@
 //! The figures of a finished job, drawn with plotters to SVG and PNG (pure Rust; the font is
-//! compiled in). Every figure shows means over runs with a band of ± one standard deviation,
-//! the demand phases as vertical lines, labelled axes and a legend:
-//! - `fig-foraging`: cumulative foraged red and green, switches to red and to green, the
-//!   red-robot share and the foraged red share over time (the paper's Figs. 3, 6, 12);
+//! compiled in). Every time series is a mean over runs with a band of ± one standard
+//! deviation over runs; demand changes are vertical dashed lines; every panel is lettered and
+//! the legend sits in a strip below the panels, never over data:
+//! - `fig-foraging`: cumulative foraged red and green, cumulative switches to red and to
+//!   green, the red-robot share and the cumulative red share of foraged pucks, both against
+//!   the demand (the paper's Figs. 3, 6, 12);
 //! - `fig-ratio`: the red-robot share of each variant against the red puck share, with the
 //!   mean-field prediction for History1 (Figs. 5, 8a, 9a, 10a);
 //! - `fig-robots`: per-robot pucks and switches (Fig. 4);
 //! - `fig-sweep`: for a numeric sweep, each measure against the swept value (Figs. 7, 8, 11).
+//!
+//! Red and green are the tasks' colours only; each variant's colour and dash pattern come
+//! from `style::assign_styles`, once per job, so a variant looks the same in every figure.
+
+use std::rc::Rc;
 
 use anyhow::{Result, anyhow};
 use plotters::coord::Shift;
@@ -19,9 +26,17 @@ use forage::{RunResult, Scenario, StepMeasures, Variant};
 
 use super::Staged;
 
+mod layout;
+mod robots;
+mod style;
 mod sweep;
+#[cfg(test)]
+mod tests;
+mod time;
 
-use sweep::{SweepData, draw_sweep};
+use layout::Drawn;
+use style::{Dash, VariantStyle};
+use sweep::SweepData;
 
 const FONT: &[u8] = include_bytes!("../../../../assets/fonts/DejaVuSans.ttf");
 const FONT_NAME: &str = "sans-serif";
@@ -32,37 +47,55 @@ const MAX_POINTS: u64 = 400;
 /// Draws every figure for `scenario` into `staged`, the job's files waiting to be put in place.
 pub fn draw_all(staged: &mut Staged, scenario: &Scenario, results: &[Vec<RunResult>], summary: &Summary) -> Result<()> {
     register_font();
-    let data = FigureData::new(scenario, results);
-    draw_both(staged, "fig-foraging", (1500, 900), &Figure::Foraging(&data))?;
-    let cols = data.variants.len().clamp(1, 3);
-    let rows = data.variants.len().div_ceil(cols);
-    draw_both(staged, "fig-ratio", (500 * cols as u32, 320 * rows as u32 + 40), &Figure::Ratio(&data, cols))?;
-    if scenario.variants.iter().all(|v| v.world.robots <= 100) {
-        let height = 260 * data.variants.len() as u32 + 40;
-        draw_both(staged, "fig-robots", (1500, height), &Figure::Robots(&data))?;
-    }
-    if let Some(sweep) = SweepData::new(scenario, summary) {
-        draw_both(staged, "fig-sweep", (1500, 900), &Figure::Sweep(&sweep))?;
+    for (name, figure) in figures(scenario, results, summary) {
+        draw_both(staged, name, &figure)?;
     }
     Ok(())
 }
 
-/// The figures, drawn the same way on any backend.
-enum Figure<'a> {
-    Foraging(&'a FigureData),
-    Ratio(&'a FigureData, usize),
-    Robots(&'a FigureData),
-    Sweep(&'a SweepData),
+/// The figures of a job, by file name, in the order they are drawn.
+fn figures(scenario: &Scenario, results: &[Vec<RunResult>], summary: &Summary) -> Vec<(&'static str, Figure)> {
+    let styles = style::assign_styles(scenario);
+    let data = Rc::new(FigureData::new(scenario, results, &styles));
+    let mut figures = vec![("fig-foraging", Figure::Foraging(data.clone())), ("fig-ratio", Figure::Ratio(data.clone()))];
+    if scenario.variants.iter().all(|v| v.world.robots <= 100) {
+        figures.push(("fig-robots", Figure::Robots(data)));
+    }
+    if let Some(sweep) = SweepData::new(scenario, results, summary, &styles) {
+        figures.push(("fig-sweep", Figure::Sweep(sweep)));
+    }
+    figures
 }
 
-impl Figure<'_> {
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+/// The figures, drawn the same way on any backend; the time-series figures share their data.
+enum Figure {
+    Foraging(Rc<FigureData>),
+    Ratio(Rc<FigureData>),
+    Robots(Rc<FigureData>),
+    Sweep(SweepData),
+}
+
+impl Figure {
+    /// The figure's layout; its size is the image's.
+    fn layout(&self) -> layout::Layout {
         match self {
-            Figure::Foraging(data) => draw_foraging(area, data),
-            Figure::Ratio(data, cols) => draw_ratio(area, data, *cols),
-            Figure::Robots(data) => draw_robots(area, data),
-            Figure::Sweep(data) => draw_sweep(area, data),
+            Figure::Foraging(data) => time::foraging_layout(data),
+            Figure::Ratio(data) => time::ratio_layout(data),
+            Figure::Robots(data) => robots::layout(data),
+            Figure::Sweep(data) => sweep::layout(data),
         }
+    }
+
+    /// Draws the figure as `layout` says; returns what went where.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, layout: &layout::Layout) -> Result<Drawn> {
+        let mut drawn = Drawn::default();
+        match self {
+            Figure::Foraging(data) => time::draw_foraging(root, layout, data, &mut drawn)?,
+            Figure::Ratio(data) => time::draw_ratio(root, layout, data, &mut drawn)?,
+            Figure::Robots(data) => robots::draw(root, layout, data, &mut drawn)?,
+            Figure::Sweep(data) => sweep::draw(root, layout, data, &mut drawn)?,
+        }
+        Ok(drawn)
     }
 }
 
@@ -77,19 +110,20 @@ fn plot_error<E: std::fmt::Debug>(e: E) -> anyhow::Error {
 }
 
 /// Draws one figure to `NAME.svg` and `NAME.png`, each under its temporary name in `staged`.
-fn draw_both(staged: &mut Staged, name: &str, size: (u32, u32), figure: &Figure<'_>) -> Result<()> {
+fn draw_both(staged: &mut Staged, name: &str, figure: &Figure) -> Result<()> {
+    let layout = figure.layout();
     let svg_temp = staged.path_keeping_extension(name, "svg");
     {
-        let root = SVGBackend::new(&svg_temp, size).into_drawing_area();
+        let root = SVGBackend::new(&svg_temp, layout.size).into_drawing_area();
         root.fill(&WHITE).map_err(plot_error)?;
-        figure.draw(&root)?;
+        figure.draw(&root, &layout)?;
         root.present().map_err(plot_error)?;
     }
     let png_temp = staged.path_keeping_extension(name, "png");
     {
-        let root = BitMapBackend::new(&png_temp, size).into_drawing_area();
+        let root = BitMapBackend::new(&png_temp, layout.size).into_drawing_area();
         root.fill(&WHITE).map_err(plot_error)?;
-        figure.draw(&root)?;
+        figure.draw(&root, &layout)?;
         root.present().map_err(plot_error)?;
     }
     Ok(())
@@ -104,16 +138,26 @@ struct Series {
 
 impl Series {
     fn of(runs: &[RunResult], stride: usize, f: impl Fn(&StepMeasures) -> f64) -> Series {
+        Series::where_defined(runs, stride, |m| Some(f(m)))
+    }
+
+    /// As `of`, for a measure that is undefined at some steps (`None`): the series starts at
+    /// the first step where it is defined in every run, and skips any later step where it is not.
+    fn where_defined(runs: &[RunResult], stride: usize, f: impl Fn(&StepMeasures) -> Option<f64>) -> Series {
         let n_steps = runs.first().map_or(0, |r| r.steps.len());
         let mut series = Series { steps: Vec::new(), mean: Vec::new(), sd: Vec::new() };
-        let mut step_idx = 0;
-        while step_idx < n_steps {
-            let stat = Stat::of(runs.iter().map(|r| f(&r.steps[step_idx])));
-            series.steps.push(step_idx as f64);
-            series.mean.push(stat.mean);
-            series.sd.push(stat.sd);
-            step_idx +=
-                if step_idx + stride >= n_steps && step_idx + 1 < n_steps { n_steps - 1 - step_idx } else { stride };
+        let mut step_idx = runs.iter().map(|r| r.steps.iter().position(|m| f(m).is_some()).unwrap_or(n_steps)).max();
+        while let Some(idx) = step_idx.filter(|&i| i < n_steps) {
+            let values: Option<Vec<f64>> = runs.iter().map(|r| f(&r.steps[idx])).collect();
+            if let Some(values) = values {
+                let stat = Stat::of(values);
+                series.steps.push(idx as f64);
+                series.mean.push(stat.mean);
+                series.sd.push(stat.sd);
+            }
+            // The last step is always drawn, so that every series reaches the end of the axis.
+            let next = if idx + stride >= n_steps && idx + 1 < n_steps { n_steps - 1 } else { idx + stride };
+            step_idx = Some(next);
         }
         series
     }
@@ -121,15 +165,20 @@ impl Series {
     fn max(&self) -> f64 {
         self.mean.iter().zip(&self.sd).map(|(m, s)| m + s).fold(0.0, f64::max)
     }
+
+    fn points(&self) -> impl Iterator<Item = (f64, f64)> + Clone + '_ {
+        self.steps.iter().copied().zip(self.mean.iter().copied())
+    }
 }
 
 struct VariantSeries {
     name: String,
-    colour: RGBColor,
+    style: VariantStyle,
     red_robots: Series,
     puck_fraction: Series,
     foraged: [Series; 2],
     switches: [Series; 2],
+    /// The red share of all pucks foraged since step 0, from the first step every run has one.
     foraged_red_share: Series,
     /// Mean-field steady state for each phase, as (start, end, share), for History1 variants.
     prediction: Vec<(f64, f64, f64)>,
@@ -138,51 +187,38 @@ struct VariantSeries {
 }
 
 struct FigureData {
+    scenario: String,
+    runs: usize,
     variants: Vec<VariantSeries>,
     phase_starts: Vec<f64>,
+    /// Whether every variant faces the same demand, so that one target line serves them all.
+    shared_target: bool,
     total_steps: f64,
 }
 
-/// The paper's colours for its three methods, and a palette for the rest.
-fn colour_for(variant: &Variant, idx: usize, n: usize) -> RGBColor {
-    let base = variant.sweep.as_ref().map_or(variant.name.as_str(), |p| p.base.as_str());
-    if variant.sweep.is_none() && n <= 3 {
-        match base {
-            "History1" => return RGBColor(31, 90, 200),
-            "History2" => return RGBColor(20, 150, 60),
-            "Ratio" => return RGBColor(210, 40, 40),
-            "Stochastic" => return RGBColor(140, 60, 170),
-            _ => {}
-        }
-    }
-    let (r, g, b) = Palette99::pick(idx).rgb();
-    RGBColor(r, g, b)
-}
-
 impl FigureData {
-    fn new(scenario: &Scenario, results: &[Vec<RunResult>]) -> FigureData {
+    fn new(scenario: &Scenario, results: &[Vec<RunResult>], styles: &[VariantStyle]) -> FigureData {
         let total_steps = scenario.variants.iter().map(|v| v.total_steps()).max().unwrap_or(1).max(1);
         let stride = (total_steps / MAX_POINTS).max(1) as usize;
-        let n = scenario.variants.len();
         let variants = scenario
             .variants
             .iter()
             .zip(results)
-            .enumerate()
-            .map(|(idx, (variant, runs))| {
+            .zip(styles)
+            .map(|((variant, runs), &style)| {
                 let robots = variant.world.robots as f64;
                 let share = |m: &StepMeasures| {
                     let total = m.foraged_total();
-                    if total == 0 { 0.0 } else { m.foraged[0] as f64 / total as f64 }
+                    (total > 0).then(|| m.foraged[0] as f64 / total as f64)
                 };
                 VariantSeries {
                     name: variant.name.clone(),
-                    colour: colour_for(variant, idx, n),
+                    style,
                     red_robots: Series::of(runs, stride, |m| f64::from(m.red_robots) / robots),
                     puck_fraction: Series::of(runs, stride, |m| m.red_puck_fraction),
                     foraged: [0, 1].map(|c| Series::of(runs, stride, |m| m.foraged[c] as f64)),
                     switches: [0, 1].map(|c| Series::of(runs, stride, |m| m.switches_to[c] as f64)),
-                    foraged_red_share: Series::of(runs, stride, share),
+                    foraged_red_share: Series::where_defined(runs, stride, share),
                     prediction: prediction(variant),
                     robots: robot_stats(runs, variant.world.robots),
                 }
@@ -190,13 +226,23 @@ impl FigureData {
             .collect();
         // Demand changes are marked where every variant has them; variants with schedules of
         // their own get none, rather than lines in the wrong place.
-        let first = &scenario.variants[0].phases;
-        let phase_starts = if scenario.variants.iter().all(|v| &v.phases == first) {
-            scenario.variants[0].phase_bounds().iter().map(|&(_, end)| end as f64).collect()
+        let first = &scenario.variants[0];
+        let same_phases = scenario.variants.iter().all(|v| v.phases == first.phases);
+        let phase_starts = if same_phases {
+            first.phase_bounds().iter().map(|&(_, end)| end as f64).collect()
         } else {
             Vec::new()
         };
-        FigureData { variants, phase_starts, total_steps: total_steps as f64 }
+        // Without regeneration the puck share follows what each variant's robots eat.
+        let shared_target = same_phases && scenario.variants.iter().all(|v| v.world.regenerate);
+        FigureData {
+            scenario: scenario.name.clone(),
+            runs: results.first().map_or(0, Vec::len),
+            variants,
+            phase_starts,
+            shared_target,
+            total_steps: total_steps as f64,
+        }
     }
 }
 
@@ -233,82 +279,70 @@ fn font(size: u32) -> TextStyle<'static> {
     (FONT_NAME, size).into_font().into()
 }
 
-/// Draws the time-series panel `title` with a line and band per variant.
-fn time_panel<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    data: &FigureData,
-    title: &str,
-    y_label: &str,
-    y_max: f64,
-    pick: &dyn Fn(&VariantSeries) -> &Series,
-    legend: bool,
-) -> Result<()> {
+type Chart<'a, DB> =
+    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>;
+
+/// Builds a lettered chart on `area` with the plain mesh every figure uses, and notes its
+/// plotting area in `drawn`.
+#[allow(clippy::too_many_arguments)]
+fn chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    drawn: &mut Drawn,
+    caption: &str,
+    (x_range, y_range): (std::ops::Range<f64>, std::ops::Range<f64>),
+    (x_label, y_label): (&str, &str),
+    x_format: &dyn Fn(&f64) -> String,
+    y_format: &dyn Fn(&f64) -> String,
+    label_areas: (u32, u32),
+) -> Result<Chart<'a, DB>> {
+    let letter = layout::letter(drawn.letters.len());
     let mut chart = ChartBuilder::on(area)
-        .caption(title, font(18))
+        .caption(format!("({letter}) {caption}"), font(16))
         .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..data.total_steps, 0.0..y_max)
+        .x_label_area_size(label_areas.0)
+        .y_label_area_size(label_areas.1)
+        .build_cartesian_2d(x_range, y_range)
         .map_err(plot_error)?;
     chart
         .configure_mesh()
-        .x_desc("time step")
+        .x_desc(x_label)
         .y_desc(y_label)
-        .x_label_formatter(&|x| format!("{x:.0}"))
-        .y_label_formatter(&|y| if y_max > 5.0 { format!("{y:.0}") } else { format!("{y:.1}") })
-        .label_style(font(13))
-        .axis_desc_style(font(14))
+        .x_label_formatter(x_format)
+        .y_label_formatter(y_format)
+        .label_style(font(12))
+        .axis_desc_style(font(13))
         .light_line_style(WHITE.mix(0.0))
         .draw()
         .map_err(plot_error)?;
-    draw_phase_lines(&mut chart, &data.phase_starts, y_max)?;
-    for v in &data.variants {
-        draw_band(&mut chart, pick(v), v.colour)?;
-    }
-    for v in &data.variants {
-        let series = pick(v);
-        let colour = v.colour;
-        chart
-            .draw_series(LineSeries::new(
-                series.steps.iter().copied().zip(series.mean.iter().copied()),
-                colour.stroke_width(2),
-            ))
-            .map_err(plot_error)?
-            .label(v.name.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3)));
-    }
-    if legend {
-        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
-    }
-    Ok(())
+    drawn.chart(chart.plotting_area(), letter);
+    Ok(chart)
 }
 
-/// The legend every figure uses, at `position`.
-fn draw_legend<'a, DB: DrawingBackend + 'a>(chart: &mut Chart<'a, DB>, position: SeriesLabelPosition) -> Result<()> {
-    chart
-        .configure_series_labels()
-        .position(position)
-        .label_font(font(12))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.3))
-        .draw()
-        .map_err(plot_error)?;
-    Ok(())
+/// Draws `points` as a line of `colour`, `width` and `dash`.
+fn draw_line<DB: DrawingBackend, I>(chart: &mut Chart<'_, DB>, points: I, colour: RGBColor, width: u32, dash: Dash) -> Result<()>
+where
+    I: IntoIterator<Item = (f64, f64)>,
+    I::IntoIter: Clone,
+{
+    let style = colour.stroke_width(width);
+    match dash {
+        Dash::Solid => chart.draw_series(LineSeries::new(points, style)).map(|_| ()),
+        Dash::Dashed { on, off } => chart.draw_series(DashedLineSeries::new(points, on, off, style)).map(|_| ()),
+    }
+    .map_err(plot_error)
 }
-
-type Chart<'a, DB> =
-    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>;
 
 fn draw_phase_lines<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, starts: &[f64], y_max: f64) -> Result<()> {
     // The end of the last phase is the axis itself.
     for &x in starts.iter().take(starts.len().saturating_sub(1)) {
         chart
-            .draw_series(DashedLineSeries::new(vec![(x, 0.0), (x, y_max)], 6, 4, BLACK.mix(0.35).stroke_width(1)))
+            .draw_series(DashedLineSeries::new(vec![(x, 0.0), (x, y_max)], 6, 4, BLACK.mix(0.3).stroke_width(1)))
             .map_err(plot_error)?;
     }
     Ok(())
 }
 
+/// The ± 1 sd band of `series`, cut at 0 because none of the measures can be negative.
 fn draw_band<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, series: &Series, colour: RGBColor) -> Result<()> {
     let upper = series.steps.iter().zip(series.mean.iter().zip(&series.sd)).map(|(&x, (&m, &s))| (x, m + s));
     let lower =
@@ -322,154 +356,15 @@ fn nice_max(value: f64) -> f64 {
     if value <= 0.0 { 1.0 } else { value * 1.08 }
 }
 
-fn draw_foraging<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &FigureData) -> Result<()> {
-    let panels = root.split_evenly((2, 3));
-    let max_of = |pick: &dyn Fn(&VariantSeries) -> &Series| {
-        nice_max(data.variants.iter().map(|v| pick(v).max()).fold(0.0, f64::max))
-    };
-    let foraged_max = max_of(&|v| &v.foraged[0]).max(max_of(&|v| &v.foraged[1]));
-    let switches_max = max_of(&|v| &v.switches[0]).max(max_of(&|v| &v.switches[1]));
-    time_panel(&panels[0], data, "(a) foraged red pucks", "pucks (cumulative)", foraged_max, &|v| &v.foraged[0], true)?;
-    time_panel(
-        &panels[1],
-        data,
-        "(b) foraged green pucks",
-        "pucks (cumulative)",
-        foraged_max,
-        &|v| &v.foraged[1],
-        false,
-    )?;
-    time_panel(&panels[2], data, "red-robot share", "share of robots on red", 1.0, &|v| &v.red_robots, false)?;
-    time_panel(
-        &panels[3],
-        data,
-        "(c) task switches to red",
-        "switches (cumulative)",
-        switches_max,
-        &|v| &v.switches[0],
-        false,
-    )?;
-    time_panel(
-        &panels[4],
-        data,
-        "(d) task switches to green",
-        "switches (cumulative)",
-        switches_max,
-        &|v| &v.switches[1],
-        false,
-    )?;
-    time_panel(
-        &panels[5],
-        data,
-        "red share of pucks foraged",
-        "foraged red / all foraged",
-        1.0,
-        &|v| &v.foraged_red_share,
-        false,
-    )?;
-    Ok(())
-}
-
-fn draw_ratio<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &FigureData, cols: usize) -> Result<()> {
-    let (title_area, body) = root.split_vertically(40);
-    title_area
-        .draw_text(
-            "Share of robots on red (line, ± sd band) against the red puck share (dashed); dotted: mean-field prediction (History1)",
-            &font(15),
-            (12, 12),
-        )
-        .map_err(plot_error)?;
-    let rows = data.variants.len().div_ceil(cols);
-    let panels = body.split_evenly((rows, cols));
-    for (panel, v) in panels.iter().zip(&data.variants) {
-        let mut chart = ChartBuilder::on(panel)
-            .caption(&v.name, font(16))
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(50)
-            .build_cartesian_2d(0.0..data.total_steps, 0.0..1.0)
-            .map_err(plot_error)?;
-        chart
-            .configure_mesh()
-            .x_desc("time step")
-            .y_desc("red share")
-            .x_label_formatter(&|x| format!("{x:.0}"))
-            .label_style(font(12))
-            .axis_desc_style(font(13))
-            .light_line_style(WHITE.mix(0.0))
-            .draw()
-            .map_err(plot_error)?;
-        draw_phase_lines(&mut chart, &data.phase_starts, 1.0)?;
-        draw_band(&mut chart, &v.red_robots, v.colour)?;
-        let steps = v.puck_fraction.steps.iter().copied();
-        chart
-            .draw_series(DashedLineSeries::new(
-                steps.zip(v.puck_fraction.mean.iter().copied()),
-                8,
-                5,
-                BLACK.stroke_width(2),
-            ))
-            .map_err(plot_error)?;
-        for &(start, end, share) in &v.prediction {
-            chart
-                .draw_series(DashedLineSeries::new(
-                    vec![(start, share), (end, share)],
-                    2,
-                    4,
-                    RGBColor(230, 130, 0).stroke_width(3),
-                ))
-                .map_err(plot_error)?;
-        }
-        let line = v.red_robots.steps.iter().copied().zip(v.red_robots.mean.iter().copied());
-        chart.draw_series(LineSeries::new(line, v.colour.stroke_width(2))).map_err(plot_error)?;
-    }
-    Ok(())
-}
-
-fn draw_robots<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &FigureData) -> Result<()> {
-    let (title_area, body) = root.split_vertically(40);
-    title_area
-        .draw_text("Per robot, mean over runs ± sd (robot 0 has the lowest red threshold)", &font(15), (12, 12))
-        .map_err(plot_error)?;
-    let rows = body.split_evenly((data.variants.len(), 4));
-    let titles = ["foraged red", "foraged green", "switches to red", "switches to green"];
-    for (v_idx, v) in data.variants.iter().enumerate() {
-        for (measure, title) in titles.iter().enumerate() {
-            let panel = &rows[v_idx * 4 + measure];
-            let y_max = nice_max(v.robots.iter().map(|s| s[measure].mean + s[measure].sd).fold(0.0, f64::max));
-            let n = v.robots.len();
-            let mut chart = ChartBuilder::on(panel)
-                .caption(format!("{}: {title}", v.name), font(14))
-                .margin(8)
-                .x_label_area_size(30)
-                .y_label_area_size(45)
-                .build_cartesian_2d(-0.5..(n as f64 - 0.5), 0.0..y_max)
-                .map_err(plot_error)?;
-            chart
-                .configure_mesh()
-                .x_desc("robot")
-                .x_label_formatter(&|x| format!("{x:.0}"))
-                .y_label_formatter(&|y| format!("{y:.0}"))
-                .label_style(font(11))
-                .axis_desc_style(font(12))
-                .light_line_style(WHITE.mix(0.0))
-                .draw()
-                .map_err(plot_error)?;
-            let colour = if measure % 2 == 0 { RGBColor(200, 50, 50) } else { RGBColor(40, 150, 60) };
-            chart
-                .draw_series(v.robots.iter().enumerate().map(|(robot_idx, s)| {
-                    let x = robot_idx as f64;
-                    Rectangle::new([(x - 0.35, 0.0), (x + 0.35, s[measure].mean)], colour.mix(0.8).filled())
-                }))
-                .map_err(plot_error)?;
-            chart
-                .draw_series(v.robots.iter().enumerate().map(|(robot_idx, s)| {
-                    let x = robot_idx as f64;
-                    let (m, sd) = (s[measure].mean, s[measure].sd);
-                    ErrorBar::new_vertical(x, (m - sd).max(0.0), m, m + sd, BLACK.mix(0.6).stroke_width(1), 6)
-                }))
-                .map_err(plot_error)?;
+/// Tick labels: whole numbers on axes that reach past 5, one decimal on shares, two below.
+fn number_format(max: f64) -> impl Fn(&f64) -> String {
+    move |v: &f64| {
+        if max > 5.0 {
+            format!("{v:.0}")
+        } else if max >= 0.9 {
+            format!("{v:.1}")
+        } else {
+            format!("{v:.2}")
         }
     }
-    Ok(())
 }

@@ -1,24 +1,43 @@
 //! `fig-sweep`: for a numeric sweep, each measure of every base variant against the swept
-//! value, with the mean-field error of History1 where it applies.
+//! value, with the mean-field error of History1 where it applies. A base variant's line takes
+//! its palette colour; each point takes its swept variant's colour, as in the other figures.
 
 use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use forage::Scenario;
 use forage::experiment::summary::{Stat, Summary};
+use forage::{RunResult, Scenario, Variant};
 
-use super::*;
+use super::layout::{self, Drawn, Layout, LegendEntry};
+use super::style::{self, Dash, MEAN_FIELD, VariantStyle};
+use super::{chart, draw_line, nice_max, plot_error, prediction};
+
+const MEAN_FIELD_DASH: Dash = Dash::Dashed { on: 3, off: 3 };
 
 /// A numeric sweep's measures per base variant, against the swept value.
 pub(super) struct SweepData {
-    label: String,
-    bases: Vec<(String, RGBColor, Vec<SweepPointStats>)>,
+    scenario: String,
+    runs: usize,
+    /// The swept key as the x axis names it.
+    axis: String,
+    /// Whether every swept value is a whole number, for the tick labels.
+    integers: bool,
+    bases: Vec<Base>,
+}
+
+struct Base {
+    name: String,
+    style: VariantStyle,
+    points: Vec<SweepPointStats>,
 }
 
 struct SweepPointStats {
+    /// The swept variant's name and style, the same as in the job's other figures.
+    variant: String,
+    style: VariantStyle,
     value: f64,
-    /// Mean over phases of |red-robot share − red puck share| (second half of each phase).
+    /// Over runs, of each run's mean over phases of |red-robot share − red puck share| (see `run_error`).
     error: Stat,
     /// The mean-field prediction of that error, for History1.
     predicted_error: Option<f64>,
@@ -27,30 +46,46 @@ struct SweepPointStats {
     wandering: Stat,
 }
 
+/// One run's error: the mean over phases of |the red-robot share averaged over the second
+/// half of the phase − the red puck share averaged over the phase|, with the phase halves of
+/// `summary.json` (so the absolute value is taken per run, before averaging over runs).
+fn run_error(variant: &Variant, run: &RunResult) -> f64 {
+    let robots = variant.world.robots as f64;
+    let bounds = variant.phase_bounds();
+    let mean = |from: u64, to: u64, f: &dyn Fn(&forage::StepMeasures) -> f64| {
+        let steps = &run.steps[from as usize..=to as usize];
+        steps.iter().map(f).sum::<f64>() / steps.len().max(1) as f64
+    };
+    let per_phase = bounds.iter().map(|&(start, end)| {
+        let second_half = start + (end - start) / 2 + 1;
+        let robot_share = mean(second_half, end, &|m| f64::from(m.red_robots) / robots);
+        let puck_share = mean(start + 1, end, &|m| m.red_puck_fraction);
+        (robot_share - puck_share).abs()
+    });
+    per_phase.sum::<f64>() / bounds.len().max(1) as f64
+}
+
 impl SweepData {
-    pub(super) fn new(scenario: &Scenario, summary: &Summary) -> Option<SweepData> {
+    pub(super) fn new(
+        scenario: &Scenario,
+        results: &[Vec<RunResult>],
+        summary: &Summary,
+        styles: &[VariantStyle],
+    ) -> Option<SweepData> {
         let sweep = scenario.sweep.as_ref()?;
         if sweep.values.iter().any(|v| v.as_f64().is_none()) {
             return None;
         }
-        let mut bases: Vec<(String, RGBColor, Vec<SweepPointStats>)> = Vec::new();
-        for (variant, vs) in scenario.variants.iter().zip(&summary.variants) {
+        let mut bases: Vec<Base> = Vec::new();
+        for (((variant, vs), runs), &variant_style) in scenario.variants.iter().zip(&summary.variants).zip(results).zip(styles)
+        {
             let point = variant.sweep.as_ref()?;
-            if bases.last().is_none_or(|(name, _, _)| name != &point.base) {
-                let (r, g, b) = Palette99::pick(bases.len()).rgb();
-                let colour = match point.base.as_str() {
-                    "History1" => RGBColor(31, 90, 200),
-                    "History2" => RGBColor(20, 150, 60),
-                    "Ratio" => RGBColor(210, 40, 40),
-                    _ => RGBColor(r, g, b),
-                };
-                bases.push((point.base.clone(), colour, Vec::new()));
+            if !bases.iter().any(|b| b.name == point.base) {
+                // The same order of first appearance as `style::assign_styles`.
+                let style = style::base_style(bases.len());
+                bases.push(Base { name: point.base.clone(), style, points: Vec::new() });
             }
-            let n_phases = vs.phases.len() as f64;
-            let error_mean =
-                vs.phases.iter().map(|p| (p.red_robot_fraction.mean - p.red_puck_fraction.mean).abs()).sum::<f64>()
-                    / n_phases;
-            let error_sd = vs.phases.iter().map(|p| p.red_robot_fraction.sd).sum::<f64>() / n_phases;
+            let n_phases = variant.phases.len() as f64;
             let predicted = prediction(variant);
             let predicted_error = (!predicted.is_empty()).then(|| {
                 predicted
@@ -60,96 +95,123 @@ impl SweepData {
                     .sum::<f64>()
                     / n_phases
             });
-            let total = &vs.total;
-            let foraged = Stat {
-                mean: total.foraged_red.mean + total.foraged_green.mean,
-                sd: (total.foraged_red.sd.powi(2) + total.foraged_green.sd.powi(2)).sqrt(),
-            };
             let stats = SweepPointStats {
+                variant: variant.name.clone(),
+                style: variant_style,
                 value: point.value.as_f64()?,
-                error: Stat { mean: error_mean, sd: error_sd },
+                error: Stat::of(runs.iter().map(|r| run_error(variant, r))),
                 predicted_error,
-                switches: total.switches,
-                foraged,
-                wandering: total.wandering_steps,
+                switches: vs.total.switches,
+                // Per run, so that the sd is that of the total and not a sum of two sds.
+                foraged: Stat::of(runs.iter().map(|r| r.last().foraged_total() as f64)),
+                wandering: vs.total.wandering_steps,
             };
-            bases.last_mut()?.2.push(stats);
+            bases.iter_mut().find(|b| b.name == point.base)?.points.push(stats);
         }
-        Some(SweepData { label: sweep.label.clone(), bases })
+        let axis = if sweep.label == sweep.key { sweep.key.clone() } else { format!("{} ({})", sweep.label, sweep.key) };
+        let integers = sweep.values.iter().all(|v| v.as_f64().is_some_and(|x| x.fract() == 0.0));
+        let runs = results.first().map_or(0, Vec::len);
+        Some(SweepData { scenario: scenario.name.clone(), runs, axis, integers, bases })
+    }
+
+    fn has_prediction(&self) -> bool {
+        self.bases.iter().any(|b| b.points.iter().all(|p| p.predicted_error.is_some()))
     }
 }
 
-pub(super) fn draw_sweep<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &SweepData) -> Result<()> {
-    let panels = root.split_evenly((2, 2));
+fn entries(data: &SweepData) -> Vec<LegendEntry> {
+    let mut entries: Vec<LegendEntry> = data
+        .bases
+        .iter()
+        .map(|b| LegendEntry::line(format!("{} (points light → dark as the value rises)", b.name), b.style))
+        .collect();
+    if data.has_prediction() {
+        entries.push(LegendEntry::reference("mean-field prediction of the error (History1)", MEAN_FIELD, 3, MEAN_FIELD_DASH));
+    }
+    entries
+}
+
+pub(super) fn layout(data: &SweepData) -> Layout {
+    layout::grid(1500, 2, (2, 2), 470, &entries(data))
+}
+
+pub(super) fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    layout: &Layout,
+    data: &SweepData,
+    drawn: &mut Drawn,
+) -> Result<()> {
+    let title = format!("{}: each measure against {}", data.scenario, data.axis);
+    let subtitle = [
+        format!(
+            "points: mean over {} runs; bars: ± 1 sd over runs, cut at 0 where a bar meets the axis without a cap (no measure is negative)",
+            data.runs
+        ),
+        String::from(
+            "(a) error of a run = mean over phases of |red-robot share over the phase's second half − red puck share over the phase|; points average it over runs",
+        ),
+    ];
+    layout::draw_title(root, layout, &title, &subtitle)?;
     type Measure = (&'static str, &'static str, fn(&SweepPointStats) -> Stat);
     let measures: [Measure; 4] = [
-        ("error of the red-robot share", "|red robots − red pucks| (mean over phases)", |p| p.error),
-        ("task switches", "switches per run", |p| p.switches),
-        ("pucks foraged", "pucks per run", |p| p.foraged),
-        ("wandering steps", "robot-steps per run", |p| p.wandering),
+        ("error of the red-robot share", "mean over runs of mean over phases |robot − puck red|", |p| p.error),
+        ("task switches", "switches per run (count)", |p| p.switches),
+        ("pucks foraged", "pucks per run (count)", |p| p.foraged),
+        ("wandering", "robot-steps wandering per run (count)", |p| p.wandering),
     ];
-    let values: Vec<f64> = data.bases.iter().flat_map(|(_, _, pts)| pts.iter().map(|p| p.value)).collect();
+    let values: Vec<f64> = data.bases.iter().flat_map(|b| b.points.iter().map(|p| p.value)).collect();
     let (x_min, x_max) = values.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &v| (lo.min(v), hi.max(v)));
-    let pad = ((x_max - x_min) * 0.05).max(0.5 * (x_max - x_min).abs().max(1e-9) / 10.0).max(1e-6);
-    for (panel_idx, (title, y_label, pick)) in measures.iter().enumerate() {
+    let span = x_max - x_min;
+    let pad = if span > 0.0 { span * 0.05 } else { x_max.abs().max(1.0) * 0.1 };
+    let x_format = |x: &f64| if data.integers { format!("{x:.0}") } else { format!("{x:.2}") };
+    for (panel_idx, ((caption, y_label, pick), rect)) in measures.iter().zip(&layout.panels).enumerate() {
+        let is_error = panel_idx == 0;
         let y_max = nice_max(
             data.bases
                 .iter()
-                .flat_map(|(_, _, pts)| {
-                    pts.iter().map(|p| {
-                        let s = pick(p);
-                        (s.mean + s.sd).max(p.predicted_error.unwrap_or(0.0))
-                    })
+                .flat_map(|b| b.points.iter())
+                .map(|p| {
+                    let s = pick(p);
+                    let predicted = if is_error { p.predicted_error.unwrap_or(0.0) } else { 0.0 };
+                    (s.mean + s.sd).max(predicted)
                 })
                 .fold(0.0, f64::max),
         );
-        let mut chart = ChartBuilder::on(&panels[panel_idx])
-            .caption(*title, font(18))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(65)
-            .build_cartesian_2d((x_min - pad)..(x_max + pad), 0.0..y_max)
-            .map_err(plot_error)?;
-        chart
-            .configure_mesh()
-            .x_desc(data.label.as_str())
-            .y_desc(*y_label)
-            .y_label_formatter(&|y| if y_max > 5.0 { format!("{y:.0}") } else { format!("{y:.2}") })
-            .label_style(font(13))
-            .axis_desc_style(font(14))
-            .light_line_style(WHITE.mix(0.0))
-            .draw()
-            .map_err(plot_error)?;
-        for (name, colour, points) in &data.bases {
-            let colour = *colour;
-            chart
-                .draw_series(points.iter().map(|p| {
-                    let s = pick(p);
-                    ErrorBar::new_vertical(
-                        p.value,
-                        (s.mean - s.sd).max(0.0),
-                        s.mean,
-                        s.mean + s.sd,
-                        colour.stroke_width(1),
-                        8,
-                    )
-                }))
-                .map_err(plot_error)?;
-            chart
-                .draw_series(LineSeries::new(points.iter().map(|p| (p.value, pick(p).mean)), colour.stroke_width(2)))
-                .map_err(plot_error)?
-                .label(name.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3)));
-            if panel_idx == 0 && points.iter().all(|p| p.predicted_error.is_some()) {
-                let predicted = points.iter().map(|p| (p.value, p.predicted_error.unwrap_or(0.0)));
-                chart
-                    .draw_series(DashedLineSeries::new(predicted, 3, 4, colour.mix(0.7).stroke_width(2)))
-                    .map_err(plot_error)?
-                    .label(format!("{name}, mean-field"))
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.mix(0.5).stroke_width(2)));
+        let area = layout::area(root, *rect);
+        let y_format = super::number_format(y_max);
+        let mut chart = chart(
+            &area,
+            drawn,
+            caption,
+            ((x_min - pad)..(x_max + pad), 0.0..y_max),
+            (&data.axis, y_label),
+            &x_format,
+            &y_format,
+            (42, 66),
+        )?;
+        let cap = (x_max - x_min + 2.0 * pad) * 0.006;
+        for base in &data.bases {
+            draw_line(&mut chart, base.points.iter().map(|p| (p.value, pick(p).mean)), base.style.colour, 2, base.style.dash)?;
+            for p in &base.points {
+                let s = pick(p);
+                let (lo, hi) = ((s.mean - s.sd).max(0.0), s.mean + s.sd);
+                let style = p.style.colour.stroke_width(1);
+                let mut bar = vec![PathElement::new(vec![(p.value, lo), (p.value, hi)], style)];
+                bar.push(PathElement::new(vec![(p.value - cap, hi), (p.value + cap, hi)], style));
+                if s.mean - s.sd >= 0.0 {
+                    bar.push(PathElement::new(vec![(p.value - cap, lo), (p.value + cap, lo)], style));
+                }
+                chart.draw_series(bar).map_err(plot_error)?;
+                chart.draw_series(std::iter::once(Circle::new((p.value, s.mean), 4, p.style.colour.filled()))).map_err(plot_error)?;
+                if is_error {
+                    drawn.markers.push((p.variant.clone(), chart.backend_coord(&(p.value, s.mean))));
+                }
+            }
+            if is_error && base.points.iter().all(|p| p.predicted_error.is_some()) {
+                let predicted = base.points.iter().map(|p| (p.value, p.predicted_error.unwrap_or(0.0)));
+                draw_line(&mut chart, predicted, MEAN_FIELD, 3, MEAN_FIELD_DASH)?;
             }
         }
-        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     }
-    Ok(())
+    layout::draw_legend(root, layout, &entries(data), drawn)
 }

@@ -285,7 +285,10 @@ mod tests {
     #[test]
     fn a_long_label_spans_cells_and_reaches_no_further_sample() {
         let mut list = entries(7);
-        list.insert(3, LegendEntry::line("a reference entry whose label is much longer than the others", base_style(0)));
+        list.insert(
+            3,
+            LegendEntry::line("a reference entry whose label is much longer than the others", base_style(0)),
+        );
         let layout = grid(1500, 1, (2, 3), 300, &list);
         let long = layout.sample_rect(3).unwrap();
         let label_end = long.x1 + 8 + list[3].label.len() as i32 * CHAR_WIDTH;

@@ -57,7 +57,8 @@ pub fn draw_all(staged: &mut Staged, scenario: &Scenario, results: &[Vec<RunResu
 fn figures(scenario: &Scenario, results: &[Vec<RunResult>], summary: &Summary) -> Vec<(&'static str, Figure)> {
     let styles = style::assign_styles(scenario);
     let data = Rc::new(FigureData::new(scenario, results, &styles));
-    let mut figures = vec![("fig-foraging", Figure::Foraging(data.clone())), ("fig-ratio", Figure::Ratio(data.clone()))];
+    let mut figures =
+        vec![("fig-foraging", Figure::Foraging(data.clone())), ("fig-ratio", Figure::Ratio(data.clone()))];
     if scenario.variants.iter().all(|v| v.world.robots <= 100) {
         figures.push(("fig-robots", Figure::Robots(data)));
     }
@@ -228,11 +229,8 @@ impl FigureData {
         // their own get none, rather than lines in the wrong place.
         let first = &scenario.variants[0];
         let same_phases = scenario.variants.iter().all(|v| v.phases == first.phases);
-        let phase_starts = if same_phases {
-            first.phase_bounds().iter().map(|&(_, end)| end as f64).collect()
-        } else {
-            Vec::new()
-        };
+        let phase_starts =
+            if same_phases { first.phase_bounds().iter().map(|&(_, end)| end as f64).collect() } else { Vec::new() };
         // Without regeneration the puck share follows what each variant's robots eat.
         let shared_target = same_phases && scenario.variants.iter().all(|v| v.world.regenerate);
         FigureData {
@@ -319,7 +317,13 @@ fn chart<'a, DB: DrawingBackend>(
 }
 
 /// Draws `points` as a line of `colour`, `width` and `dash`.
-fn draw_line<DB: DrawingBackend, I>(chart: &mut Chart<'_, DB>, points: I, colour: RGBColor, width: u32, dash: Dash) -> Result<()>
+fn draw_line<DB: DrawingBackend, I>(
+    chart: &mut Chart<'_, DB>,
+    points: I,
+    colour: RGBColor,
+    width: u32,
+    dash: Dash,
+) -> Result<()>
 where
     I: IntoIterator<Item = (f64, f64)>,
     I::IntoIter: Clone,

@@ -77,7 +77,8 @@ impl SweepData {
             return None;
         }
         let mut bases: Vec<Base> = Vec::new();
-        for (((variant, vs), runs), &variant_style) in scenario.variants.iter().zip(&summary.variants).zip(results).zip(styles)
+        for (((variant, vs), runs), &variant_style) in
+            scenario.variants.iter().zip(&summary.variants).zip(results).zip(styles)
         {
             let point = variant.sweep.as_ref()?;
             if !bases.iter().any(|b| b.name == point.base) {
@@ -108,7 +109,8 @@ impl SweepData {
             };
             bases.iter_mut().find(|b| b.name == point.base)?.points.push(stats);
         }
-        let axis = if sweep.label == sweep.key { sweep.key.clone() } else { format!("{} ({})", sweep.label, sweep.key) };
+        let axis =
+            if sweep.label == sweep.key { sweep.key.clone() } else { format!("{} ({})", sweep.label, sweep.key) };
         let integers = sweep.values.iter().all(|v| v.as_f64().is_some_and(|x| x.fract() == 0.0));
         let runs = results.first().map_or(0, Vec::len);
         Some(SweepData { scenario: scenario.name.clone(), runs, axis, integers, bases })
@@ -126,7 +128,12 @@ fn entries(data: &SweepData) -> Vec<LegendEntry> {
         .map(|b| LegendEntry::line(format!("{} (points light → dark as the value rises)", b.name), b.style))
         .collect();
     if data.has_prediction() {
-        entries.push(LegendEntry::reference("mean-field prediction of the error (History1)", MEAN_FIELD, 3, MEAN_FIELD_DASH));
+        entries.push(LegendEntry::reference(
+            "mean-field prediction of the error (History1)",
+            MEAN_FIELD,
+            3,
+            MEAN_FIELD_DASH,
+        ));
     }
     entries
 }
@@ -191,7 +198,13 @@ pub(super) fn draw<DB: DrawingBackend>(
         )?;
         let cap = (x_max - x_min + 2.0 * pad) * 0.006;
         for base in &data.bases {
-            draw_line(&mut chart, base.points.iter().map(|p| (p.value, pick(p).mean)), base.style.colour, 2, base.style.dash)?;
+            draw_line(
+                &mut chart,
+                base.points.iter().map(|p| (p.value, pick(p).mean)),
+                base.style.colour,
+                2,
+                base.style.dash,
+            )?;
             for p in &base.points {
                 let s = pick(p);
                 let (lo, hi) = ((s.mean - s.sd).max(0.0), s.mean + s.sd);
@@ -202,7 +215,9 @@ pub(super) fn draw<DB: DrawingBackend>(
                     bar.push(PathElement::new(vec![(p.value - cap, lo), (p.value + cap, lo)], style));
                 }
                 chart.draw_series(bar).map_err(plot_error)?;
-                chart.draw_series(std::iter::once(Circle::new((p.value, s.mean), 4, p.style.colour.filled()))).map_err(plot_error)?;
+                chart
+                    .draw_series(std::iter::once(Circle::new((p.value, s.mean), 4, p.style.colour.filled())))
+                    .map_err(plot_error)?;
                 if is_error {
                     drawn.markers.push((p.variant.clone(), chart.backend_coord(&(p.value, s.mean))));
                 }

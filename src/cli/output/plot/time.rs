@@ -26,7 +26,12 @@ fn reference_entries(data: &FigureData) -> Vec<LegendEntry> {
     let mut entries = vec![if data.shared_target {
         LegendEntry::reference("red puck share (the demand)", TARGET, 2, TARGET_DASH)
     } else {
-        LegendEntry::reference("red puck share (the demand), dotted in each variant's colour", TARGET, 1, OWN_TARGET_DASH)
+        LegendEntry::reference(
+            "red puck share (the demand), dotted in each variant's colour",
+            TARGET,
+            1,
+            OWN_TARGET_DASH,
+        )
     }];
     entries.push(LegendEntry::swatch("± 1 sd over runs", BAND_GREY));
     if data.phase_starts.len() > 1 {
@@ -64,11 +69,35 @@ pub(super) fn draw_foraging<DB: DrawingBackend>(
     let switches_max = max_of(&|v| &v.switches[0]).max(max_of(&|v| &v.switches[1]));
     type Pick = fn(&VariantSeries) -> &Series;
     let panels: [(&str, &str, f64, Pick, bool); 6] = [
-        ("foraged red pucks, cumulative", "red pucks foraged since step 0 (count)", foraged_max, |v| &v.foraged[0], false),
-        ("foraged green pucks, cumulative", "green pucks foraged since step 0 (count)", foraged_max, |v| &v.foraged[1], false),
+        (
+            "foraged red pucks, cumulative",
+            "red pucks foraged since step 0 (count)",
+            foraged_max,
+            |v| &v.foraged[0],
+            false,
+        ),
+        (
+            "foraged green pucks, cumulative",
+            "green pucks foraged since step 0 (count)",
+            foraged_max,
+            |v| &v.foraged[1],
+            false,
+        ),
         ("share of robots on red, and the demand", "robots on red / all robots (share)", 1.0, |v| &v.red_robots, true),
-        ("task switches to red, cumulative", "switches to red since step 0 (count)", switches_max, |v| &v.switches[0], false),
-        ("task switches to green, cumulative", "switches to green since step 0 (count)", switches_max, |v| &v.switches[1], false),
+        (
+            "task switches to red, cumulative",
+            "switches to red since step 0 (count)",
+            switches_max,
+            |v| &v.switches[0],
+            false,
+        ),
+        (
+            "task switches to green, cumulative",
+            "switches to green since step 0 (count)",
+            switches_max,
+            |v| &v.switches[1],
+            false,
+        ),
         (
             "red share of foraged pucks, cumulative",
             "red / all pucks foraged since step 0 (share)",

@@ -21,8 +21,6 @@ pub(super) struct SweepData {
     runs: usize,
     /// The swept key as the x axis names it.
     axis: String,
-    /// Whether every swept value is a whole number, for the tick labels.
-    integers: bool,
     bases: Vec<Base>,
 }
 
@@ -111,9 +109,8 @@ impl SweepData {
         }
         let axis =
             if sweep.label == sweep.key { sweep.key.clone() } else { format!("{} ({})", sweep.label, sweep.key) };
-        let integers = sweep.values.iter().all(|v| v.as_f64().is_some_and(|x| x.fract() == 0.0));
         let runs = results.first().map_or(0, Vec::len);
-        Some(SweepData { scenario: scenario.name.clone(), runs, axis, integers, bases })
+        Some(SweepData { scenario: scenario.name.clone(), runs, axis, bases })
     }
 
     fn has_prediction(&self) -> bool {
@@ -170,7 +167,11 @@ pub(super) fn draw<DB: DrawingBackend>(
     let (x_min, x_max) = values.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &v| (lo.min(v), hi.max(v)));
     let span = x_max - x_min;
     let pad = if span > 0.0 { span * 0.05 } else { x_max.abs().max(1.0) * 0.1 };
-    let x_format = |x: &f64| if data.integers { format!("{x:.0}") } else { format!("{x:.2}") };
+    // Ticks fall between swept values too, so a tick shows its own decimals (up to two).
+    let x_format = |x: &f64| {
+        let text = format!("{x:.2}");
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    };
     for (panel_idx, ((caption, y_label, pick), rect)) in measures.iter().zip(&layout.panels).enumerate() {
         let is_error = panel_idx == 0;
         let y_max = nice_max(

@@ -52,25 +52,25 @@ pub enum Command {
 pub struct BenchArgs {
     /// Swarm sizes of the throughput table, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "20,1000,10000,100000,1000000",
-          value_parser = clap::value_parser!(u64).range(1..=10_000_000))]
+          value_parser = whole(1, 10_000_000), allow_hyphen_values = true)]
     pub sizes: Vec<u64>,
     /// Steps timed per size (default: about four million robot-steps, 10 to 3000 steps).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    #[arg(long, value_parser = whole(1, 1_000_000), allow_hyphen_values = true)]
     pub steps: Option<u64>,
     /// Policies of the throughput and memory tables, comma-separated (default: all five).
     #[arg(long, value_delimiter = ',')]
     pub policies: Option<Vec<String>>,
     /// Worker threads of the parallel columns and of fig3's second row. Default: one per core.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    #[arg(long, value_parser = whole(1, 1024), allow_hyphen_values = true)]
     pub threads: Option<u64>,
     /// Time every figure this many times and keep the best.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=100))]
+    #[arg(long, default_value_t = 1, value_parser = whole(1, 100), allow_hyphen_values = true)]
     pub repeat: u64,
     /// Skip the fig3 whole-job timing.
     #[arg(long)]
     pub no_fig3: bool,
     /// Swarm size of the memory table.
-    #[arg(long, default_value_t = 100_000, value_parser = clap::value_parser!(u64).range(1..=10_000_000))]
+    #[arg(long, default_value_t = 100_000, value_parser = whole(1, 10_000_000), allow_hyphen_values = true)]
     pub memory_robots: u64,
 }
 
@@ -85,10 +85,10 @@ pub struct ViewArgs {
     #[arg(long)]
     pub frames: Option<PathBuf>,
     /// For --gif and --frames: draw every Nth recorded frame. Default: at most 300 frames.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, value_parser = whole(1, u64::MAX), allow_hyphen_values = true)]
     pub stride: Option<u64>,
     /// For --gif: hundredths of a second per frame.
-    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u16).range(1..))]
+    #[arg(long, default_value_t = 5, value_parser = whole_u16(1, u16::MAX as u64), allow_hyphen_values = true)]
     pub delay: u16,
 }
 
@@ -113,7 +113,7 @@ pub struct RunArgs {
     pub record: Option<String>,
     /// Keep the robots' positions every N steps only (pucks, histories and measures are kept
     /// for every step).
-    #[arg(long, value_name = "N", requires = "record", value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, value_name = "N", requires = "record", value_parser = whole(1, u64::MAX), allow_hyphen_values = true)]
     pub record_every: Option<u64>,
     /// With --record: also write replay.html (as `forage view`) and print its path.
     #[arg(long, requires = "record")]
@@ -131,14 +131,14 @@ pub struct RunArgs {
 #[derive(Debug, clap::Args)]
 pub struct JobArgs {
     /// Number of runs per variant (overrides the scenario's `runs`).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    #[arg(long, value_parser = whole(1, 1_000_000), allow_hyphen_values = true)]
     pub runs: Option<u64>,
     /// Seed of the job (overrides the scenario's `seed`).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(0..=i64::MAX as u64))]
+    #[arg(long, value_parser = whole(0, i64::MAX as u64), allow_hyphen_values = true)]
     pub seed: Option<u64>,
     /// Worker threads; runs execute in parallel (with `forage slurm`: per array task, default
     /// --cpus-per-task). Default: one per core.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    #[arg(long, value_parser = whole(1, 1024), allow_hyphen_values = true)]
     pub threads: Option<u64>,
     /// Output folder. Default: forage-out/<scenario name>/ (forage reproduce: forage-out/reproduce/).
     #[arg(long)]
@@ -196,6 +196,29 @@ pub struct MergeArgs {
     pub force: bool,
 }
 
+/// A parser of a whole number in `min..=max` whose message says so in plain words. Hyphenated
+/// values reach it (`allow_hyphen_values`), so that `--runs -1` is told the range, not how to
+/// pass a value that starts with a hyphen.
+fn whole(min: u64, max: u64) -> impl Fn(&str) -> Result<u64, String> + Clone + Send + Sync + 'static {
+    move |text: &str| {
+        let range = if max == u64::MAX {
+            format!("a whole number from {min} up")
+        } else {
+            format!("a whole number from {min} to {max}")
+        };
+        match text.trim().parse::<u64>() {
+            Ok(v) if (min..=max).contains(&v) => Ok(v),
+            _ => Err(format!("expected {range}, found `{text}`")),
+        }
+    }
+}
+
+/// `whole` for a 16-bit value.
+fn whole_u16(min: u64, max: u64) -> impl Fn(&str) -> Result<u16, String> + Clone + Send + Sync + 'static {
+    let parse = whole(min, max.min(u64::from(u16::MAX)));
+    move |text: &str| parse(text).map(|v| v as u16)
+}
+
 /// A limit in hours: a finite number above 0.
 fn positive_hours(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
@@ -217,7 +240,7 @@ pub struct SlurmArgs {
     /// A built-in name (see `forage scenarios`) or a path to a .toml file.
     pub scenario: String,
     /// Number of array tasks (shards).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    #[arg(long, value_parser = whole(1, 100_000), allow_hyphen_values = true)]
     pub tasks: u64,
     /// Slurm partition (sbatch --partition).
     #[arg(long)]
@@ -226,7 +249,7 @@ pub struct SlurmArgs {
     #[arg(long)]
     pub time: Option<String>,
     /// CPUs per task; each task runs its shard on that many threads.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    #[arg(long, default_value_t = 1, value_parser = whole(1, 1024), allow_hyphen_values = true)]
     pub cpus_per_task: u64,
     #[command(flatten)]
     pub job: JobArgs,

@@ -40,13 +40,13 @@ fn run_whole(args: &RunArgs, scenario: &Scenario, threads: usize) -> Result<()> 
         .map(|text| record::parse_target(scenario, text))
         .transpose()?
         .map(|unit| RecordUnit { unit, every: args.record_every.unwrap_or(1) });
+    announce_time(args, scenario, &job::units(scenario), threads)?;
     let started = Instant::now();
     let pool = runtime::thread_pool(threads)?;
     output::prepare_dir(&out_dir, args.guards.force)?;
     let store = store::store_dir(&out_dir);
     let resumed = runtime::open_store(&store, scenario, args.resume, args.job.quiet)?;
     let units = job::units(scenario);
-    announce_time(args, scenario, &units, threads)?;
     if let (Some(done), false) = (resumed, args.job.quiet) {
         eprintln!(
             "resuming: {} of {} runs are already finished in {}",
@@ -107,6 +107,7 @@ fn run_shard(args: &RunArgs, scenario: &Scenario, spec: &str, threads: usize) ->
         PathBuf::from("forage-out").join(format!("{}-shard-{}-of-{}", scenario.name, shard.index, shard.count))
     });
     let units = shard::assign(scenario, shard.count).swap_remove(shard.index - 1);
+    announce_time(args, scenario, &units, threads)?;
     output::prepare_dir_owning(&dir, args.guards.force, &|name| store::owns(name) || name == shard::SHARD_FILE)?;
     let info = ShardInfo {
         scenario: scenario.name.clone(),
@@ -121,7 +122,6 @@ fn run_shard(args: &RunArgs, scenario: &Scenario, spec: &str, threads: usize) ->
     // old units.
     runtime::open_store(&dir, scenario, resume, args.job.quiet)?;
     info.write(&dir)?;
-    announce_time(args, scenario, &units, threads)?;
     let pool = runtime::thread_pool(threads)?;
     let label = format!("shard {}/{}", shard.index, shard.count);
     let progress = runtime::progress_bar(units.len() as u64, &label, args.job.quiet);
@@ -139,7 +139,9 @@ fn run_shard(args: &RunArgs, scenario: &Scenario, spec: &str, threads: usize) ->
 fn announce_time(args: &RunArgs, scenario: &Scenario, units: &[job::Unit], threads: usize) -> Result<()> {
     let max_hours = args.guards.max_hours.filter(|_| !args.guards.force);
     let announce = !args.guards.no_estimate && !args.job.quiet;
-    guard::check_and_announce_time(scenario, units, threads, max_hours, announce)?;
+    if let Some(notice) = guard::time_notice(scenario, units, threads, max_hours, announce)? {
+        eprintln!("{notice}");
+    }
     Ok(())
 }
 

@@ -156,33 +156,31 @@ pub fn time_estimate(scenario: &Scenario, units: &[Unit], threads: usize) -> Opt
     Some((job_seconds(scenario, units, threads, rate), rate))
 }
 
-/// Before a job of `units`: measures the rate and prints the estimate to stderr when the job may
-/// take more than a minute (unless `quiet` or `announce` is off), and refuses it above
-/// `max_hours`.
-pub fn check_and_announce_time(
+/// Before a job of `units`: refuses it when its estimated time is above `max_hours`, and
+/// returns the notice to print when it may take more than a minute and `announce` is on.
+pub fn time_notice(
     scenario: &Scenario,
     units: &[Unit],
     threads: usize,
     max_hours: Option<f64>,
     announce: bool,
-) -> Result<(), UsageError> {
+) -> Result<Option<String>, UsageError> {
     if !announce && max_hours.is_none() {
-        return Ok(());
+        return Ok(None);
     }
-    let Some((seconds, rate)) = time_estimate(scenario, units, threads) else { return Ok(()) };
+    let Some((seconds, rate)) = time_estimate(scenario, units, threads) else { return Ok(None) };
     if let Some(max_hours) = max_hours {
         check_time(&scenario.name, seconds, rate, max_hours)?;
     }
-    if announce && seconds > ANNOUNCE_SECONDS {
-        eprintln!(
+    Ok((announce && seconds > ANNOUNCE_SECONDS).then(|| {
+        format!(
             "estimated time: about {} for {} runs of `{}` ({rate:.1e} robot-steps/s per worker, measured now, on {threads} \
              threads); --no-estimate skips this, --max-hours H refuses longer jobs",
             duration_text(seconds),
             units.len(),
             scenario.name
-        );
-    }
-    Ok(())
+        )
+    }))
 }
 
 /// Refuses a job estimated above `max_hours`; the message gives the estimate and the way out.
@@ -237,5 +235,29 @@ mod tests {
         );
         let message = check(&crowd, 2, 1e9, DEFAULT_MAX_MEMORY_GB).unwrap_err().0;
         assert!(message.contains("--max-memory-gb"), "{message}");
+    }
+
+    #[test]
+    fn a_long_job_is_announced_and_refused_above_its_hours_and_a_short_one_is_not() {
+        let big = scenario(
+            "runs = 50\n[world]\narena_area_m2 = 100000\nrobots = 100000\n[[phase]]\nsteps = 1000\nred_fraction = 0.5\n",
+        );
+        let units = forage::experiment::job::units(&big);
+        let notice = time_notice(&big, &units, 2, None, true).unwrap().expect("a job of 5·10⁹ robot-steps is long");
+        assert!(notice.contains("estimated time: about") && notice.contains("--no-estimate"), "{notice}");
+        let refused = time_notice(&big, &units, 2, Some(0.01), true).unwrap_err().0;
+        assert!(refused.contains("--max-hours 0.01") && refused.contains("--force"), "{refused}");
+        assert_eq!(time_notice(&big, &units, 2, None, false).unwrap(), None, "--no-estimate");
+
+        let fig3 = forage::experiment::builtin::load("fig3").unwrap().unwrap();
+        let units = forage::experiment::job::units(&fig3);
+        assert_eq!(time_notice(&fig3, &units, 2, Some(1.0), true).unwrap(), None, "fig3 takes seconds");
+    }
+
+    #[test]
+    fn durations_read_as_people_read_them() {
+        assert_eq!(duration_text(42.0), "42 s");
+        assert_eq!(duration_text(600.0), "10 min");
+        assert_eq!(duration_text(7200.0), "2.0 h");
     }
 }

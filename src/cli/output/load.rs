@@ -15,6 +15,7 @@ use crate::cli::UsageError;
 /// Every measure is read back by its column name, so the results are those the job wrote and
 /// its summary can be recomputed from them, bit for bit.
 pub fn load_job(dir: &Path) -> Result<(Scenario, Vec<Vec<RunResult>>)> {
+    super::expect_folder(dir, "plot")?;
     if !dir.join(SUMMARY_FILE).is_file() {
         return Err(UsageError(format!(
             "{} holds no finished job (no {SUMMARY_FILE}); run `forage run` with `--out {}` first",

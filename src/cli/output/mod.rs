@@ -90,6 +90,20 @@ pub fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
     prepare_dir_owning(dir, force, &|_| false)
 }
 
+/// Refuses a path to a file where a command takes an output folder, naming the folder meant:
+/// `forage plot out/fig3/summary.json` means `forage plot out/fig3`.
+pub fn expect_folder(dir: &Path, command: &str) -> Result<(), UsageError> {
+    if dir.is_file() {
+        let folder = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        return Err(UsageError(format!(
+            "{} is a file; `forage {command}` takes the output folder that holds it: `forage {command} {}`",
+            dir.display(),
+            folder.display()
+        )));
+    }
+    Ok(())
+}
+
 /// The names the manifest of `dir` lists (none when it has no manifest).
 pub fn read_manifest(dir: &Path) -> Vec<String> {
     let Ok(text) = fs::read_to_string(dir.join(MANIFEST_FILE)) else { return Vec::new() };

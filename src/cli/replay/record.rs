@@ -268,6 +268,7 @@ pub struct Decoded {
 impl RecordingFile {
     /// Reads `dir/recording.json`; a missing or foreign file is a usage error.
     pub fn read(dir: &Path) -> Result<RecordingFile> {
+        crate::cli::output::expect_folder(dir, "view")?;
         let path = dir.join(RECORDING_FILE);
         if !path.is_file() {
             return Err(UsageError(format!(

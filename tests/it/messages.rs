@@ -39,3 +39,12 @@ fn a_job_estimated_above_max_hours_is_refused_before_it_starts() {
     assert!(!tmp.path().join("big").exists(), "nothing is written for a refused job");
     check_error(&forage(tmp.path(), &["run", "--max-hours", "0"]), 2, &["hours above 0"]);
 }
+
+#[test]
+fn a_run_too_large_for_a_recording_is_refused_before_it_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "long.toml", "[[phase]]\nsteps = 10\nred_fraction = 0.3\n[[variant]]\nhistory_length = 70000\n");
+    let run = forage(tmp.path(), &["run", "long.toml", "--out", "o", "--record"]);
+    check_error(&run, 2, &["--record", "history_length = 70000", "at most 65535"]);
+    assert!(!tmp.path().join("o/summary.json").exists());
+}

@@ -118,7 +118,7 @@ impl<'de> Deserialize<'de> for Measures {
 /// run) or `VARIANT:RUN` (runs count from 0).
 pub fn parse_target(scenario: &Scenario, text: &str) -> Result<Unit, UsageError> {
     if text.is_empty() {
-        return Ok(Unit { variant_idx: 0, run_idx: 0 });
+        return recordable(scenario, text, Unit { variant_idx: 0, run_idx: 0 });
     }
     let find = |name: &str| scenario.variants.iter().position(|v| v.name == name);
     // A variant name may itself hold a colon; a whole-name match wins.
@@ -141,7 +141,29 @@ pub fn parse_target(scenario: &Scenario, text: &str) -> Result<Unit, UsageError>
             scenario.runs - 1
         )));
     }
-    Ok(Unit { variant_idx, run_idx })
+    recordable(scenario, text, Unit { variant_idx, run_idx })
+}
+
+/// `unit` if its run fits a recording's binary streams, or the limit it exceeds.
+fn recordable(scenario: &Scenario, text: &str, unit: Unit) -> Result<Unit, UsageError> {
+    let variant = &scenario.variants[unit.variant_idx];
+    // The binary streams store steps and robot and puck indices as u32, history lengths as u16.
+    let limits = [
+        (variant.total_steps(), u64::from(u32::MAX), "steps"),
+        (variant.world.robots as u64, u64::from(u32::MAX), "robots"),
+        (variant.world.pucks as u64, u64::from(u32::MAX), "pucks"),
+        (variant.history_length as u64, u64::from(u16::MAX), "history_length"),
+    ];
+    for (value, max, what) in limits {
+        if value > max {
+            return Err(UsageError(format!(
+                "{}: variant `{}` has {what} = {value}, more than a recording holds (at most {max})",
+                if text.is_empty() { String::from("--record") } else { format!("--record {text}") },
+                variant.name
+            )));
+        }
+    }
+    Ok(unit)
 }
 
 fn unknown_variant(scenario: &Scenario, name: &str) -> UsageError {

@@ -2,13 +2,15 @@
 //! the demand: per-robot specialisation (fig4), the share over time (fig5), the stochastic
 //! optimum with global knowledge (fig6), and camera width and puck density (fig14).
 
+use super::numbers::{err, err_vs, factor_margin, pm, pm_p, share_error_stat, vs_each};
 use super::{
-    Checks, MATCH, Missing, Outcome, TENS_OF_TIMES, at_least, check, foraged, mean_share_curve, pm, response,
-    share_error, switches, variant,
+    Checks, MATCH, Missing, Outcome, TENS_OF_TIMES, at_least, check, foraged, mean_share_curve, response, share_error,
+    switches, variant,
 };
 use crate::experiment::summary::Stat;
 
-/// The share of a robot's pucks that were red, averaged over runs.
+/// The share of a robot's pucks that were red, pooled over runs (its red pucks in all runs ÷
+/// all its pucks in all runs).
 fn robot_red_share(o: &Outcome<'_>, variant_idx: usize, robot_idx: usize) -> f64 {
     let runs = &o.results[variant_idx];
     let (red, total) = runs.iter().fold((0u64, 0u64), |(r, t), run| {
@@ -31,7 +33,7 @@ pub(super) fn fig4(o: &Outcome<'_>) -> Checks {
         checks.push(check(
             low >= 0.9 && high <= 0.1,
             format!(
-                "{name}: robots 0–1 (lowest θ_red) forage {:.0} % red, robots {}–{} (highest) {:.0} % red (want ≥ 90 % and ≤ 10 %)",
+                "{name}: robots 0–1 (lowest θ_red) forage {:.0} % red, robots {}–{} (highest) {:.0} % red, pooled over runs (want ≥ 90 % and ≤ 10 %)",
                 100.0 * low,
                 n - 2,
                 n - 1,
@@ -49,7 +51,7 @@ pub(super) fn fig4(o: &Outcome<'_>) -> Checks {
     checks.push(check(
         spread < 0.1 && spread < h1_spread / 3.0,
         format!(
-            "Ratio robots alike: sd over robots of the red share foraged {spread:.3} (History1 {h1_spread:.3}; want < 0.1 and under a third of History1's)"
+            "Ratio robots alike: sd over robots of each robot's red share foraged (pooled over runs) {spread:.3} (History1 {h1_spread:.3}; want < 0.1 and under a third of History1's)"
         ),
     ));
     Ok(checks)
@@ -96,71 +98,80 @@ pub(super) fn fig5(o: &Outcome<'_>) -> Checks {
         check(
             share_error(h1) < MATCH && share_error(h2) < MATCH,
             format!(
-                "History1 and History2 match the puck share: mean error {:.3} and {:.3} (want < {MATCH})",
-                share_error(h1),
-                share_error(h2)
+                "History1 and History2 match the puck share: share error {} and {} (want < {MATCH})",
+                err(share_error_stat(o, i1, share_error(h1))),
+                err(share_error_stat(o, i2, share_error(h2)))
             ),
         ),
         check(
             t1 < t2,
-            format!("History1 converges faster: {t1:.0} vs {t2:.0} steps to come within {MATCH} of a new demand"),
+            format!(
+                "History1 converges faster: {t1:.0} vs {t2:.0} steps (History2) to come within {MATCH} of a new demand, of the mean curve over runs"
+            ),
         ),
         check(
             over1 > over2,
-            format!("History1 overshoots more: {over1:.3} vs {over2:.3} (largest excursion past the target)"),
+            format!(
+                "History1 overshoots more: {over1:.3} vs {over2:.3} (History2), the largest excursion past the new target, of the mean curve over runs"
+            ),
         ),
         check(
             ratio_react < h1_react && ratio_react < h2_react,
             format!(
-                "Ratio reacts fastest: half way to a new demand in {ratio_react:.0} steps vs History1 {h1_react:.0}, History2 {h2_react:.0}"
+                "Ratio reacts fastest: half way to a new demand in {ratio_react:.0} steps vs History1 {h1_react:.0}, History2 {h2_react:.0}, of the mean curve over runs"
             ),
         ),
         check(
             over_ratio > over1 && over_ratio > over2,
-            format!("Ratio overshoots most: {over_ratio:.3} vs History1 {over1:.3}, History2 {over2:.3}"),
+            format!(
+                "Ratio overshoots most: {over_ratio:.3} vs History1 {over1:.3}, History2 {over2:.3}, of the mean curve over runs"
+            ),
         ),
         check(
             minor_over,
             format!(
-                "Ratio over-allocates the minor colour: red share {} at red pucks {}",
-                ratio.phases.iter().map(|p| format!("{:.2}", p.red_robot_fraction.mean)).collect::<Vec<_>>().join("/"),
-                ratio.phases.iter().map(|p| format!("{:.2}", p.red_puck_fraction.mean)).collect::<Vec<_>>().join("/")
+                "Ratio over-allocates the minor colour: red-robot share {} at red puck shares {} (want above the puck share by more than 0.02 where it is below 0.45, below it by more than 0.02 where it is above 0.55)",
+                ratio.phases.iter().map(|p| pm_p(p.red_robot_fraction, 2)).collect::<Vec<_>>().join(" / "),
+                ratio.phases.iter().map(|p| pm_p(p.red_puck_fraction, 2)).collect::<Vec<_>>().join(" / ")
             ),
         ),
     ])
 }
 
 pub(super) fn fig6(o: &Outcome<'_>) -> Checks {
-    let (_, h1) = variant(o, "History1")?;
-    let (_, h2) = variant(o, "History2")?;
-    let (_, st) = variant(o, "Stochastic")?;
+    let (i1, h1) = variant(o, "History1")?;
+    let (i2, h2) = variant(o, "History2")?;
+    let (is, st) = variant(o, "Stochastic")?;
+    let error = |idx: usize, v| share_error_stat(o, idx, share_error(v));
     Ok(vec![
         check(
             share_error(st) < share_error(h1) && share_error(st) < share_error(h2),
             format!(
-                "most accurate share: error {:.3} vs History1 {:.3}, History2 {:.3}",
-                share_error(st),
-                share_error(h1),
-                share_error(h2)
+                "most accurate share: share error {} vs History1 {}, History2 {}",
+                err(error(is, st)),
+                err(error(i1, h1)),
+                err(error(i2, h2))
             ),
         ),
         check(
             st.total.foraged_red.mean > h1.total.foraged_red.mean
                 && st.total.foraged_red.mean > h2.total.foraged_red.mean,
             format!(
-                "more red foraged: {} vs History1 {}, History2 {}",
-                pm(st.total.foraged_red),
-                pm(h1.total.foraged_red),
-                pm(h2.total.foraged_red)
+                "more red foraged: {}",
+                vs_each(
+                    st.total.foraged_red,
+                    &[("History1", h1.total.foraged_red), ("History2", h2.total.foraged_red)],
+                    1
+                )
             ),
         ),
         check(
             at_least(switches(st), switches(h2), TENS_OF_TIMES),
             format!(
-                "tens of times the switches (≥ {TENS_OF_TIMES}× History2): {} vs {} ({:.0}×)",
+                "tens of times the switches (≥ {TENS_OF_TIMES}× History2): {} vs {} ({})",
                 pm(switches(st)),
                 pm(switches(h2)),
-                switches(st).mean / switches(h2).mean
+                factor_margin("Stochastic", switches(st), "History2", switches(h2), TENS_OF_TIMES)
             ),
         ),
     ])
@@ -177,18 +188,21 @@ pub(super) fn fig14(o: &Outcome<'_>) -> Checks {
         let foraged_share = wide.total.foraged_red.mean / foraged(wide).max(1e-9);
         checks.push(check(
             (share - 0.3).abs() < MATCH && foraged_share < 0.3,
-            format!("{base} (±30°): robot share {share:.3} ≈ 0.3, foraged red share {foraged_share:.3} < 0.3 (square law 0.155)"),
+            format!(
+                "{base} (±30°): robot share {} ≈ 0.3 (want within {MATCH}), foraged red share {foraged_share:.3} < 0.3 (mean red pucks ÷ mean pucks; square law 0.155)",
+                pm_p(wide.phases[0].red_robot_fraction, 3)
+            ),
         ));
         let settle = |idx: usize| {
             let curve = mean_share_curve(o, idx);
             curve.iter().position(|&s| (s - 0.3).abs() < MATCH).unwrap_or(curve.len())
         };
+        let error = |idx: usize, v| share_error_stat(o, idx, share_error(v));
         checks.push(check(
             share_error(narrow) > share_error(wide) && settle(i_narrow) > settle(i_wide),
             format!(
-                "{base}: the narrow camera is less accurate (error {:.3} vs {:.3}) and slower ({} vs {} steps to within {MATCH})",
-                share_error(narrow),
-                share_error(wide),
+                "{base}: the narrow camera is less accurate, share error {}, and slower, {} vs {} steps until the mean curve over runs first comes within {MATCH} of 0.3",
+                err_vs(error(i_narrow, narrow), error(i_wide, wide)),
                 settle(i_narrow),
                 settle(i_wide)
             ),
@@ -196,9 +210,8 @@ pub(super) fn fig14(o: &Outcome<'_>) -> Checks {
         checks.push(check(
             share_error(dense) < share_error(narrow),
             format!(
-                "{base}: triple density restores accuracy: error {:.3} vs {:.3} with the narrow camera alone ({} steps to settle)",
-                share_error(dense),
-                share_error(narrow),
+                "{base}: triple density restores accuracy: share error with 150 pucks vs the narrow camera alone {}; {} steps to settle, of the mean curve",
+                err_vs(error(i_dense, dense), error(i_narrow, narrow)),
                 settle(i_dense)
             ),
         ));

@@ -7,8 +7,12 @@
 //! tuned to make a claim pass.
 
 mod allocation;
+mod numbers;
 mod robustness;
+mod rules;
 mod switching;
+
+pub use rules::rules;
 
 use crate::experiment::summary::{Stat, Summary, VariantSummary};
 use crate::model::measure::RunResult;
@@ -20,6 +24,9 @@ pub const FAR_MORE: f64 = 5.0;
 pub const TENS_OF_TIMES: f64 = 10.0;
 /// A red-robot share "matches" the puck share within this distance.
 pub const MATCH: f64 = 0.05;
+/// The paper averages 20 independent runs per experiment (§4); with fewer, a verdict that rests
+/// on a difference of a few standard errors may come out the other way.
+pub const PAPER_RUNS: u64 = 20;
 
 /// A finished experiment: its scenario, summary and per-run results.
 #[derive(Clone, Copy)]
@@ -237,10 +244,6 @@ fn variant<'a>(o: &'a Outcome<'_>, name: &str) -> Result<(usize, &'a VariantSumm
         .ok_or_else(|| Missing::Variant(name.to_string()))
 }
 
-fn pm(s: Stat) -> String {
-    format!("{:.1} ± {:.1}", s.mean, s.sd)
-}
-
 /// Mean over phases of |red-robot share − red puck share| (each phase's second half).
 pub fn share_error(v: &VariantSummary) -> f64 {
     v.phases.iter().map(|p| (p.red_robot_fraction.mean - p.red_puck_fraction.mean).abs()).sum::<f64>()
@@ -394,6 +397,28 @@ mod tests {
             assert_eq!(err, ClaimError::Incomplete { experiment: id.to_string(), missing }, "{id}");
             let message = err.to_string();
             assert!(message.contains(id) && message.contains(renamed), "{message}");
+        }
+    }
+
+    /// The per-run shares behind the share error's standard error are the summary's: their mean
+    /// over runs is each phase's mean share, so the jackknife measures the spread of the very
+    /// number the checks compare.
+    #[test]
+    fn the_per_run_shares_average_to_the_summary() {
+        let f = tiny("fig3");
+        let o = f.outcome();
+        for (idx, v) in f.summary.variants.iter().enumerate() {
+            let shares = numbers::run_shares(&o, idx);
+            for (k, phase) in v.phases.iter().enumerate() {
+                let n = shares.len() as f64;
+                let robot = shares.iter().map(|run| run[k].0).sum::<f64>() / n;
+                let puck = shares.iter().map(|run| run[k].1).sum::<f64>() / n;
+                assert!((robot - phase.red_robot_fraction.mean).abs() < 1e-12, "{} phase {k}", v.name);
+                assert!((puck - phase.red_puck_fraction.mean).abs() < 1e-12, "{} phase {k}", v.name);
+            }
+            let e = numbers::share_error_stat(&o, idx, share_error(v));
+            assert_eq!(e.mean, share_error(v));
+            assert!(e.se >= 0.0 && e.se.is_finite());
         }
     }
 

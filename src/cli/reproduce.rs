@@ -504,7 +504,7 @@ mod tests {
         let full = header(&provenance("forage reproduce fig9"), &rows(20));
         assert!(!full.contains("Warning"), "{full}");
         for text in [&few, &full] {
-            assert!(!text.contains("SPEC"), "{text}");
+            assert!(text.contains("docs/model.md, \"Choices the paper leaves open\""), "{text}");
             assert!(text.contains("far more") && text.contains("at least 5×") && text.contains("within 0.05"));
         }
     }

@@ -86,16 +86,13 @@ pub fn rules(id: &str) -> Option<String> {
 mod tests {
     use super::*;
 
-    /// Every experiment whose checks need a rule has one, and the texts name no document outside
-    /// the repository.
+    /// Every experiment whose checks need a rule has one, and fig11's says which factor it
+    /// compares.
     #[test]
     fn the_rules_are_stated() {
         for id in ["fig5", "fig8", "fig11", "fig14", "switch-cost"] {
             assert!(rules(id).is_some(), "{id} has no rule");
         }
         assert!(rules("fig11").unwrap().contains("shortest ÷ switches at the longest"));
-        for e in super::super::EXPERIMENTS {
-            assert!(!rules(e.id).unwrap_or_default().contains("SPEC"), "{}", e.id);
-        }
     }
 }

@@ -221,7 +221,7 @@ fn report(done: &[Done]) -> Result<String, ClaimError> {
         if d.id == "fig4" {
             figure(&mut out, &d.id, "fig-robots", "per-robot foraging and switches");
         }
-        if d.scenario.sweep.is_some() {
+        if d.scenario.sweeps.len() == 1 {
             figure(&mut out, &d.id, "fig-sweep", "measures against the swept value");
         }
     }

@@ -16,12 +16,7 @@ pub fn load(name_or_path: &str) -> Result<Scenario> {
     let path = Path::new(name_or_path);
     let looks_like_path = name_or_path.ends_with(".toml") || name_or_path.contains(['/', '\\']) || path.exists();
     if !looks_like_path {
-        let names: Vec<&str> = builtin::names().collect();
-        return Err(UsageError(format!(
-            "no built-in scenario is named `{name_or_path}`; the built-ins are: {} (or give a path to a .toml file)",
-            names.join(", ")
-        ))
-        .into());
+        return Err(UsageError(unknown_builtin(name_or_path)).into());
     }
     if path.is_dir() {
         return Err(UsageError(format!("{name_or_path} is a directory; expected a scenario .toml file")).into());
@@ -43,6 +38,26 @@ pub fn load(name_or_path: &str) -> Result<Scenario> {
         ))
     })?;
     Ok(config::parse(&text, name_or_path)?)
+}
+
+/// Why `name` names no scenario, with what it most likely meant: the file `NAME.toml` in the
+/// current folder when there is one, else the nearest built-in.
+fn unknown_builtin(name: &str) -> String {
+    let names: Vec<&str> = builtin::names().collect();
+    let file = format!("{name}.toml");
+    let near = config::nearest(name, &names);
+    let hint = if Path::new(&file).is_file() {
+        format!("did you mean the file `{file}`? The")
+    } else if !near.is_empty() {
+        let quoted: Vec<String> = near.iter().map(|n| format!("`{n}`")).collect();
+        format!("did you mean {}? The", quoted.join(" or "))
+    } else {
+        "the".to_string()
+    };
+    format!(
+        "no built-in scenario is named `{name}`; {hint} built-ins are: {} (or give a path to a .toml file)",
+        names.join(", ")
+    )
 }
 
 /// The resolved TOML of a scenario under a comment that says what it is.

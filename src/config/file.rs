@@ -24,6 +24,8 @@ pub struct ScenarioFile {
     #[serde(default, deserialize_with = "whole", skip_serializing_if = "Option::is_none")]
     pub runs: Option<i64>,
     #[serde(default, deserialize_with = "whole", skip_serializing_if = "Option::is_none")]
+    pub first_run: Option<i64>,
+    #[serde(default, deserialize_with = "whole", skip_serializing_if = "Option::is_none")]
     pub seed: Option<i64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub world: Option<WorldFile>,
@@ -33,13 +35,48 @@ pub struct ScenarioFile {
     pub energy: Option<EnergyFile>,
     #[serde(rename = "phase", skip_serializing_if = "Option::is_none")]
     pub phases: Option<Vec<PhaseFile>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub sweep: Option<SweepFile>,
+    #[serde(rename = "sweep", skip_serializing_if = "Option::is_none")]
+    pub sweeps: Option<SweepsFile>,
     #[serde(rename = "variant", skip_serializing_if = "Option::is_none")]
     pub variants: Option<Vec<VariantFile>>,
 }
 
-/// `[sweep]`: one variant key over a list of values, crossed with every variant.
+/// The sweeps as the file writes them: one `[sweep]` table, or `[[sweep]]` tables that make a
+/// grid. Both forms are kept so that a file is written back in the form it was read in.
+#[derive(Clone, Debug, Serialize)]
+#[serde(untagged)]
+pub enum SweepsFile {
+    One(SweepFile),
+    Many(Vec<SweepFile>),
+}
+
+// By hand, because an untagged enum's reader would replace every error inside a sweep table
+// with "did not match any variant".
+impl<'de> Deserialize<'de> for SweepsFile {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<SweepsFile, D::Error> {
+        deserializer.deserialize_any(SweepsVisitor)
+    }
+}
+
+struct SweepsVisitor;
+
+impl<'de> Visitor<'de> for SweepsVisitor {
+    type Value = SweepsFile;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a table of sweep keys ([sweep]) or a list of them ([[sweep]])")
+    }
+
+    fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<SweepsFile, A::Error> {
+        SweepFile::deserialize(de::value::MapAccessDeserializer::new(map)).map(SweepsFile::One)
+    }
+
+    fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<SweepsFile, A::Error> {
+        Vec::<SweepFile>::deserialize(de::value::SeqAccessDeserializer::new(seq)).map(SweepsFile::Many)
+    }
+}
+
+/// One sweep: a variant key over a list of values, crossed with every variant that has the key.
 #[derive(Clone, Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, expecting = "a table of sweep keys ([sweep])")]
 pub struct SweepFile {
@@ -173,6 +210,29 @@ pub const POLICIES: [PolicySpec; 5] = [
     PolicySpec::Stochastic,
     PolicySpec::Fixed,
 ];
+
+/// The policies that have a variant key, and how messages name them.
+#[derive(Clone, Copy)]
+pub(super) struct PolicyKey {
+    pub(super) has: fn(&PolicySpec) -> bool,
+    pub(super) names: &'static str,
+}
+
+/// The policies that have variant key `key`; `None` when every policy has it. A variant may
+/// not set a key its policy lacks (but `history_length`, which every policy has always
+/// accepted and only these use), and a sweep over the key leaves such a variant out.
+pub(super) fn policies_with(key: &str) -> Option<PolicyKey> {
+    let (has, names): (fn(&PolicySpec) -> bool, _) = match key {
+        "history_length" => {
+            (|p| !matches!(p, PolicySpec::Stochastic | PolicySpec::Fixed), "policies history1, history2 and ratio")
+        }
+        "thresholds" | "weights" => (PolicySpec::uses_thresholds, "policies history1 and history2"),
+        "estimate_weights" => (|p| matches!(p, PolicySpec::History2 { .. }), "policy history2"),
+        "ratio_switch" | "ratio_history" => (|p| matches!(p, PolicySpec::Ratio { .. }), "policy ratio"),
+        _ => return None,
+    };
+    Some(PolicyKey { has, names })
+}
 
 /// The policy names, kept for the life of the program because serde's errors want them so.
 static POLICY_NAMES: LazyLock<Vec<&'static str>> = LazyLock::new(|| POLICIES.iter().map(PolicySpec::key).collect());

@@ -13,7 +13,8 @@ pub struct ScenarioError {
     /// 1-based line and column, where the problem has a place in the file.
     pub line: Option<usize>,
     pub column: Option<usize>,
-    /// The dotted key, e.g. `variant[2].history_length`.
+    /// The dotted key, indices counting from 0, e.g. `variant[0].history_length` for the
+    /// first `[[variant]]`.
     pub key: Option<String>,
     pub message: String,
 }
@@ -46,6 +47,8 @@ impl std::error::Error for ScenarioError {}
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub(super) enum Seg {
     Key(&'static str),
+    /// A key known only from the file's own text (a sweep's key, which names a variant key).
+    Named(String),
     Index(usize),
 }
 
@@ -58,13 +61,15 @@ pub(super) fn with(prefix: &[Seg], key: &'static str) -> Path {
     path
 }
 
-/// The dotted form users read, with 1-based indices: `variant[2].world.robots`.
+/// The dotted form users read: `variant[1].world.robots` for the second `[[variant]]`'s.
+/// Indices count from 0 in every message, as runs and robots do in the outputs.
 pub(super) fn path_string(path: &[Seg]) -> String {
     let mut out = String::new();
     for seg in path {
         match seg {
             Seg::Key(k) => push_key(&mut out, k),
-            Seg::Index(i) => out.push_str(&format!("[{}]", i + 1)),
+            Seg::Named(k) => push_key(&mut out, k),
+            Seg::Index(i) => out.push_str(&format!("[{i}]")),
         }
     }
     out
@@ -78,7 +83,7 @@ pub(super) fn serde_path_string(path: &serde_path_to_error::Path) -> Option<Stri
     for seg in path {
         match seg {
             Segment::Map { key } => push_key(&mut out, key),
-            Segment::Seq { index } => out.push_str(&format!("[{}]", index + 1)),
+            Segment::Seq { index } => out.push_str(&format!("[{index}]")),
             // The file's enums are bare strings, and a key that is not a string cannot occur in
             // TOML: neither adds a step the user would recognise.
             Segment::Enum { .. } | Segment::Unknown => {}
@@ -112,7 +117,11 @@ pub(super) fn span_start(doc: &DeTable<'_>, path: &[Seg]) -> Option<usize> {
     let mut table = doc;
     let mut segs = path.iter();
     while let Some(seg) = segs.next() {
-        let Seg::Key(name) = seg else { return found };
+        let name = match seg {
+            Seg::Key(name) => *name,
+            Seg::Named(name) => name.as_str(),
+            Seg::Index(_) => return found,
+        };
         let Some((key, value)) = table.iter().find(|(k, _)| k.get_ref() == name) else { return found };
         found = Some(key.span().start);
         match value.get_ref() {

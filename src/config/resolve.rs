@@ -7,9 +7,9 @@ use super::defaults::{
     MAX_ROBOTS, MAX_RUNS, MAX_TOTAL_STEPS, default_energy, default_phases, default_robot, default_variants,
     default_world,
 };
-use super::file::{EnergyFile, PhaseFile, RobotFile, ScenarioFile, VariantFile, WorldFile};
+use super::file::{EnergyFile, PhaseFile, RobotFile, ScenarioFile, VariantFile, WorldFile, policies_with};
 use super::locate::{Path, Problem, Seg, problem, with};
-use super::sweep::{expand_sweep, resolve_sweep};
+use super::sweep::{expand, resolve_sweeps};
 use crate::model::scenario::{
     EnergyParams, Phase, PolicySpec, RobotParams, Scenario, ThresholdScheme, Variant, WorldParams,
 };
@@ -24,6 +24,18 @@ pub(super) fn resolve(file: &ScenarioFile, origin: &str) -> Result<Scenario, Pro
         None => default_name(origin),
     };
     let runs = int_in(file.runs, 20, 1, MAX_RUNS, vec![Seg::Key("runs")], "a whole number of runs")? as u64;
+    let first_run = int_in(file.first_run, 0, 0, i64::MAX, vec![Seg::Key("first_run")], "a run index")?;
+    if first_run.checked_add(runs as i64).is_none() {
+        return Err(problem(
+            vec![Seg::Key("first_run")],
+            format!(
+                "`first_run` + `runs` is {}, beyond the largest run index {}; expected a smaller first run",
+                i128::from(first_run) + i128::from(runs),
+                i64::MAX
+            ),
+        ));
+    }
+    let first_run = first_run as u64;
     let seed = int_in(file.seed, 1, 0, i64::MAX, vec![Seg::Key("seed")], "a seed")? as u64;
 
     let mut world = default_world();
@@ -39,7 +51,7 @@ pub(super) fn resolve(file: &ScenarioFile, origin: &str) -> Result<Scenario, Pro
         Some(phases) => phases.clone(),
     };
     let phases = resolve_phases(&phase_files, &[Seg::Key("phase")])?;
-    let sweep = file.sweep.as_ref().map(resolve_sweep).transpose()?;
+    let axes = resolve_sweeps(file.sweeps.as_ref())?;
 
     let variant_files = match &file.variants {
         None => default_variants(),
@@ -53,13 +65,17 @@ pub(super) fn resolve(file: &ScenarioFile, origin: &str) -> Result<Scenario, Pro
         phases: &phases,
         world_file: file.world.as_ref(),
     };
+    let bases: Vec<Variant> = variant_files
+        .iter()
+        .enumerate()
+        .map(|(idx, vf)| resolve_variant(vf, idx, &context))
+        .collect::<Result<_, _>>()?;
+    if let Some(unused) = axes.iter().find(|a| !bases.iter().any(|b| a.applies_to(&b.policy))) {
+        return Err(unused.applies_to_none());
+    }
     let mut variants: Vec<Variant> = Vec::with_capacity(variant_files.len());
-    for (idx, vf) in variant_files.iter().enumerate() {
-        let base = resolve_variant(vf, idx, &context)?;
-        let expanded = match &sweep {
-            None => vec![base],
-            Some(sweep) => expand_sweep(sweep, vf, &base, &phase_files, |swept| resolve_variant(swept, idx, &context))?,
-        };
+    for (idx, (vf, base)) in variant_files.iter().zip(bases).enumerate() {
+        let expanded = expand(&axes, vf, idx, base, &phase_files, |swept| resolve_variant(swept, idx, &context))?;
         for variant in expanded {
             if variants.iter().any(|v| v.name == variant.name) {
                 return Err(problem(
@@ -74,12 +90,13 @@ pub(super) fn resolve(file: &ScenarioFile, origin: &str) -> Result<Scenario, Pro
         name,
         description: file.description.clone().unwrap_or_default(),
         runs,
+        first_run,
         seed,
         world,
         robot,
         energy,
         phases,
-        sweep,
+        sweeps: axes.into_iter().map(|a| a.sweep).collect(),
         variants,
     })
 }
@@ -109,7 +126,6 @@ fn resolve_phases(files: &[PhaseFile], prefix: &[Seg]) -> Result<Vec<Phase>, Pro
     Ok(phases)
 }
 
-/// Checks a `[sweep]` table: a key of the right shape, a non-empty list of distinct scalars.
 fn default_name(origin: &str) -> String {
     let base = origin.rsplit(['/', '\\']).next().unwrap_or(origin);
     let stem = base.strip_suffix(".toml").unwrap_or(base);
@@ -347,24 +363,18 @@ fn resolve_variant(file: &VariantFile, idx: usize, context: &VariantContext<'_>)
     // The named policy carries its default parameters; the variant's keys replace them.
     let named = file.policy.unwrap_or(DEFAULT_POLICY);
     let key = |k| with(&base, k);
-    let reject_unless = |present: bool, applies: bool, name: &'static str, for_what: &str| {
-        if present && !applies {
-            Err(problem(
-                key(name),
-                format!("`{name}` applies only to {for_what}; this variant's policy is \"{}\"", named.key()),
-            ))
-        } else {
-            Ok(())
-        }
+    let reject_unless = |present: bool, name: &'static str| match policies_with(name) {
+        Some(policies) if present && !(policies.has)(&named) => Err(problem(
+            key(name),
+            format!("`{name}` applies only to {}; this variant's policy is \"{}\"", policies.names, named.key()),
+        )),
+        _ => Ok(()),
     };
-    let threshold_policy = named.uses_thresholds();
-    let history2 = matches!(named, PolicySpec::History2 { .. });
-    let ratio = matches!(named, PolicySpec::Ratio { .. });
-    reject_unless(file.thresholds.is_some(), threshold_policy, "thresholds", "policies history1 and history2")?;
-    reject_unless(file.weights.is_some(), threshold_policy, "weights", "policies history1 and history2")?;
-    reject_unless(file.estimate_weights.is_some(), history2, "estimate_weights", "policy history2")?;
-    reject_unless(file.ratio_switch.is_some(), ratio, "ratio_switch", "policy ratio")?;
-    reject_unless(file.ratio_history.is_some(), ratio, "ratio_history", "policy ratio")?;
+    reject_unless(file.thresholds.is_some(), "thresholds")?;
+    reject_unless(file.weights.is_some(), "weights")?;
+    reject_unless(file.estimate_weights.is_some(), "estimate_weights")?;
+    reject_unless(file.ratio_switch.is_some(), "ratio_switch")?;
+    reject_unless(file.ratio_history.is_some(), "ratio_history")?;
 
     let policy = match named {
         PolicySpec::History1 { weights } => PolicySpec::History1 { weights: file.weights.unwrap_or(weights) },

@@ -4,9 +4,9 @@
 
 use serde::Serialize;
 
-use super::file::{EnergyFile, PhaseFile, RobotFile, ScenarioFile, SweepFile, VariantFile, WorldFile};
+use super::file::{EnergyFile, PhaseFile, RobotFile, ScenarioFile, SweepFile, SweepsFile, VariantFile, WorldFile};
 use super::sweep::sweep_value_to_toml;
-use crate::model::scenario::{PolicySpec, Scenario, Variant};
+use crate::model::scenario::{PolicySpec, Scenario, Sweep, Variant};
 
 /// Keeps only the keys of `full` that `overridden` lists under `table`.
 fn only_overridden<T: Serialize + serde::de::DeserializeOwned>(
@@ -47,7 +47,41 @@ fn variant_file(v: &Variant) -> VariantFile {
     f
 }
 
-/// The fully resolved scenario as a file. A swept scenario is written as its base variants and its `[sweep]`.
+/// `file` without the keys that sweeps set (`history_length`, `robot.X`, `phase.X` for its
+/// whole schedule, …): a base variant leaves them to its sweeps, as the file that made it did.
+fn without_swept_keys(file: VariantFile, keys: &[&str]) -> VariantFile {
+    let Ok(mut table) = toml::Table::try_from(&file) else { return file };
+    for key in keys {
+        match key.split_once('.') {
+            None => {
+                table.remove(*key);
+            }
+            Some(("phase", _)) => {
+                table.remove("phase");
+            }
+            Some((section, field)) => {
+                if let Some(toml::Value::Table(inner)) = table.get_mut(section) {
+                    inner.remove(field);
+                    if inner.is_empty() {
+                        table.remove(section);
+                    }
+                }
+            }
+        }
+    }
+    table.try_into().unwrap_or(file)
+}
+
+fn sweep_file(sweep: &Sweep) -> SweepFile {
+    SweepFile {
+        key: Some(sweep.key.clone()),
+        label: Some(sweep.label.clone()),
+        values: Some(sweep.values.iter().map(sweep_value_to_toml).collect()),
+    }
+}
+
+/// The fully resolved scenario as a file. A swept scenario is written as its base variants,
+/// without the keys its sweeps set, and its sweeps: one as `[sweep]`, several as `[[sweep]]`.
 pub fn to_toml(scenario: &Scenario) -> String {
     let mut variants = Vec::new();
     for (idx, v) in scenario.variants.iter().enumerate() {
@@ -59,29 +93,33 @@ pub fn to_toml(scenario: &Scenario) -> String {
             continue;
         }
         let mut f = variant_file(v);
-        if let Some(point) = &v.sweep {
-            // The swept key keeps this value in the file; the sweep replaces it in every copy.
-            f.name = Some(point.base.clone());
-        }
         if v.phases != scenario.phases {
             f.phases = Some(v.phases.iter().map(PhaseFile::from).collect());
         }
+        if let Some(point) = &v.sweep {
+            f.name = Some(point.base.clone());
+            let keys: Vec<&str> = point.coords.iter().map(|c| scenario.sweeps[c.sweep].key.as_str()).collect();
+            f = without_swept_keys(f, &keys);
+        }
         variants.push(f);
     }
+    let sweeps = match scenario.sweeps.as_slice() {
+        [] => None,
+        [one] => Some(SweepsFile::One(sweep_file(one))),
+        many => Some(SweepsFile::Many(many.iter().map(sweep_file).collect())),
+    };
     let file = ScenarioFile {
         name: Some(scenario.name.clone()),
         description: Some(scenario.description.clone()),
         runs: Some(scenario.runs as i64),
+        // Written only when set, so that the files (and hashes) of jobs from run 0 stay as they were.
+        first_run: (scenario.first_run != 0).then_some(scenario.first_run as i64),
         seed: Some(scenario.seed as i64),
         world: Some((&scenario.world).into()),
         robot: Some((&scenario.robot).into()),
         energy: Some((&scenario.energy).into()),
         phases: Some(scenario.phases.iter().map(PhaseFile::from).collect()),
-        sweep: scenario.sweep.as_ref().map(|s| SweepFile {
-            key: Some(s.key.clone()),
-            label: Some(s.label.clone()),
-            values: Some(s.values.iter().map(sweep_value_to_toml).collect()),
-        }),
+        sweeps,
         variants: Some(variants),
     };
     // Invariant: every field is a plain TOML value, so serialisation cannot fail.

@@ -141,11 +141,16 @@ pub struct TotalSummary {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct VariantSummary {
     pub name: String,
-    /// For a swept variant: the variant it was made from, and its value of the swept key.
+    /// In a swept scenario: the variant this one was made from (itself, when no sweep applies
+    /// to it), and its value of the first sweep (absent when that sweep does not apply to it).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub base: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sweep_value: Option<SweepValue>,
+    /// For a swept variant of a grid (two sweeps or more): its value of every sweep that
+    /// applies to it, by the sweep's key, in the order of the sweeps.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sweep_values: Option<SweepValues>,
     /// The variant's own number of steps (its schedule may differ from the scenario's).
     pub steps: u64,
     pub phases: Vec<PhaseSummary>,
@@ -159,9 +164,23 @@ pub struct Summary {
     pub seed: u64,
     pub runs: u64,
     pub steps: u64,
+    /// The first sweep; with `sweeps`, for a grid, every sweep, outermost first.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sweep: Option<Sweep>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sweeps: Option<Vec<Sweep>>,
     pub variants: Vec<VariantSummary>,
+}
+
+/// A variant's value of each sweep of a grid that applies to it: a JSON object from the
+/// sweep's key to the value, in the order of the sweeps.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepValues(pub Vec<(String, SweepValue)>);
+
+impl Serialize for SweepValues {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_map(self.0.iter().map(|(key, value)| (key, value)))
+    }
 }
 
 const RED: usize = TaskIdx::RED.0 as usize;
@@ -171,6 +190,7 @@ const GREEN: usize = TaskIdx::GREEN.0 as usize;
 /// Invariant: one result list per variant, each run holding steps 0..=total.
 pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
     assert_eq!(results.len(), scenario.variants.len(), "one result list per variant");
+    let grid = scenario.sweeps.len() > 1;
     let variants = scenario
         .variants
         .iter()
@@ -209,8 +229,17 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
             let energy = &variant.energy;
             VariantSummary {
                 name: variant.name.clone(),
-                base: variant.sweep.as_ref().map(|p| p.base.clone()),
-                sweep_value: variant.sweep.as_ref().map(|p| p.value.clone()),
+                // In a swept scenario a variant that no sweep applies to is its own base.
+                base: match &variant.sweep {
+                    Some(point) => Some(point.base.clone()),
+                    None => (!scenario.sweeps.is_empty()).then(|| variant.name.clone()),
+                },
+                sweep_value: variant.sweep.as_ref().and_then(|p| p.value_of(0)).cloned(),
+                sweep_values: variant.sweep.as_ref().filter(|_| grid).map(|p| {
+                    SweepValues(
+                        p.coords.iter().map(|c| (scenario.sweeps[c.sweep].key.clone(), c.value.clone())).collect(),
+                    )
+                }),
                 steps: variant.total_steps(),
                 phases,
                 total: TotalSummary {
@@ -236,7 +265,8 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
         seed: scenario.seed,
         runs: scenario.runs,
         steps: scenario.total_steps(),
-        sweep: scenario.sweep.clone(),
+        sweep: scenario.sweeps.first().cloned(),
+        sweeps: grid.then(|| scenario.sweeps.clone()),
         variants,
     }
 }

@@ -207,7 +207,7 @@ pub struct Variant {
     /// Which `[world]`, `[robot]` and `[energy]` keys the variant set itself, so that the
     /// resolved scenario file writes them back as overrides.
     pub overridden: Vec<String>,
-    /// Where the variant sits in the scenario's sweep, if it has one.
+    /// Where the variant sits in the scenario's sweeps, if any applies to it.
     pub sweep: Option<SweepPoint>,
 }
 
@@ -253,8 +253,10 @@ impl std::fmt::Display for SweepValue {
     }
 }
 
-/// A scenario's sweep: one key of every variant takes each of `values` in turn, and every
-/// (variant, value) pair becomes a variant of its own, named `"{variant} {label}={value}"`.
+/// One of a scenario's sweeps: one key of every variant that has it takes each of `values` in
+/// turn. The sweeps together make a grid: every variant becomes one variant per combination
+/// of the values of the sweeps that apply to it, the first sweep outermost, named
+/// `"{variant} {label}={value}"` with one `label=value` per sweep.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Sweep {
     /// The key as a variant would write it: `history_length`, `robot.vision_period_steps`,
@@ -264,29 +266,53 @@ pub struct Sweep {
     pub values: Vec<SweepValue>,
 }
 
-/// A swept variant's place in the sweep.
+/// A swept variant's place in the scenario's sweeps.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SweepPoint {
-    /// The name of the variant before the sweep.
+    /// The name of the variant before the sweeps.
     pub base: String,
+    /// One coordinate for each sweep that applies to the base variant, in the order of
+    /// `Scenario::sweeps` (a sweep over a key the variant's policy lacks leaves it out).
+    pub coords: Vec<SweepCoord>,
+}
+
+impl SweepPoint {
+    /// The variant's value of sweep `sweep` (an index into `Scenario::sweeps`), if that sweep
+    /// applies to it.
+    pub fn value_of(&self, sweep: usize) -> Option<&SweepValue> {
+        self.coords.iter().find(|c| c.sweep == sweep).map(|c| &c.value)
+    }
+}
+
+/// A swept variant's value of one sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepCoord {
+    /// The sweep, as an index into `Scenario::sweeps`.
+    pub sweep: usize,
+    /// The value, as an index into that sweep's `values`, and the value itself.
     pub value_idx: usize,
     pub value: SweepValue,
 }
 
-/// A whole experiment. Invariants: runs ≥ 1; at least one phase and one variant; variant
-/// names are unique.
+/// A whole experiment. Invariants: runs ≥ 1; first_run + runs ≤ i64::MAX; at least one phase
+/// and one variant; variant names are unique; sweep keys and labels are unique, and every
+/// sweep applies to at least one variant.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
     pub name: String,
     pub description: String,
     pub runs: u64,
+    /// The index of the job's first run: the runs are `first_run .. first_run + runs`, so a
+    /// single run of a larger job can be run again alone, with its seed.
+    pub first_run: u64,
     pub seed: u64,
     pub world: WorldParams,
     pub robot: RobotParams,
     pub energy: EnergyParams,
     /// The scenario's demand schedule; each variant holds the one it runs with.
     pub phases: Vec<Phase>,
-    pub sweep: Option<Sweep>,
+    /// The sweeps, outermost first; empty when the scenario has none.
+    pub sweeps: Vec<Sweep>,
     pub variants: Vec<Variant>,
 }
 

@@ -34,7 +34,7 @@ pub struct Estimate {
 /// kept until written, and each worker holds one simulation's state).
 pub fn estimate(scenario: &Scenario, threads: usize) -> Estimate {
     let runs = scenario.runs as f64;
-    let sweep_cell_bytes = if scenario.sweep.is_some() { 16.0 } else { 0.0 };
+    let sweep_cell_bytes = if scenario.sweeps.is_empty() { 0.0 } else { 8.0 + 8.0 * scenario.sweeps.len() as f64 };
     let mut e = Estimate { timeseries_rows: 0.0, robots_rows: 0.0, output_bytes: 0.0, memory_bytes: 0.0 };
     let mut sim_bytes: f64 = 0.0;
     for v in &scenario.variants {

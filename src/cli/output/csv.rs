@@ -1,6 +1,7 @@
 //! `timeseries.csv` and `robots.csv`: one row per (variant, run, step) and per (variant, run,
 //! robot), with the columns of the measure tables (`forage::model::measure`) after the keys,
-//! and, for a swept scenario, `base_variant,sweep_value` at the end.
+//! and, for a swept scenario, `base_variant,sweep_value` at the end (and, for a grid of
+//! sweeps, `sweep_value_1`, `sweep_value_2`, … for the further sweeps).
 
 use std::io::Write;
 
@@ -13,25 +14,35 @@ use forage::{RunResult, Scenario, Variant};
 pub const TIMESERIES_KEYS: [&str; 2] = ["variant", "run"];
 pub const ROBOTS_KEYS: [&str; 3] = ["variant", "run", "robot"];
 
-/// The columns a swept scenario adds at the end of both CSV files.
+/// The columns a swept scenario adds at the end of both CSV files: the base variant and the
+/// value of the first sweep; a grid adds `sweep_value_I` for sweep I (from 1) after them.
 pub const SWEEP_COLUMNS: [&str; 2] = ["base_variant", "sweep_value"];
 
 /// Every column of a file: its keys, its measures, and the sweep columns when there is a sweep.
-pub fn columns<T>(keys: &[&'static str], fields: &[Field<T>], scenario: &Scenario) -> Vec<&'static str> {
-    let mut columns: Vec<&'static str> = keys.to_vec();
-    columns.extend(fields.iter().map(|f| f.name));
-    if scenario.sweep.is_some() {
-        columns.extend(SWEEP_COLUMNS);
+pub fn columns<T>(keys: &[&'static str], fields: &[Field<T>], scenario: &Scenario) -> Vec<String> {
+    let mut columns: Vec<String> = keys.iter().map(|k| k.to_string()).collect();
+    columns.extend(fields.iter().map(|f| f.name.to_string()));
+    if !scenario.sweeps.is_empty() {
+        columns.extend(SWEEP_COLUMNS.map(String::from));
+        columns.extend((1..scenario.sweeps.len()).map(|i| format!("sweep_value_{i}")));
     }
     columns
 }
 
-/// A variant's values for `SWEEP_COLUMNS`, or nothing when the scenario has no sweep.
+/// A variant's values for the sweep columns, or nothing when the scenario has no sweep. A
+/// variant that a sweep leaves out (its policy lacks the key) has an empty cell for it, and
+/// one that no sweep applies to is its own base.
 fn sweep_cells(scenario: &Scenario, variant: &Variant) -> Vec<String> {
-    match (&scenario.sweep, &variant.sweep) {
-        (Some(_), Some(point)) => vec![point.base.clone(), point.value.to_string()],
-        _ => Vec::new(),
+    if scenario.sweeps.is_empty() {
+        return Vec::new();
     }
+    let point = variant.sweep.as_ref();
+    let mut cells = vec![point.map_or_else(|| variant.name.clone(), |p| p.base.clone())];
+    cells.extend(
+        (0..scenario.sweeps.len())
+            .map(|i| point.and_then(|p| p.value_of(i)).map_or_else(String::new, |v| v.to_string())),
+    );
+    cells
 }
 
 /// Writes the rows of every run of every variant: `rows(run)` gives each row's extra keys

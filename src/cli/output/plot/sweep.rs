@@ -29,13 +29,15 @@ struct SweepPointStats {
 
 impl SweepData {
     pub(super) fn new(scenario: &Scenario, summary: &Summary) -> Option<SweepData> {
-        let sweep = scenario.sweep.as_ref()?;
+        // One sweep: a grid's variants have no single value to plot against.
+        let [sweep] = scenario.sweeps.as_slice() else { return None };
         if sweep.values.iter().any(|v| v.as_f64().is_none()) {
             return None;
         }
         let mut bases: Vec<(String, RGBColor, Vec<SweepPointStats>)> = Vec::new();
         for (variant, vs) in scenario.variants.iter().zip(&summary.variants) {
-            let point = variant.sweep.as_ref()?;
+            // A variant the sweep leaves out (its policy lacks the key) has no point to draw.
+            let Some(point) = variant.sweep.as_ref() else { continue };
             if bases.last().is_none_or(|(name, _, _)| name != &point.base) {
                 let (r, g, b) = Palette99::pick(bases.len()).rgb();
                 let colour = match point.base.as_str() {
@@ -67,7 +69,7 @@ impl SweepData {
                 summary.runs as usize,
             );
             let stats = SweepPointStats {
-                value: point.value.as_f64()?,
+                value: point.value_of(0)?.as_f64()?,
                 error: Stat::from_moments(error_mean, error_sd, summary.runs as usize),
                 predicted_error,
                 switches: total.switches,

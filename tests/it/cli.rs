@@ -176,7 +176,7 @@ fn bad_values_and_files_are_refused_with_exit_2() {
     let tmp = tempfile::tempdir().unwrap();
     let cases: &[(&str, &str, &[&str])] = &[
         ("neg.toml", "[world]\nrobots = -3\n", &["neg.toml:2", "world.robots", "from 1"]),
-        ("frac.toml", "[[phase]]\nsteps = 5\nred_fraction = 2.0\n", &["frac.toml:3", "phase[1].red_fraction"]),
+        ("frac.toml", "[[phase]]\nsteps = 5\nred_fraction = 2.0\n", &["frac.toml:3", "phase[0].red_fraction"]),
         ("crowd.toml", "[world]\narena_area_m2 = 2.0\nrobots = 50\n", &["crowd.toml:3", "do not fit"]),
         ("syntax.toml", "runs = [\n", &["syntax.toml:", "invalid TOML"]),
         ("policy.toml", "[[variant]]\npolicy = \"greedy\"\n", &["policy.toml:2", "greedy", "history1"]),

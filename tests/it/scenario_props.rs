@@ -83,15 +83,20 @@ fn scenario_text() -> impl Strategy<Value = String> {
     );
     let energy = (0.0f64..3.0, 0.0f64..3.0, 0.0f64..3.0);
     let phases = prop::collection::vec((1u64..6, 0.0f64..=1.0), 1..4);
-    let sweep = prop::option::of(prop::sample::select(vec![
-        ("history_length", "[3, 7]"),
-        ("robot.vision_period_steps", "[1, 4]"),
-        ("world.pucks", "[0, 9]"),
-        ("phase.red_fraction", "[0.0, 1.0]"),
-        ("robot.camera_half_angle_deg", "[45.0, 180.0]"),
-    ]));
-    (world, robot, energy, phases, prop::collection::vec(variant_text(), 1..4), sweep, any::<i64>()).prop_map(
-        |(w, r, e, phases, variants, sweep, seed)| {
+    // No sweep, one, or a grid of two (`[[sweep]]`), over keys every variant has or only some do.
+    let sweeps = prop::sample::subsequence(
+        vec![
+            ("history_length", "[3, 7]"),
+            ("robot.vision_period_steps", "[1, 4]"),
+            ("world.pucks", "[0, 9]"),
+            ("phase.red_fraction", "[0.0, 1.0]"),
+            ("robot.camera_half_angle_deg", "[45.0, 180.0]"),
+            ("weights", "[\"uniform\", \"oldest\"]"),
+        ],
+        0..=2,
+    );
+    (world, robot, energy, phases, prop::collection::vec(variant_text(), 1..4), sweeps, any::<i64>()).prop_map(
+        |(w, r, e, phases, variants, sweeps, seed)| {
             let mut t = format!("name = \"prop\"\nruns = 2\nseed = {}\n", seed.unsigned_abs() >> 1);
             t += &format!(
                 "[world]\narena_area_m2 = {}\nrobots = {}\npucks = {}\nregenerate = {}\npucks_are_obstacles = {}\n\
@@ -110,11 +115,26 @@ fn scenario_text() -> impl Strategy<Value = String> {
             for (steps, red) in phases {
                 t += &format!("[[phase]]\nsteps = {steps}\nred_fraction = {red}\n");
             }
-            if let Some((key, values)) = sweep {
-                t += &format!("[sweep]\nkey = \"{key}\"\nvalues = {values}\n");
+            let header = if sweeps.len() > 1 { "[[sweep]]" } else { "[sweep]" };
+            for (key, values) in &sweeps {
+                t += &format!("{header}\nkey = \"{key}\"\nvalues = {values}\n");
             }
+            let any_threshold_variant = variants.iter().any(|v| v.contains("weights = "));
             for (i, v) in variants.iter().enumerate() {
-                t += &v.replacen("[[variant]]\n", &format!("[[variant]]\nname = \"v{i}\"\n"), 1);
+                // A variant leaves a swept key to the sweep: setting it too is an error.
+                let own: String = v
+                    .lines()
+                    .filter(|line| {
+                        let key = line.split(" = ").next().unwrap_or("");
+                        !sweeps.iter().any(|(swept, _)| swept.rsplit('.').next() == Some(key))
+                    })
+                    .map(|line| format!("{line}\n"))
+                    .collect();
+                t += &own.replacen("[[variant]]\n", &format!("[[variant]]\nname = \"v{i}\"\n"), 1);
+            }
+            // A sweep over `weights` or `history_length` needs a variant that has the key.
+            if !any_threshold_variant && sweeps.iter().any(|(key, _)| matches!(*key, "weights" | "history_length")) {
+                t += "[[variant]]\nname = \"h\"\npolicy = \"history1\"\n";
             }
             t
         },

@@ -49,7 +49,14 @@ pub(super) struct VariantStyle {
 /// takes the palette colour of its index. Past the palette's six colours the dash pattern
 /// changes, so styles repeat only after eighteen bases or variants.
 pub(super) fn assign_styles(scenario: &Scenario) -> Vec<VariantStyle> {
-    let n_values = scenario.sweep.as_ref().map_or(1, |s| s.values.len());
+    // A grid's points are ranked in its order, the first sweep outermost.
+    let n_values: usize = scenario.sweeps.iter().map(|s| s.values.len()).product::<usize>().max(1);
+    let rank = |point: &forage::model::scenario::SweepPoint| {
+        scenario.sweeps.iter().enumerate().fold(0, |rank, (sweep_idx, sweep)| {
+            let value_idx = point.coords.iter().find(|c| c.sweep == sweep_idx).map_or(0, |c| c.value_idx);
+            rank * sweep.values.len() + value_idx
+        })
+    };
     let mut bases: Vec<&str> = Vec::new();
     scenario
         .variants
@@ -62,7 +69,7 @@ pub(super) fn assign_styles(scenario: &Scenario) -> Vec<VariantStyle> {
                     bases.len() - 1
                 });
                 let base = base_style(base_idx);
-                VariantStyle { colour: shade(base.colour, point.value_idx, n_values), dash: base.dash }
+                VariantStyle { colour: shade(base.colour, rank(point), n_values), dash: base.dash }
             }
             None => base_style(idx),
         })

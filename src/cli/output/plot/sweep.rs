@@ -70,7 +70,8 @@ impl SweepData {
         summary: &Summary,
         styles: &[VariantStyle],
     ) -> Option<SweepData> {
-        let sweep = scenario.sweep.as_ref()?;
+        // One sweep: a grid's variants have no single value to plot against.
+        let [sweep] = scenario.sweeps.as_slice() else { return None };
         if sweep.values.iter().any(|v| v.as_f64().is_none()) {
             return None;
         }
@@ -78,7 +79,8 @@ impl SweepData {
         for (((variant, vs), runs), &variant_style) in
             scenario.variants.iter().zip(&summary.variants).zip(results).zip(styles)
         {
-            let point = variant.sweep.as_ref()?;
+            // A variant the sweep leaves out (its policy lacks the key) has no point to draw.
+            let Some(point) = variant.sweep.as_ref() else { continue };
             if !bases.iter().any(|b| b.name == point.base) {
                 // The same order of first appearance as `style::assign_styles`.
                 let style = style::base_style(bases.len());
@@ -97,7 +99,7 @@ impl SweepData {
             let stats = SweepPointStats {
                 variant: variant.name.clone(),
                 style: variant_style,
-                value: point.value.as_f64()?,
+                value: point.value_of(0)?.as_f64()?,
                 error: Stat::of(runs.iter().map(|r| run_error(variant, r))),
                 predicted_error,
                 switches: vs.total.switches,

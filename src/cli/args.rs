@@ -99,6 +99,11 @@ pub struct RunArgs {
     pub scenario: String,
     #[command(flatten)]
     pub job: JobArgs,
+    /// Rerun one run of the job alone, VARIANT:RUN (runs count from 0; VARIANT alone is its
+    /// first run): the same seed and the same rows as in the whole job, into a folder of its own
+    /// (default forage-out/<scenario>-only-<variant>-<run>/).
+    #[arg(long, value_name = "VARIANT:RUN", conflicts_with = "shard")]
+    pub only: Option<String>,
     /// What the ± of the printed table shows: the sd over runs, the standard error of the mean,
     /// or half the 95 % confidence interval of the mean.
     #[arg(long, value_enum, default_value_t = crate::cli::output::table::Interval::Sd)]
@@ -150,13 +155,21 @@ pub struct JobArgs {
 
 impl JobArgs {
     /// `scenario` with the runs and seed asked for on the command line.
-    pub fn apply(&self, scenario: &mut forage::Scenario) {
+    pub fn apply(&self, scenario: &mut forage::Scenario) -> Result<(), crate::cli::UsageError> {
         if let Some(runs) = self.runs {
+            // Invariant of a Scenario: its last run index fits an i64, as the file's keys do.
+            if scenario.first_run.checked_add(runs).is_none_or(|end| end > i64::MAX as u64) {
+                return Err(crate::cli::UsageError(format!(
+                    "--runs {runs}: with first_run = {} the runs would pass the largest run index",
+                    scenario.first_run
+                )));
+            }
             scenario.runs = runs;
         }
         if let Some(seed) = self.seed {
             scenario.seed = seed;
         }
+        Ok(())
     }
 }
 

@@ -56,7 +56,7 @@ pub fn execute_reproduce(args: &ReproduceArgs) -> Result<()> {
         let name = EXPERIMENTS.iter().find(|e| e.id == *id).map_or(*id, |e| e.scenario);
         // Invariant: every experiment names a built-in (tested in claims).
         let mut scenario = builtin::load(name).expect("experiments name built-ins")?;
-        args.job.apply(&mut scenario);
+        args.job.apply(&mut scenario)?;
         scenarios.push((id.to_string(), scenario));
     }
     let out_dir = args.job.out.clone().unwrap_or_else(|| PathBuf::from("forage-out/reproduce"));

@@ -21,19 +21,45 @@ use crate::cli::{UsageError, source};
 
 pub fn execute_run(args: &RunArgs) -> Result<()> {
     let mut scenario = source::load(&args.scenario)?;
-    args.job.apply(&mut scenario);
+    args.job.apply(&mut scenario)?;
+    let mut default_out = PathBuf::from("forage-out").join(&scenario.name);
+    if let Some(text) = &args.only {
+        let unit = record::parse_unit(&scenario, "--only", text)?;
+        let variant = &scenario.variants[unit.variant_idx];
+        let safe: String = variant
+            .name
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' })
+            .collect();
+        default_out = PathBuf::from("forage-out").join(format!("{}-only-{safe}-{}", scenario.name, unit.run_idx));
+        scenario = only(scenario, unit);
+    }
     let threads = runtime::default_threads(args.job.threads);
     if !args.guards.force {
         guard::check(&scenario, threads, args.guards.max_output_gb, args.guards.max_memory_gb)?;
     }
     match &args.shard {
         Some(spec) => run_shard(args, &scenario, spec, threads),
-        None => run_whole(args, &scenario, threads),
+        None => run_whole(args, &scenario, threads, default_out),
     }
 }
 
-fn run_whole(args: &RunArgs, scenario: &Scenario, threads: usize) -> Result<()> {
-    let out_dir = args.job.out.clone().unwrap_or_else(|| PathBuf::from("forage-out").join(&scenario.name));
+/// The job of `unit` alone: its variant as a scenario of its own (swept variants keep the
+/// values the sweep gave them), one run from `first_run` = the unit's run, so that the seed,
+/// and with it every row, is the one it has in the whole job, and the resolved scenario.toml
+/// repeats exactly this run.
+fn only(mut scenario: Scenario, unit: job::Unit) -> Scenario {
+    let mut variant = scenario.variants.swap_remove(unit.variant_idx);
+    variant.sweep = None;
+    scenario.variants = vec![variant];
+    scenario.sweeps.clear();
+    scenario.first_run = unit.run_idx;
+    scenario.runs = 1;
+    scenario
+}
+
+fn run_whole(args: &RunArgs, scenario: &Scenario, threads: usize, default_out: PathBuf) -> Result<()> {
+    let out_dir = args.job.out.clone().unwrap_or(default_out);
     let record = args
         .record
         .as_deref()

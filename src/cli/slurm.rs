@@ -19,7 +19,7 @@ pub const SLURM_DIR: &str = "slurm";
 
 pub fn execute_slurm(args: &SlurmArgs) -> Result<()> {
     let mut scenario = source::load(&args.scenario)?;
-    args.job.apply(&mut scenario);
+    args.job.apply(&mut scenario)?;
     let units = scenario.runs * scenario.variants.len() as u64;
     if args.tasks > units {
         return Err(UsageError(format!(

@@ -26,10 +26,12 @@ impl Unit {
     }
 }
 
-/// Every unit of `scenario`'s job, in output order: by variant, then run.
+/// Every unit of `scenario`'s job, in output order: by variant, then run. Runs are numbered
+/// from the scenario's `first_run` (0 unless a file asks to rerun later runs alone).
 pub fn units(scenario: &Scenario) -> Vec<Unit> {
+    let runs = scenario.first_run..scenario.first_run + scenario.runs;
     (0..scenario.variants.len())
-        .flat_map(|variant_idx| (0..scenario.runs).map(move |run_idx| Unit { variant_idx, run_idx }))
+        .flat_map(|variant_idx| runs.clone().map(move |run_idx| Unit { variant_idx, run_idx }))
         .collect()
 }
 

@@ -84,3 +84,35 @@ fn a_path_the_user_gave_that_cannot_be_used_exits_2_and_a_failed_write_exits_1()
     let leftovers: Vec<String> = names(&tmp.path().join("broken")).into_iter().filter(|n| n.contains(".tmp")).collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
 }
+
+#[test]
+fn only_reruns_one_run_alone_with_the_rows_it_has_in_the_whole_job() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "short.toml", SHORT);
+    let whole = forage(tmp.path(), &["run", "short.toml", "--out", "whole", "--quiet"]);
+    assert_eq!(whole.code(), 0, "{}", whole.stderr());
+    let one = forage(tmp.path(), &["run", "short.toml", "--only", "Ratio, always:2", "--quiet"]);
+    assert_eq!(one.code(), 0, "{}", one.stderr());
+    let dir = tmp.path().join("forage-out/short-only-Ratio__always-2");
+    let rows = |path: std::path::PathBuf, prefix: &str| -> Vec<String> {
+        read(path).lines().filter(|l| l.starts_with(prefix)).map(str::to_string).collect()
+    };
+    let prefix = "\"Ratio, always\",2,";
+    let expected = rows(tmp.path().join("whole/timeseries.csv"), prefix);
+    assert_eq!(expected.len(), 81);
+    assert_eq!(rows(dir.join("timeseries.csv"), prefix), expected, "the same rows as in the whole job");
+    assert_eq!(rows(dir.join("robots.csv"), prefix), rows(tmp.path().join("whole/robots.csv"), prefix));
+    assert_eq!(rows(dir.join("runs.csv"), prefix), rows(tmp.path().join("whole/runs.csv"), prefix));
+    // Its resolved scenario is that one run (first_run = 2, runs = 1), and it repeats it.
+    let resolved = read(dir.join("scenario.toml"));
+    assert!(resolved.contains("first_run = 2") && resolved.contains("runs = 1"), "{resolved}");
+    let again =
+        forage(tmp.path(), &["run", &dir.join("scenario.toml").display().to_string(), "--out", "again", "--quiet"]);
+    assert_eq!(again.code(), 0, "{}", again.stderr());
+    assert_eq!(read(tmp.path().join("again/timeseries.csv")), read(dir.join("timeseries.csv")));
+    check_error(
+        &forage(tmp.path(), &["run", "short.toml", "--only", "History1:3"]),
+        2,
+        &["--only", "run 3 is out of range"],
+    );
+}

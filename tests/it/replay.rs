@@ -107,7 +107,7 @@ fn bad_recording_requests_exit_2() {
     let run = |args: &[&str]| forage(tmp.path(), &[&["run", "short.toml", "--quiet"], args].concat());
     check_error(&run(&["--record", "History9"]), 2, &["History9", "`History1`", "`Ratio, always`"]);
     check_error(&run(&["--record", "History1:3"]), 2, &["run 3", "out of range", "0 to 2"]);
-    check_error(&forage(tmp.path(), &["run", "--record", "short.toml"]), 2, &["put it before --record"]);
+    check_error(&forage(tmp.path(), &["run", "--record", "short.toml"]), 2, &["put the scenario before --record"]);
     check_error(&run(&["--record", "History1:x"]), 2, &["`x`", "run number"]);
     check_error(&run(&["--view"]), 2, &["--record"]);
     check_error(&run(&["--record-every", "5"]), 2, &["--record"]);

@@ -64,7 +64,7 @@ fn write_rows<T, W: Write>(
             for (key, record) in rows(run) {
                 cells.clear();
                 cells.push(variant.name.clone());
-                cells.push(run_idx.to_string());
+                cells.push((scenario.first_run + run_idx as u64).to_string());
                 cells.extend(key.map(|k| k.to_string()));
                 cells.extend(fields.iter().map(|f| f.kind.text((f.get)(record))));
                 cells.extend(sweep.iter().cloned());
@@ -93,7 +93,7 @@ pub fn write_runs(w: &mut impl Write, scenario: &Scenario, results: &[Vec<RunRes
     let mut csv = ::csv::Writer::from_writer(w);
     csv.write_record(["variant", "run", "seed"])?;
     for (variant, runs) in scenario.variants.iter().zip(results) {
-        for run_idx in 0..runs.len() as u64 {
+        for run_idx in (0..runs.len() as u64).map(|r| scenario.first_run + r) {
             let seed = forage::rng::RunSeed::for_run(scenario.seed, run_idx);
             csv.write_record([variant.name.clone(), run_idx.to_string(), seed.0.to_string()])?;
         }

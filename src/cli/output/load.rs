@@ -103,8 +103,9 @@ fn for_each_row<T: Default>(
         let Some(v) = scenario.variants.iter().position(|v| v.name == row.field(0)) else {
             bail!("{}:{}: unknown variant {:?}", path.display(), row.line, row.field(0))
         };
-        let run = row.count(1)? as usize;
-        let Some(result) = results[v].get_mut(run) else {
+        let run = row.count(1)?;
+        let slot = run.checked_sub(scenario.first_run).and_then(|r| usize::try_from(r).ok());
+        let Some(result) = slot.and_then(|r| results[v].get_mut(r)) else {
             bail!("{}:{}: run {run} out of range", path.display(), row.line)
         };
         let mut value = T::default();

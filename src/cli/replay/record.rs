@@ -117,31 +117,41 @@ impl<'de> Deserialize<'de> for Measures {
 /// Parses `--record`'s value: empty (the first variant's first run), `VARIANT` (its first
 /// run) or `VARIANT:RUN` (runs count from 0).
 pub fn parse_target(scenario: &Scenario, text: &str) -> Result<Unit, UsageError> {
-    if text.is_empty() {
-        return recordable(scenario, text, Unit { variant_idx: 0, run_idx: 0 });
-    }
+    let unit = if text.is_empty() {
+        Unit { variant_idx: 0, run_idx: scenario.first_run }
+    } else {
+        parse_unit(scenario, "--record", text)?
+    };
+    recordable(scenario, text, unit)
+}
+
+/// Parses a flag's `VARIANT` (its first run) or `VARIANT:RUN` (runs count from 0), a run of
+/// this job: `--record`'s and `--only`'s value.
+pub fn parse_unit(scenario: &Scenario, flag: &str, text: &str) -> Result<Unit, UsageError> {
     let find = |name: &str| scenario.variants.iter().position(|v| v.name == name);
     // A variant name may itself hold a colon; a whole-name match wins.
     let (variant_idx, run_idx) = match (find(text), text.rsplit_once(':')) {
-        (Some(idx), _) => (idx, 0),
+        (Some(idx), _) => (idx, scenario.first_run),
         (None, Some((name, run))) => {
-            let idx = find(name).ok_or_else(|| unknown_variant(scenario, name))?;
+            let idx = find(name).ok_or_else(|| unknown_variant(scenario, flag, name))?;
             let run: u64 = run
                 .trim()
                 .parse()
-                .map_err(|_| UsageError(format!("--record {text}: `{run}` is not a run number (runs count from 0)")))?;
+                .map_err(|_| UsageError(format!("{flag} {text}: `{run}` is not a run number (runs count from 0)")))?;
             (idx, run)
         }
-        (None, None) => return Err(unknown_variant(scenario, text)),
+        (None, None) => return Err(unknown_variant(scenario, flag, text)),
     };
-    if run_idx >= scenario.runs {
+    let runs = scenario.first_run..scenario.first_run + scenario.runs;
+    if !runs.contains(&run_idx) {
         return Err(UsageError(format!(
-            "--record {text}: run {run_idx} is out of range; this job has {} runs, numbered 0 to {}",
+            "{flag} {text}: run {run_idx} is out of range; this job has {} runs, numbered {} to {}",
             scenario.runs,
-            scenario.runs - 1
+            runs.start,
+            runs.end - 1
         )));
     }
-    recordable(scenario, text, Unit { variant_idx, run_idx })
+    Ok(Unit { variant_idx, run_idx })
 }
 
 /// `unit` if its run fits a recording's binary streams, or the limit it exceeds.
@@ -166,16 +176,16 @@ fn recordable(scenario: &Scenario, text: &str, unit: Unit) -> Result<Unit, Usage
     Ok(unit)
 }
 
-fn unknown_variant(scenario: &Scenario, name: &str) -> UsageError {
+fn unknown_variant(scenario: &Scenario, flag: &str, name: &str) -> UsageError {
     let names: Vec<String> = scenario.variants.iter().map(|v| format!("`{}`", v.name)).collect();
     // `forage run --record fig3` reads `fig3` as the variant; say how to mean the scenario.
     let hint = if forage::experiment::builtin::load(name).is_some() || name.ends_with(".toml") {
-        format!("; to record a run of scenario `{name}`, put it before --record")
+        format!("; to name a run of scenario `{name}`, put the scenario before {flag}")
     } else {
         String::new()
     };
     UsageError(format!(
-        "--record: no variant is named `{name}`; the variants are {} (give VARIANT or VARIANT:RUN){hint}",
+        "{flag}: no variant is named `{name}`; the variants are {} (give VARIANT or VARIANT:RUN){hint}",
         names.join(", ")
     ))
 }

@@ -163,6 +163,9 @@ pub struct Summary {
     pub scenario: String,
     pub seed: u64,
     pub runs: u64,
+    /// The first run's index (`first_run`), written only when it is not 0.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub first_run: u64,
     pub steps: u64,
     /// The first sweep; with `sweeps`, for a grid, every sweep, outermost first.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -264,11 +267,16 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
         scenario: scenario.name.clone(),
         seed: scenario.seed,
         runs: scenario.runs,
+        first_run: scenario.first_run,
         steps: scenario.total_steps(),
         sweep: scenario.sweeps.first().cloned(),
         sweeps: grid.then(|| scenario.sweeps.clone()),
         variants,
     }
+}
+
+fn is_zero(value: &u64) -> bool {
+    *value == 0
 }
 
 fn mean(steps: &[StepMeasures], f: impl Fn(&StepMeasures) -> f64) -> f64 {

@@ -116,3 +116,65 @@ fn only_reruns_one_run_alone_with_the_rows_it_has_in_the_whole_job() {
         &["--only", "run 3 is out of range"],
     );
 }
+
+#[test]
+fn summary_json_gives_se_and_a_t_interval_and_the_table_shows_what_interval_asks() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "short.toml", SHORT);
+    let run = forage(tmp.path(), &["run", "short.toml", "--out", "o", "--interval", "ci95"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    assert!(run.stdout().contains("± is half the 95 % confidence interval of the mean"), "{}", run.stdout());
+    let summary: serde_json::Value = serde_json::from_str(&read(tmp.path().join("o/summary.json"))).unwrap();
+    let switches = &summary["variants"][0]["total"]["switches"];
+    let (mean, sd, se) =
+        (switches["mean"].as_f64().unwrap(), switches["sd"].as_f64().unwrap(), switches["se"].as_f64().unwrap());
+    // Three runs: se = sd/√3, and the interval is mean ± t(0.975, 2) se with t = 4.3027.
+    assert!((se - sd / 3f64.sqrt()).abs() < 1e-12, "{switches}");
+    let lo = switches["ci95"][0].as_f64().unwrap();
+    let hi = switches["ci95"][1].as_f64().unwrap();
+    assert!((hi - mean - 4.3027 * se).abs() < 1e-3 && (mean - lo - 4.3027 * se).abs() < 1e-3, "{switches}");
+}
+
+#[test]
+fn a_grid_of_two_sweeps_runs_every_combination() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(
+        tmp.path(),
+        "grid.toml",
+        "runs = 1\n[[phase]]\nsteps = 20\nred_fraction = 0.3\n[[variant]]\nname = \"H\"\n[[variant]]\nname = \"S\"\n\
+         policy = \"stochastic\"\n[[sweep]]\nkey = \"history_length\"\nlabel = \"L\"\nvalues = [2, 5]\n[[sweep]]\n\
+         key = \"robot.vision_period_steps\"\nlabel = \"period\"\nvalues = [3, 4]\n",
+    );
+    let run = forage(tmp.path(), &["run", "grid.toml", "--out", "g", "--quiet"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    let summary: serde_json::Value = serde_json::from_str(&read(tmp.path().join("g/summary.json"))).unwrap();
+    let names: Vec<&str> =
+        summary["variants"].as_array().unwrap().iter().map(|v| v["name"].as_str().unwrap()).collect();
+    // The stochastic policy has no history length: only the period sweeps it.
+    assert_eq!(
+        names,
+        ["H L=2 period=3", "H L=2 period=4", "H L=5 period=3", "H L=5 period=4", "S period=3", "S period=4"]
+    );
+    assert_eq!(summary["sweeps"].as_array().unwrap().len(), 2);
+    let header = read(tmp.path().join("g/timeseries.csv")).lines().next().unwrap().to_string();
+    assert!(header.ends_with(",base_variant,sweep_value,sweep_value_1"), "{header}");
+}
+
+#[test]
+fn show_writes_a_sweep_as_a_sweep_and_a_variant_as_written() {
+    let tmp = tempfile::tempdir().unwrap();
+    let shown = forage(tmp.path(), &["show", "fig8"]);
+    assert_eq!(shown.code(), 0, "{}", shown.stderr());
+    let text = shown.stdout();
+    assert!(text.contains("[sweep]") && text.contains("values = [1, 2, 5, 10, 20, 30, 40]"), "{text}");
+    assert!(
+        !text.contains("history_length = 1\n"),
+        "the first swept value must not be written into a variant:\n{text}"
+    );
+    // Without its sweep the copy runs the base variants as written: L = 20.
+    let unswept: String = text.split("[sweep]").next().unwrap().to_string();
+    write(tmp.path(), "fig8-copy.toml", &unswept);
+    let run = forage(tmp.path(), &["run", "fig8-copy.toml", "--runs", "1", "--out", "c", "--quiet"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    assert!(read(tmp.path().join("c/scenario.toml")).contains("history_length = 20"));
+}

@@ -2,6 +2,7 @@
 //! scenarios, the statistics over runs, the paper's claims with their verdict rule, and the
 //! references a spatial run is compared with (the mean field and the non-spatial model).
 
+pub mod allocation;
 pub mod builtin;
 pub mod claims;
 pub mod job;

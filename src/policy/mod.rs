@@ -10,6 +10,7 @@ mod baseline;
 pub mod history;
 mod history_models;
 mod ratio;
+pub mod response;
 pub mod threshold;
 
 use std::fmt::Debug;

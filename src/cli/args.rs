@@ -43,8 +43,8 @@ pub enum Command {
     /// (`forage run --record`); optionally also an animated GIF or PNG frames of it.
     View(ViewArgs),
     /// Measure throughput (robot-steps per second) from 20 to a million robots, fig3's job
-    /// time on 1 and N threads, and the memory per robot; prints tables with wall-clock
-    /// figures (the only command that does).
+    /// time on 1 and N threads, and the memory per robot; prints tables of wall-clock
+    /// figures (the only command that measures throughput).
     Bench(BenchArgs),
 }
 

@@ -8,6 +8,7 @@ use std::time::Instant;
 use anyhow::Result;
 
 use forage::experiment::builtin;
+use forage::experiment::job::{self, JobHooks};
 use forage::policy::BuiltinPolicy;
 use forage::rng::RunSeed;
 use forage::sim::Sim;
@@ -116,9 +117,12 @@ pub fn execute_bench(args: &BenchArgs) -> Result<()> {
             let mut best_s = f64::INFINITY;
             for _ in 0..args.repeat {
                 let started = Instant::now();
-                let results = forage::experiment::job::run_all(&fig3, &job_pool);
+                let units = job::units(&fig3);
+                let Ok(outcome) = job::run_units(&fig3, &units, &job_pool, None, &StopOnCtrlC);
                 best_s = best_s.min(started.elapsed().as_secs_f64());
-                drop(results);
+                if outcome.finished() < units.len() {
+                    stop_if_interrupted()?;
+                }
             }
             println!("{t:>7}  {best_s:>8.2}  {:>13.3e}", robot_steps as f64 / best_s);
         }
@@ -132,6 +136,7 @@ pub fn execute_bench(args: &BenchArgs) -> Result<()> {
     println!("{:<10}  {:>14}  {:>15}", "policy", "heap MB", "bytes per robot");
     println!("{}", "-".repeat(10 + 14 + 15 + 4));
     for &policy_name in &policies {
+        stop_if_interrupted()?;
         let scenario = builtin::at_paper_density(memory_robots, 10, policy_name, 20);
         let variant = &scenario.variants[0];
         let policy = BuiltinPolicy::from_spec(variant.policy);
@@ -151,6 +156,17 @@ fn peak_resident_kb() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
     line.split_whitespace().nth(1)?.parse().ok()
+}
+
+/// The job runner's hooks for a timed job: it keeps nothing, and Ctrl-C stops it within a step.
+struct StopOnCtrlC;
+
+impl JobHooks for StopOnCtrlC {
+    type Error = std::convert::Infallible;
+
+    fn keep_going(&self) -> bool {
+        !interrupt::requested()
+    }
 }
 
 /// Ctrl-C ends a benchmark between two steps; it keeps nothing, so there is nothing to resume.

@@ -230,3 +230,29 @@ fn ctrl_c_stops_reproduce_and_resume_finishes_it_byte_for_byte() {
         same_files(&dir.join("clean").join(id), &dir.join("cut").join(id), &OUTPUTS);
     }
 }
+
+#[test]
+fn ctrl_c_stops_bench_inside_its_timed_job() {
+    use std::io::{BufRead, BufReader};
+    let tmp = tempfile::tempdir().unwrap();
+    let args = ["bench", "--sizes", "20", "--steps", "10", "--policies", "history1", "--memory-robots", "100"];
+    let mut child = Command::new(env!("CARGO_BIN_EXE_forage"))
+        .args(args)
+        .current_dir(tmp.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("forage starts");
+    // The timed fig3 job takes seconds; its heading is printed just before it starts.
+    let mut stdout = BufReader::new(child.stdout.take().unwrap());
+    let mut line = String::new();
+    while stdout.read_line(&mut line).unwrap() > 0 && !line.contains("Whole job") {
+        line.clear();
+    }
+    assert!(line.contains("Whole job"), "bench printed no fig3 heading");
+    signal(&child, "-INT");
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted") && !stderr.contains("panicked"), "{stderr}");
+}

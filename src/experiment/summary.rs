@@ -199,7 +199,6 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
         .iter()
         .zip(results)
         .map(|(variant, runs)| {
-            let n_robots = variant.world.robots as f64;
             let phases = variant
                 .phase_bounds()
                 .into_iter()
@@ -210,16 +209,13 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
                             (f(&steps[end as usize]) - f(&steps[start as usize])) as f64
                         })
                     };
-                    let second_half = start + (end - start) / 2 + 1;
+                    let shares: Vec<PhaseShares> =
+                        runs.iter().map(|r| phase_shares(&r.steps, variant.world.robots, start, end)).collect();
                     PhaseSummary {
                         start,
                         end,
-                        red_puck_fraction: over_runs(&|steps| {
-                            mean(&steps[start as usize + 1..=end as usize], |m| m.red_puck_fraction)
-                        }),
-                        red_robot_fraction: over_runs(&|steps| {
-                            mean(&steps[second_half as usize..=end as usize], |m| f64::from(m.red_robots) / n_robots)
-                        }),
+                        red_puck_fraction: Stat::of(shares.iter().map(|s| s.red_puck)),
+                        red_robot_fraction: Stat::of(shares.iter().map(|s| s.red_robot)),
                         foraged_red: delta(|m| m.foraged[RED]),
                         foraged_green: delta(|m| m.foraged[GREEN]),
                         switches_to_red: delta(|m| m.switches_to[RED]),
@@ -272,6 +268,24 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
         sweep: scenario.sweeps.first().cloned(),
         sweeps: grid.then(|| scenario.sweeps.clone()),
         variants,
+    }
+}
+
+/// A run's shares of one phase, the steps after `start` up to `end`, as `summary.json` gives
+/// them: the red-robot share averaged over the phase's second half (once it has settled), and
+/// the red puck share averaged over the whole phase.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PhaseShares {
+    pub red_robot: f64,
+    pub red_puck: f64,
+}
+
+/// The [`PhaseShares`] of the phase (`start`, `end`] of a run with these `steps` and `n_robots`.
+pub fn phase_shares(steps: &[StepMeasures], n_robots: usize, start: u64, end: u64) -> PhaseShares {
+    let second_half = start + (end - start) / 2 + 1;
+    PhaseShares {
+        red_robot: mean(&steps[second_half as usize..=end as usize], |m| f64::from(m.red_robots) / n_robots as f64),
+        red_puck: mean(&steps[start as usize + 1..=end as usize], |m| m.red_puck_fraction),
     }
 }
 

@@ -4,7 +4,7 @@
 //! None of this decides a verdict: the checks' conditions compare the means exactly as before.
 
 use super::Outcome;
-use crate::experiment::summary::Stat;
+use crate::experiment::summary::{Stat, phase_shares};
 
 /// `mean ± sd` with `prec` decimals.
 pub(super) fn pm_p(s: Stat, prec: usize) -> String {
@@ -95,22 +95,15 @@ pub(super) fn phase_foraged_runs(o: &Outcome<'_>, idx: usize, k: usize) -> Stat 
 /// phase) of every phase of every run of variant `idx`, computed as the summary computes them.
 pub(super) fn run_shares(o: &Outcome<'_>, idx: usize) -> Vec<Vec<(f64, f64)>> {
     let variant = &o.scenario.variants[idx];
-    let robots = variant.world.robots as f64;
     let bounds = variant.phase_bounds();
-    let mean =
-        |values: Vec<f64>| if values.is_empty() { 0.0 } else { values.iter().sum::<f64>() / values.len() as f64 };
     o.results[idx]
         .iter()
         .map(|run| {
             bounds
                 .iter()
                 .map(|&(start, end)| {
-                    let (start, end) = (start as usize, end as usize);
-                    let second_half = start + (end - start) / 2 + 1;
-                    let robot =
-                        mean(run.steps[second_half..=end].iter().map(|m| f64::from(m.red_robots) / robots).collect());
-                    let puck = mean(run.steps[start + 1..=end].iter().map(|m| m.red_puck_fraction).collect());
-                    (robot, puck)
+                    let shares = phase_shares(&run.steps, variant.world.robots, start, end);
+                    (shares.red_robot, shares.red_puck)
                 })
                 .collect()
         })

@@ -6,7 +6,7 @@ use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use forage::experiment::summary::{Stat, Summary};
+use forage::experiment::summary::{Stat, Summary, phase_shares};
 use forage::{RunResult, Scenario, Variant};
 
 use super::layout::{self, Drawn, Layout, LegendEntry};
@@ -48,17 +48,10 @@ struct SweepPointStats {
 /// half of the phase − the red puck share averaged over the phase|, with the phase halves of
 /// `summary.json` (so the absolute value is taken per run, before averaging over runs).
 fn run_error(variant: &Variant, run: &RunResult) -> f64 {
-    let robots = variant.world.robots as f64;
     let bounds = variant.phase_bounds();
-    let mean = |from: u64, to: u64, f: &dyn Fn(&forage::StepMeasures) -> f64| {
-        let steps = &run.steps[from as usize..=to as usize];
-        steps.iter().map(f).sum::<f64>() / steps.len().max(1) as f64
-    };
     let per_phase = bounds.iter().map(|&(start, end)| {
-        let second_half = start + (end - start) / 2 + 1;
-        let robot_share = mean(second_half, end, &|m| f64::from(m.red_robots) / robots);
-        let puck_share = mean(start + 1, end, &|m| m.red_puck_fraction);
-        (robot_share - puck_share).abs()
+        let shares = phase_shares(&run.steps, variant.world.robots, start, end);
+        (shares.red_robot - shares.red_puck).abs()
     });
     per_phase.sum::<f64>() / bounds.len().max(1) as f64
 }

@@ -232,6 +232,18 @@ fn whole_u16(min: u64, max: u64) -> impl Fn(&str) -> Result<u16, String> + Clone
     move |text: &str| parse(text).map(|v| v as u16)
 }
 
+impl GuardArgs {
+    /// The time limit in force: `--max-hours`, unless `--force` lifts the guards.
+    pub fn max_hours_in_force(&self) -> Option<f64> {
+        self.max_hours.filter(|_| !self.force)
+    }
+
+    /// Whether a long job's estimated time is printed: not with `--no-estimate` or `--quiet`.
+    pub fn announces(&self, quiet: bool) -> bool {
+        !self.no_estimate && !quiet
+    }
+}
+
 /// A limit in hours: a finite number above 0.
 fn positive_hours(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {

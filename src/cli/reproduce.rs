@@ -123,32 +123,15 @@ pub fn execute_reproduce(args: &ReproduceArgs) -> Result<()> {
     Ok(())
 }
 
-/// The time guard and the estimate of the whole reproduction, as the arguments ask: one rate
-/// measured now, applied to every experiment's robot-steps.
+/// The time guard and the estimate of the whole reproduction, as the arguments ask: every
+/// experiment's runs, one after the other.
 fn announce_time(args: &ReproduceArgs, scenarios: &[(String, Scenario)], threads: usize) -> Result<()> {
-    let max_hours = args.guards.max_hours.filter(|_| !args.guards.force);
-    let announce = !args.guards.no_estimate && !args.job.quiet;
-    if max_hours.is_none() && !announce {
-        return Ok(());
-    }
-    let seconds_at = |rate: f64| -> f64 {
-        scenarios.iter().map(|(_, s)| guard::job_seconds(s, &job::units(s), threads, rate)).sum()
-    };
-    if seconds_at(1e7) < guard::ANNOUNCE_SECONDS / 10.0 {
-        return Ok(());
-    }
-    let rate = guard::measured_rate();
-    let seconds = seconds_at(rate);
-    if let Some(max_hours) = max_hours {
-        guard::check_time("reproduce", seconds, rate, max_hours)?;
-    }
-    if announce && seconds > guard::ANNOUNCE_SECONDS {
-        eprintln!(
-            "estimated time: about {} for {} experiments ({rate:.1e} robot-steps/s per worker, measured now, on \
-             {threads} threads); --no-estimate skips this, --max-hours H refuses longer jobs",
-            guard::duration_text(seconds),
-            scenarios.len()
-        );
+    let units: Vec<Vec<job::Unit>> = scenarios.iter().map(|(_, s)| job::units(s)).collect();
+    let parts: Vec<guard::JobPart<'_>> = scenarios.iter().zip(&units).map(|((_, s), u)| (s, &u[..])).collect();
+    let what = format!("{} experiments", scenarios.len());
+    let (max_hours, announce) = (args.guards.max_hours_in_force(), args.guards.announces(args.job.quiet));
+    if let Some(notice) = guard::time_notice(&parts, "reproduce", &what, threads, max_hours, announce)? {
+        eprintln!("{notice}");
     }
     Ok(())
 }

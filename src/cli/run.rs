@@ -25,13 +25,8 @@ pub fn execute_run(args: &RunArgs) -> Result<()> {
     let mut default_out = PathBuf::from("forage-out").join(&scenario.name);
     if let Some(text) = &args.only {
         let unit = record::parse_unit(&scenario, "--only", text)?;
-        let variant = &scenario.variants[unit.variant_idx];
-        let safe: String = variant
-            .name
-            .chars()
-            .map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' })
-            .collect();
-        default_out = PathBuf::from("forage-out").join(format!("{}-only-{safe}-{}", scenario.name, unit.run_idx));
+        let variant = output::safe_name(&scenario.variants[unit.variant_idx].name);
+        default_out = PathBuf::from("forage-out").join(format!("{}-only-{variant}-{}", scenario.name, unit.run_idx));
         scenario = only(scenario, unit);
     }
     let threads = runtime::default_threads(args.job.threads);
@@ -66,13 +61,13 @@ fn run_whole(args: &RunArgs, scenario: &Scenario, threads: usize, default_out: P
         .map(|text| record::parse_target(scenario, text))
         .transpose()?
         .map(|unit| RecordUnit { unit, every: args.record_every.unwrap_or(1) });
-    announce_time(args, scenario, &job::units(scenario), threads)?;
+    let units = job::units(scenario);
+    announce_time(args, scenario, &units, threads)?;
     let started = Instant::now();
     let pool = runtime::thread_pool(threads)?;
     output::prepare_dir(&out_dir, args.guards.force)?;
     let store = store::store_dir(&out_dir);
     let resumed = runtime::open_store(&store, scenario, args.resume, args.job.quiet)?;
-    let units = job::units(scenario);
     if let (Some(done), false) = (resumed, args.job.quiet) {
         eprintln!(
             "resuming: {} of {} runs are already finished in {}",
@@ -163,9 +158,10 @@ fn run_shard(args: &RunArgs, scenario: &Scenario, spec: &str, threads: usize) ->
 
 /// The time guard and the estimate of a long job, as the arguments ask.
 fn announce_time(args: &RunArgs, scenario: &Scenario, units: &[job::Unit], threads: usize) -> Result<()> {
-    let max_hours = args.guards.max_hours.filter(|_| !args.guards.force);
-    let announce = !args.guards.no_estimate && !args.job.quiet;
-    if let Some(notice) = guard::time_notice(scenario, units, threads, max_hours, announce)? {
+    let what = format!("{} runs of `{}`", units.len(), scenario.name);
+    let (max_hours, announce) = (args.guards.max_hours_in_force(), args.guards.announces(args.job.quiet));
+    if let Some(notice) = guard::time_notice(&[(scenario, units)], &scenario.name, &what, threads, max_hours, announce)?
+    {
         eprintln!("{notice}");
     }
     Ok(())

@@ -11,7 +11,7 @@ use anyhow::{Context, Result, bail};
 use forage::{Scenario, config};
 
 use crate::cli::args::SlurmArgs;
-use crate::cli::output::write_atomic;
+use crate::cli::output::{safe_name, write_atomic};
 use crate::cli::{UsageError, source};
 
 /// The folder, inside the output folder, that holds the scripts, shards and logs.
@@ -127,11 +127,7 @@ impl Scripts {
         }
         let n = args.tasks;
         // The scenario's name may hold anything; scripts get a safe job name and a quoted copy.
-        let job: String = scenario
-            .name
-            .chars()
-            .map(|c| if c.is_ascii_alphanumeric() || "._-".contains(c) { c } else { '_' })
-            .collect();
+        let job = safe_name(&scenario.name);
         let label = quote(Path::new(&scenario.name.replace(['\n', '\r'], " ")));
         let array = format!(
             r#"#!/bin/bash

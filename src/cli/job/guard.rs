@@ -146,21 +146,28 @@ pub fn measured_rate() -> f64 {
     1000.0 * steps as f64 / started.elapsed().as_secs_f64().max(1e-9)
 }
 
+/// One scenario's part of a job: the units of it that will run.
+pub type JobPart<'a> = (&'a Scenario, &'a [Unit]);
+
 /// The estimate of a job's time, for jobs that may take longer than a minute: `None` when the
-/// job is certainly short; otherwise (seconds, rate) from a rate measured now.
-pub fn time_estimate(scenario: &Scenario, units: &[Unit], threads: usize) -> Option<(f64, f64)> {
-    if job_seconds(scenario, units, threads, OPTIMISTIC_RATE) < ANNOUNCE_SECONDS / 10.0 {
+/// job is certainly short; otherwise (seconds, rate) from a rate measured now. A job of several
+/// scenarios (`forage reproduce`) runs them one after the other.
+pub fn time_estimate(parts: &[JobPart<'_>], threads: usize) -> Option<(f64, f64)> {
+    let seconds_at = |rate: f64| -> f64 { parts.iter().map(|(s, units)| job_seconds(s, units, threads, rate)).sum() };
+    if seconds_at(OPTIMISTIC_RATE) < ANNOUNCE_SECONDS / 10.0 {
         return None;
     }
     let rate = measured_rate();
-    Some((job_seconds(scenario, units, threads, rate), rate))
+    Some((seconds_at(rate), rate))
 }
 
-/// Before a job of `units`: refuses it when its estimated time is above `max_hours`, and
-/// returns the notice to print when it may take more than a minute and `announce` is on.
+/// Before a job made of `parts`, called `name` in a refusal and `what` in the notice ("12 runs
+/// of `fig3`"): refuses it when its estimated time is above `max_hours`, and returns the notice
+/// to print when it may take more than a minute and `announce` is on.
 pub fn time_notice(
-    scenario: &Scenario,
-    units: &[Unit],
+    parts: &[JobPart<'_>],
+    name: &str,
+    what: &str,
     threads: usize,
     max_hours: Option<f64>,
     announce: bool,
@@ -168,23 +175,21 @@ pub fn time_notice(
     if !announce && max_hours.is_none() {
         return Ok(None);
     }
-    let Some((seconds, rate)) = time_estimate(scenario, units, threads) else { return Ok(None) };
+    let Some((seconds, rate)) = time_estimate(parts, threads) else { return Ok(None) };
     if let Some(max_hours) = max_hours {
-        check_time(&scenario.name, seconds, rate, max_hours)?;
+        check_time(name, seconds, rate, max_hours)?;
     }
     Ok((announce && seconds > ANNOUNCE_SECONDS).then(|| {
         format!(
-            "estimated time: about {} for {} runs of `{}` ({rate:.1e} robot-steps/s per worker, measured now, on {threads} \
+            "estimated time: about {} for {what} ({rate:.1e} robot-steps/s per worker, measured now, on {threads} \
              threads); --no-estimate skips this, --max-hours H refuses longer jobs",
-            duration_text(seconds),
-            units.len(),
-            scenario.name
+            duration_text(seconds)
         )
     }))
 }
 
 /// Refuses a job estimated above `max_hours`; the message gives the estimate and the way out.
-pub fn check_time(name: &str, seconds: f64, rate: f64, max_hours: f64) -> Result<(), UsageError> {
+fn check_time(name: &str, seconds: f64, rate: f64, max_hours: f64) -> Result<(), UsageError> {
     if seconds / 3600.0 > max_hours {
         return Err(UsageError(format!(
             "refusing to start: `{name}` would take about {} ({rate:.1e} robot-steps/s per worker, measured now), \
@@ -243,15 +248,21 @@ mod tests {
             "runs = 50\n[world]\narena_area_m2 = 100000\nrobots = 100000\n[[phase]]\nsteps = 1000\nred_fraction = 0.5\n",
         );
         let units = forage::experiment::job::units(&big);
-        let notice = time_notice(&big, &units, 2, None, true).unwrap().expect("a job of 5·10⁹ robot-steps is long");
+        let parts = [(&big, &units[..])];
+        let notice =
+            time_notice(&parts, "big", "50 runs", 2, None, true).unwrap().expect("a job of 5·10⁹ robot-steps is long");
         assert!(notice.contains("estimated time: about") && notice.contains("--no-estimate"), "{notice}");
-        let refused = time_notice(&big, &units, 2, Some(0.01), true).unwrap_err().0;
+        let refused = time_notice(&parts, "big", "50 runs", 2, Some(0.01), true).unwrap_err().0;
         assert!(refused.contains("--max-hours 0.01") && refused.contains("--force"), "{refused}");
-        assert_eq!(time_notice(&big, &units, 2, None, false).unwrap(), None, "--no-estimate");
+        assert_eq!(time_notice(&parts, "big", "50 runs", 2, None, false).unwrap(), None, "--no-estimate");
 
         let fig3 = forage::experiment::builtin::load("fig3").unwrap().unwrap();
         let units = forage::experiment::job::units(&fig3);
-        assert_eq!(time_notice(&fig3, &units, 2, Some(1.0), true).unwrap(), None, "fig3 takes seconds");
+        assert_eq!(
+            time_notice(&[(&fig3, &units)], "fig3", "60 runs", 2, Some(1.0), true).unwrap(),
+            None,
+            "fig3 takes seconds"
+        );
     }
 
     #[test]

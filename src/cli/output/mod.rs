@@ -90,6 +90,12 @@ pub fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
     prepare_dir_owning(dir, force, &|_| false)
 }
 
+/// `name` as a file name (or a scheduler's job name) can hold it: ASCII letters, digits, `.`,
+/// `_` and `-` kept, anything else `_`.
+pub fn safe_name(name: &str) -> String {
+    name.chars().map(|c| if c.is_ascii_alphanumeric() || "._-".contains(c) { c } else { '_' }).collect()
+}
+
 /// Refuses a path to a file where a command takes an output folder, naming the folder meant:
 /// `forage plot out/fig3/summary.json` means `forage plot out/fig3`.
 pub fn expect_folder(dir: &Path, command: &str) -> Result<(), UsageError> {

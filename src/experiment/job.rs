@@ -129,19 +129,21 @@ pub fn run_units<H: JobHooks>(
                 let recorded = record.filter(|r| r.unit == unit);
                 let stored = if recorded.is_some() { None } else { hooks.stored(unit) };
                 let was_stored = stored.is_some();
-                let outcome = match (stored, recorded) {
-                    (Some(result), _) => Some((result, None)),
-                    (None, Some(RecordUnit { every, .. })) => {
-                        let mut recording = Recording::new(every, variant.total_steps());
-                        let mut on_step = |sim: &sim::Sim<'_, BuiltinPolicy>| recording.record(sim);
-                        let options =
-                            RunOptions { parallelism, on_step: Some(&mut on_step), keep_going: Some(&keep_going) };
+                let outcome = match stored {
+                    Some(result) => Some((result, None)),
+                    None => {
+                        let mut recording = recorded.map(|r| Recording::new(r.every, variant.total_steps()));
+                        let mut record = |sim: &sim::Sim<'_, BuiltinPolicy>| {
+                            if let Some(recording) = recording.as_mut() {
+                                recording.record(sim);
+                            }
+                        };
+                        // Only a recorded run is observed, so that every other runs without the hook.
+                        let on_step: Option<&mut sim::StepObserver<'_, BuiltinPolicy>> =
+                            if recorded.is_some() { Some(&mut record) } else { None };
+                        let options = RunOptions { parallelism, on_step, keep_going: Some(&keep_going) };
                         sim::run(scenario, variant, &policy, unit.seed(scenario), options)
-                            .map(|result| (result, Some(recording)))
-                    }
-                    (None, None) => {
-                        let options = RunOptions { parallelism, on_step: None, keep_going: Some(&keep_going) };
-                        sim::run(scenario, variant, &policy, unit.seed(scenario), options).map(|result| (result, None))
+                            .map(|result| (result, recording))
                     }
                 };
                 if let Some((result, _)) = &outcome {

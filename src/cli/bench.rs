@@ -165,7 +165,7 @@ impl JobHooks for StopOnCtrlC {
     type Error = std::convert::Infallible;
 
     fn keep_going(&self) -> bool {
-        !interrupt::requested()
+        interrupt::keep_going()
     }
 }
 

@@ -122,8 +122,7 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf], quiet: bool, force: bool) -> Re
         results[v].push(result);
     }
     output::prepare_dir(out, force)?;
-    let keep_going = || !interrupt::requested();
-    let Ok((_, written)) = output::write_job(out, &scenario, &results, &[], &keep_going)? else {
+    let Ok((_, written)) = output::write_job(out, &scenario, &results, &[], &interrupt::keep_going)? else {
         return Err(Interrupted(format!(
             "interrupted while writing the merged outputs; no summary.json was written in {}; the shard folders \
              are untouched: run the same command again",

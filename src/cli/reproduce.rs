@@ -88,11 +88,10 @@ pub fn execute_reproduce(args: &ReproduceArgs) -> Result<()> {
     let progress = runtime::progress_bar(total, "reproduce", args.job.quiet);
     let started = Instant::now();
     let mut done = Vec::new();
-    let keep_going = || !interrupt::requested();
     for (id, scenario) in scenarios {
         progress.set_message(id.clone());
         let dir = out_dir.join(&id);
-        let ran = run_experiment(&id, &scenario, &dir, args, &pool, &progress, &keep_going);
+        let ran = run_experiment(&id, &scenario, &dir, args, &pool, &progress);
         let (summary, results) = match ran {
             Ok(finished) => finished,
             Err(e) => {
@@ -148,7 +147,6 @@ fn run_experiment(
     args: &ReproduceArgs,
     pool: &rayon::ThreadPool,
     progress: &indicatif::ProgressBar,
-    keep_going: &dyn Fn() -> bool,
 ) -> Result<(Summary, Vec<Vec<RunResult>>)> {
     if args.resume {
         if let Ok((stored, results)) = output::load::load_job(dir) {
@@ -167,7 +165,7 @@ fn run_experiment(
         if e.is::<Interrupted>() { anyhow::Error::new(Interrupted(format!("{e} (experiment {id})"))) } else { e }
     })?;
     let results = job::by_variant(scenario, results);
-    let Ok((summary, _)) = output::write_job(dir, scenario, &results, &[], keep_going)? else {
+    let Ok((summary, _)) = output::write_job(dir, scenario, &results, &[], &interrupt::keep_going)? else {
         return Err(Interrupted(format!(
             "interrupted while writing the outputs of {id}: its runs are kept in {}; no REPRODUCTION.md was \
              written; run the same command with --resume to go on",

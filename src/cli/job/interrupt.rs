@@ -27,6 +27,11 @@ pub fn requested() -> bool {
     REQUESTED.load(Ordering::Relaxed)
 }
 
+/// Whether a job should go on: the `keep_going` check that every runner and writer is handed.
+pub fn keep_going() -> bool {
+    !requested()
+}
+
 /// A job that Ctrl-C stopped before it finished: exit code 130; the message says what was
 /// kept and how to go on.
 #[derive(Debug, thiserror::Error)]

@@ -94,7 +94,7 @@ impl JobHooks for StoreHooks<'_> {
     type Error = anyhow::Error;
 
     fn keep_going(&self) -> bool {
-        !interrupt::requested()
+        interrupt::keep_going()
     }
 
     fn stored(&self, unit: Unit) -> Option<RunResult> {

@@ -69,8 +69,7 @@ pub fn execute_reproduce(args: &ReproduceArgs) -> Result<()> {
     announce_time(args, &scenarios, threads)?;
     // The folder holds the report and one subfolder per experiment, which stay forage's
     // (listed in its manifest) from the start, so that an interrupted reproduction resumes.
-    output::prepare_dir(&out_dir, args.guards.force)?;
-    let mut owned: Vec<String> = output::read_manifest(&out_dir);
+    let mut owned = output::prepare_dir(&out_dir, args.guards.force)?;
     for (id, _) in &scenarios {
         let entry = format!("{id}/");
         if !owned.contains(&entry) {

@@ -40,8 +40,9 @@ const OWN_DIRS: [&str; 2] = ["units", "slurm"];
 /// Makes `dir` ready for a job: creates it, refuses it (unless `force`) when it holds files
 /// forage did not write, removes every file of the job it held before (figures included, as
 /// the folder's manifest lists them), and marks it as forage's. `also_owned` names further
-/// files that belong to forage here (a shard folder's unit store).
-pub fn prepare_dir_owning(dir: &Path, force: bool, also_owned: &dyn Fn(&str) -> bool) -> Result<()> {
+/// files that belong to forage here (a shard folder's unit store). Returns the subfolders of
+/// forage's the manifest still lists.
+pub fn prepare_dir_owning(dir: &Path, force: bool, also_owned: &dyn Fn(&str) -> bool) -> Result<Vec<String>> {
     fs::create_dir_all(dir).map_err(|e| UsageError(format!("cannot create output folder {}: {e}", dir.display())))?;
     let listed = read_manifest(dir);
     let entries =
@@ -82,11 +83,12 @@ pub fn prepare_dir_owning(dir: &Path, force: bool, also_owned: &dyn Fn(&str) -> 
     }
     // Subfolders of forage's own stay listed, so that a later job still knows them as forage's.
     let keep: Vec<String> = listed.into_iter().filter(|l| l.ends_with('/')).collect();
-    write_manifest(dir, &keep)
+    write_manifest(dir, &keep)?;
+    Ok(keep)
 }
 
 /// `prepare_dir_owning` for a job's usual output folder.
-pub fn prepare_dir(dir: &Path, force: bool) -> Result<()> {
+pub fn prepare_dir(dir: &Path, force: bool) -> Result<Vec<String>> {
     prepare_dir_owning(dir, force, &|_| false)
 }
 

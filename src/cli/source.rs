@@ -45,12 +45,10 @@ pub fn load(name_or_path: &str) -> Result<Scenario> {
 fn unknown_builtin(name: &str) -> String {
     let names: Vec<&str> = builtin::names().collect();
     let file = format!("{name}.toml");
-    let near = config::nearest(name, &names);
     let hint = if Path::new(&file).is_file() {
         format!("did you mean the file `{file}`? The")
-    } else if !near.is_empty() {
-        let quoted: Vec<String> = near.iter().map(|n| format!("`{n}`")).collect();
-        format!("did you mean {}? The", quoted.join(" or "))
+    } else if let Some(question) = config::question(name, &names) {
+        format!("{question} The")
     } else {
         "the".to_string()
     };

@@ -19,7 +19,7 @@ mod write;
 
 pub use file::{EnergyFile, PhaseFile, RobotFile, ScenarioFile, SweepFile, SweepsFile, VariantFile, WorldFile};
 pub use locate::ScenarioError;
-pub use suggest::nearest;
+pub use suggest::question;
 pub use write::to_toml;
 
 use crate::model::scenario::Scenario;

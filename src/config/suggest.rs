@@ -38,14 +38,20 @@ pub fn nearest<'a>(word: &str, candidates: &[&'a str]) -> Vec<&'a str> {
         .collect()
 }
 
-/// " did you mean `a`?" (or "`a` or `b`?") for `word` among `candidates`, or "" when none is close.
-pub fn did_you_mean(word: &str, candidates: &[&str]) -> String {
+/// "did you mean `a`?" (or "`a` or `b`?") for `word` among `candidates`, or `None` when none
+/// is close.
+pub fn question(word: &str, candidates: &[&str]) -> Option<String> {
     let near = nearest(word, candidates);
     if near.is_empty() {
-        return String::new();
+        return None;
     }
     let quoted: Vec<String> = near.iter().map(|n| format!("`{n}`")).collect();
-    format!("; did you mean {}?", quoted.join(" or "))
+    Some(format!("did you mean {}?", quoted.join(" or ")))
+}
+
+/// "; did you mean `a`?" to append to a message, or "" when no candidate is close.
+pub fn did_you_mean(word: &str, candidates: &[&str]) -> String {
+    question(word, candidates).map_or_else(String::new, |q| format!("; {q}"))
 }
 
 /// Serde's message for an unknown key or name (`unknown field `x`, expected one of `a`, `b``,

@@ -2,7 +2,7 @@
 //! scenario within what the simulator's index types and a machine can hold.
 
 use super::file::{POLICIES, VariantFile};
-use crate::model::scenario::{EnergyParams, Phase, RobotParams, VisionClock, WorldParams};
+use crate::model::scenario::{EnergyParams, Phase, Rgb, RobotParams, Task, VisionClock, WorldParams};
 
 pub(super) fn default_world() -> WorldParams {
     WorldParams {
@@ -39,9 +39,14 @@ pub(super) fn default_energy() -> EnergyParams {
     EnergyParams { move_cost: 1.0, grip_cost: 1.0, switch_cost: 0.0 }
 }
 
+/// The paper's two tasks, in its colours.
+pub(super) fn default_tasks() -> Vec<Task> {
+    vec![Task { name: "red".into(), colour: Rgb(200, 50, 50) }, Task { name: "green".into(), colour: Rgb(40, 150, 60) }]
+}
+
 /// fig3's schedule: 30 % → 80 % → 50 % red, 1000 steps each.
 pub(super) fn default_phases() -> Vec<Phase> {
-    [0.3, 0.8, 0.5].iter().map(|&red_fraction| Phase { steps: 1000, red_fraction }).collect()
+    [0.3, 0.8, 0.5].iter().map(|&red: &f64| Phase { steps: 1000, shares: vec![red, 1.0 - red] }).collect()
 }
 
 /// fig3's variants: the first three policies, each with its default parameters.

@@ -376,6 +376,6 @@ impl From<&EnergyParams> for EnergyFile {
 
 impl From<&Phase> for PhaseFile {
     fn from(p: &Phase) -> PhaseFile {
-        PhaseFile { steps: Some(p.steps as i64), red_fraction: Some(p.red_fraction) }
+        PhaseFile { steps: Some(p.steps as i64), red_fraction: Some(p.red_fraction()) }
     }
 }

@@ -4,14 +4,14 @@
 
 use super::defaults::{
     DEFAULT_HISTORY_LENGTH, DEFAULT_POLICY, MAX_ARENA_AREA_M2, MAX_HISTORY_LENGTH, MAX_PHASE_STEPS, MAX_PUCKS,
-    MAX_ROBOTS, MAX_RUNS, MAX_TOTAL_STEPS, default_energy, default_phases, default_robot, default_variants,
-    default_world,
+    MAX_ROBOTS, MAX_RUNS, MAX_TOTAL_STEPS, default_energy, default_phases, default_robot, default_tasks,
+    default_variants, default_world,
 };
 use super::file::{EnergyFile, PhaseFile, RobotFile, ScenarioFile, VariantFile, WorldFile, policies_with};
 use super::locate::{Path, Problem, Seg, problem, with};
 use super::sweep::{expand, resolve_sweeps};
 use crate::model::scenario::{
-    EnergyParams, Phase, PolicySpec, RobotParams, Scenario, ThresholdScheme, Variant, WorldParams,
+    EnergyParams, Phase, PolicySpec, RobotParams, Rule, Scenario, ThresholdScheme, Variant, WorldParams,
 };
 use crate::world::placement;
 
@@ -92,6 +92,7 @@ pub(super) fn resolve(file: &ScenarioFile, origin: &str) -> Result<Scenario, Pro
         runs,
         first_run,
         seed,
+        tasks: default_tasks(),
         world,
         robot,
         energy,
@@ -355,7 +356,7 @@ fn resolve_phase(file: &PhaseFile, prefix: &[Seg], idx: usize) -> Result<Phase, 
     };
     let steps = int_in(Some(steps), 0, 1, MAX_PHASE_STEPS, with(&base, "steps"), "a number of steps")? as u64;
     let red_fraction = float_in(Some(red_fraction), 0.0, 0.0, false, 1.0, with(&base, "red_fraction"), "a fraction")?;
-    Ok(Phase { steps, red_fraction })
+    Ok(Phase { steps, shares: vec![red_fraction, 1.0 - red_fraction] })
 }
 
 fn resolve_variant(file: &VariantFile, idx: usize, context: &VariantContext<'_>) -> Result<Variant, Problem> {
@@ -419,6 +420,7 @@ fn resolve_variant(file: &VariantFile, idx: usize, context: &VariantContext<'_>)
         policy,
         history_length,
         thresholds,
+        rule: Rule::default(),
         world: v_world,
         robot: v_robot,
         energy: v_energy,

@@ -84,7 +84,7 @@ fn sweeps_reach_robot_world_and_phase_keys() {
     };
     check("robot.vision_period_steps", "[2, 3]", &|v| v.robot.vision_period_steps.into(), &[2.0, 3.0]);
     check("world.pucks", "[10, 150]", &|v| v.world.pucks as f64, &[10.0, 150.0]);
-    check("phase.red_fraction", "[0.1, 0.9]", &|v| v.phases[2].red_fraction, &[0.1, 0.9]);
+    check("phase.red_fraction", "[0.1, 0.9]", &|v| v.phases[2].red_fraction(), &[0.1, 0.9]);
     check("robot.camera_half_angle_deg", "[10, 30.0]", &|v| v.robot.camera_half_angle_deg, &[10.0, 30.0]);
 }
 
@@ -243,7 +243,7 @@ fn phase_sweeps_cross_each_other() {
     let s = parse(text, "phases.toml").unwrap();
     assert_eq!(names(&s), ["H red=0.1 steps=5", "H red=0.1 steps=7", "H red=0.9 steps=5", "H red=0.9 steps=7"]);
     let v = &s.variants[1];
-    assert_eq!(v.phases.iter().map(|p| (p.steps, p.red_fraction)).collect::<Vec<_>>(), [(7, 0.1), (7, 0.1)]);
+    assert_eq!(v.phases.iter().map(|p| (p.steps, p.red_fraction())).collect::<Vec<_>>(), [(7, 0.1), (7, 0.1)]);
     round_trips(&s);
 }
 

@@ -84,7 +84,7 @@ mod tests {
         let names: Vec<&str> = s.variants.iter().map(|v| v.name.as_str()).collect();
         assert_eq!(names, ["History1", "History2", "Ratio"]);
         assert_eq!(s.runs, 20);
-        let schedule: Vec<(u64, f64)> = s.phases.iter().map(|p| (p.steps, p.red_fraction)).collect();
+        let schedule: Vec<(u64, f64)> = s.phases.iter().map(|p| (p.steps, p.red_fraction())).collect();
         assert_eq!(schedule, [(1000, 0.3), (1000, 0.8), (1000, 0.5)]);
     }
 }

@@ -6,7 +6,7 @@
 //! and approaches pucks of its own colour; the difference between this prediction and the
 //! simulated share measures those spatial correlations.
 
-use crate::model::scenario::ThresholdScheme;
+use crate::model::scenario::{Rule, ThresholdScheme};
 use crate::policy::threshold;
 use crate::rng::RunSeed;
 
@@ -19,7 +19,9 @@ pub fn history1_red_share(red_fraction: f64, n_robots: usize, history_length: us
     let mut total = 0.0;
     for robot_idx in 0..n_robots {
         // `even` draws nothing from the generator; any stream will do.
-        let theta = threshold::thresholds(ThresholdScheme::Even, robot_idx, n_robots, &mut RunSeed(0).setup())[0];
+        let rule = Rule::default();
+        let theta =
+            threshold::thresholds(ThresholdScheme::Even, &rule, robot_idx, n_robots, 2, &mut RunSeed(0).setup())[0];
         let p_red: f64 = if theta <= 0.0 && red_fraction > 0.0 {
             1.0
         } else if theta >= 1.0 && red_fraction < 1.0 {

@@ -1,23 +1,26 @@
 //! The decision logic alone: a swarm with no arena, in which every observation is one puck
-//! colour drawn independently with the true red share. This is the idealised setting of the
+//! colour drawn independently with the true shares. This is the idealised setting of the
 //! reference values in docs/model.md §7.2; comparing the arena's figures with it shows what repeated
 //! sightings of the same pucks and the robots' own foraging do to the estimates.
 
 #[cfg(test)]
 use crate::experiment::meanfield::history1_red_share;
-use crate::model::scenario::{N_TASKS, TaskIdx, ThresholdScheme};
+use crate::model::scenario::{MAX_TASKS, Rule, TaskIdx, ThresholdScheme};
 use crate::policy::history::PuckHistory;
 use crate::policy::threshold;
 use crate::policy::{Observation, Policy};
 use crate::rng::{self, RunSeed};
 
 /// The settings of a non-spatial run.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct NonSpatial {
     pub n_robots: usize,
     pub history_length: usize,
     pub thresholds: ThresholdScheme,
-    pub red_fraction: f64,
+    /// The rule the thresholds are drawn for (`cumulative` draws one number per robot).
+    pub rule: Rule,
+    /// The true share of each task's pucks, one per task, summing to 1.
+    pub shares: Vec<f64>,
     /// Observations per robot discarded before measuring, so that histories are full.
     pub warmup: u64,
     /// Observations per robot measured after the warm-up.
@@ -27,40 +30,52 @@ pub struct NonSpatial {
 /// What a non-spatial run measures, over the observations after the warm-up.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NonSpatialStats {
-    /// Mean over rounds of the share of robots on red.
-    pub red_share_mean: f64,
+    /// Mean over rounds of the share of robots on each task (slots past the tasks 0).
+    pub share_mean: [f64; MAX_TASKS],
     /// Standard deviation over rounds of that share (the spread of a snapshot).
-    pub red_share_sd: f64,
+    pub share_sd: [f64; MAX_TASKS],
     /// Task switches per robot per observation.
     pub switches_per_observation: f64,
 }
 
+impl NonSpatialStats {
+    /// The mean share of robots on task 0 (red).
+    pub fn red_share_mean(&self) -> f64 {
+        self.share_mean[0]
+    }
+
+    pub fn red_share_sd(&self) -> f64 {
+        self.share_sd[0]
+    }
+}
+
 /// Runs `policy` in the non-spatial setting: in each round every robot observes one colour and
-/// decides, in robot order.
+/// decides, in robot order. Robots start on task `robot_idx mod N`.
 pub fn run<P: Policy>(settings: &NonSpatial, policy: &P, seed: RunSeed) -> NonSpatialStats {
     let n = settings.n_robots;
+    let n_tasks = settings.shares.len();
     let mut setup = seed.setup();
-    let thresholds: Vec<[f64; N_TASKS]> =
-        (0..n).map(|robot_idx| threshold::thresholds(settings.thresholds, robot_idx, n, &mut setup)).collect();
-    let mut tasks: Vec<TaskIdx> =
-        (0..n).map(|robot_idx| if robot_idx % 2 == 0 { TaskIdx::RED } else { TaskIdx::GREEN }).collect();
+    let thresholds: Vec<[f64; MAX_TASKS]> = (0..n)
+        .map(|robot_idx| threshold::thresholds(settings.thresholds, &settings.rule, robot_idx, n, n_tasks, &mut setup))
+        .collect();
+    let mut tasks: Vec<TaskIdx> = (0..n).map(|robot_idx| TaskIdx((robot_idx % n_tasks) as u8)).collect();
     let mut histories: Vec<PuckHistory> = (0..n).map(|_| PuckHistory::new(settings.history_length)).collect();
     let mut memories: Vec<P::Memory> = (0..n).map(|_| policy.memory(settings.history_length)).collect();
-    let share = [settings.red_fraction, 1.0 - settings.red_fraction];
-    let (mut switches, mut sum, mut sum_sq, mut rounds) = (0u64, 0.0, 0.0, 0u64);
+    let (mut switches, mut rounds) = (0u64, 0u64);
+    let (mut sum, mut sum_sq) = ([0.0; MAX_TASKS], [0.0; MAX_TASKS]);
     for round in 0..settings.warmup + settings.observations {
         for robot_idx in 0..n {
             let mut rng = seed.robot_step(round, robot_idx as u64);
-            let colour = if rng::uniform(&mut rng) < settings.red_fraction { TaskIdx::RED } else { TaskIdx::GREEN };
+            let colour = draw_colour(&settings.shares, rng::uniform(&mut rng));
             histories[robot_idx].push(colour);
             let seen = Observation {
                 robot_idx,
                 task: tasks[robot_idx],
-                thresholds: &thresholds[robot_idx],
+                thresholds: &thresholds[robot_idx][..n_tasks],
                 history: &histories[robot_idx],
                 pucks_seen: &[colour],
                 robots_seen: &[],
-                puck_share: &share,
+                puck_share: &settings.shares,
             };
             let choice = policy.decide(&mut memories[robot_idx], &seen, &mut rng);
             if round >= settings.warmup && choice != tasks[robot_idx] {
@@ -69,19 +84,43 @@ pub fn run<P: Policy>(settings: &NonSpatial, policy: &P, seed: RunSeed) -> NonSp
             tasks[robot_idx] = choice;
         }
         if round >= settings.warmup {
-            let red = tasks.iter().filter(|&&t| t == TaskIdx::RED).count() as f64 / n as f64;
-            sum += red;
-            sum_sq += red * red;
+            let mut counts = [0usize; MAX_TASKS];
+            for task in &tasks {
+                counts[task.index()] += 1;
+            }
+            for task in 0..n_tasks {
+                let share = counts[task] as f64 / n as f64;
+                sum[task] += share;
+                sum_sq[task] += share * share;
+            }
             rounds += 1;
         }
     }
-    let mean = sum / rounds.max(1) as f64;
-    let variance = (sum_sq / rounds.max(1) as f64 - mean * mean).max(0.0);
+    let rounds_f = rounds.max(1) as f64;
+    let share_mean = sum.map(|s| s / rounds_f);
+    let mut share_sd = [0.0; MAX_TASKS];
+    for task in 0..n_tasks {
+        share_sd[task] = (sum_sq[task] / rounds_f - share_mean[task] * share_mean[task]).max(0.0).sqrt();
+    }
     NonSpatialStats {
-        red_share_mean: mean,
-        red_share_sd: variance.sqrt(),
+        share_mean,
+        share_sd,
         switches_per_observation: switches as f64 / (rounds.max(1) * n as u64) as f64,
     }
+}
+
+/// The colour a uniform `draw` in [0, 1) picks when colours come with `shares`: the first
+/// whose cumulative share exceeds it (the last with a share, past rounding). For two tasks:
+/// red iff draw < the red share.
+fn draw_colour(shares: &[f64], draw: f64) -> TaskIdx {
+    let mut cumulative = 0.0;
+    for (task, share) in shares.iter().enumerate() {
+        cumulative += share;
+        if draw < cumulative {
+            return TaskIdx(task as u8);
+        }
+    }
+    TaskIdx(shares.iter().rposition(|&s| s > 0.0).unwrap_or(0) as u8)
 }
 
 #[cfg(test)]
@@ -95,14 +134,22 @@ mod tests {
             n_robots: 20,
             history_length: 20,
             thresholds: ThresholdScheme::Even,
-            red_fraction,
+            rule: Rule::default(),
+            shares: vec![red_fraction, 1.0 - red_fraction],
             warmup: 200,
             observations: 20_000,
         }
     }
 
-    const H1: History1 = History1 { weights: Weights::Uniform };
-    const H2: History2 = History2 { weights: Weights::Uniform, estimate_weights: Weights::Uniform };
+    const H1: History1 = History1 { weights: Weights::Uniform, rule: DEFAULT_RULE };
+    const H2: History2 = History2 { weights: Weights::Uniform, estimate_weights: Weights::Uniform, rule: DEFAULT_RULE };
+    const DEFAULT_RULE: Rule = Rule {
+        choice: crate::model::scenario::Choice::Argmax,
+        task_order: crate::model::scenario::IDENTITY_ORDER,
+        response: crate::model::scenario::Response::Deterministic,
+        adapt: None,
+        stimulus: crate::model::scenario::Stimulus::Demand,
+    };
 
     /// The expected share is p to within 0.001 for p in 0.2–0.8 (docs/model.md §7.1). Under the
     /// tie rule that holds from p = 0.2 up; at p = 0.1 the robot with θ_red = 0 stays red
@@ -125,13 +172,13 @@ mod tests {
             let stats = run(&settings(p), &H1, RunSeed(7));
             let predicted = history1_red_share(p, 20, 20);
             assert!(
-                (stats.red_share_mean - predicted).abs() < 0.004,
+                (stats.red_share_mean() - predicted).abs() < 0.004,
                 "p {p}: red share {} vs {predicted}",
-                stats.red_share_mean
+                stats.red_share_mean()
             );
         }
         let at_03 = run(&settings(0.3), &H1, RunSeed(8));
-        assert!((at_03.red_share_sd - 0.054).abs() < 0.004, "sd {}", at_03.red_share_sd);
+        assert!((at_03.red_share_sd() - 0.054).abs() < 0.004, "sd {}", at_03.red_share_sd());
         assert!(
             (at_03.switches_per_observation - 0.021).abs() < 0.0015,
             "switch rate {}",
@@ -145,7 +192,7 @@ mod tests {
         let h2 = run(&settings(0.3), &H2, RunSeed(9));
         let ratio = h1.switches_per_observation / h2.switches_per_observation;
         assert!((3.0..5.0).contains(&ratio), "History1/History2 switch ratio {ratio}");
-        assert!((h2.red_share_mean - 0.3).abs() < 0.015, "History2 red share {}", h2.red_share_mean);
+        assert!((h2.red_share_mean() - 0.3).abs() < 0.015, "History2 red share {}", h2.red_share_mean());
     }
 
     #[test]

@@ -5,7 +5,7 @@
 use serde::Serialize;
 
 use crate::model::measure::{RunResult, StepMeasures};
-use crate::model::scenario::{Scenario, Sweep, SweepValue, TaskIdx};
+use crate::model::scenario::{MAX_TASKS, Scenario, Sweep, SweepValue};
 
 /// A measure over runs: the mean, the sample standard deviation (n − 1 in the denominator;
 /// 0 for a single run), the standard error of the mean (sd / √n), and the 95 % confidence
@@ -108,34 +108,89 @@ fn t_central_probability(t: f64, df: u64) -> f64 {
     }
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// One phase of a variant's runs. Per-task values are one per task, in task order; `summary.json`
+/// names them after their task (`foraged_<task>`, …), the first task's robot and puck fractions
+/// first and the others' after `switches`, as the CSV columns are laid out.
+#[derive(Clone, Debug, PartialEq)]
 pub struct PhaseSummary {
+    /// The task names, for the field names.
+    pub tasks: Vec<String>,
     /// The phase covers the steps after `start` up to and including `end`.
     pub start: u64,
     pub end: u64,
-    /// The true red share of pucks, averaged over the phase's steps.
-    pub red_puck_fraction: Stat,
-    /// The red share of robots, averaged over the second half of the phase.
-    pub red_robot_fraction: Stat,
-    pub foraged_red: Stat,
-    pub foraged_green: Stat,
-    pub switches_to_red: Stat,
-    pub switches_to_green: Stat,
-    /// Switches in both directions.
+    /// The true share of each task's pucks, averaged over the phase's steps.
+    pub puck_fraction: Vec<Stat>,
+    /// The share of robots on each task, averaged over the second half of the phase.
+    pub robot_fraction: Vec<Stat>,
+    pub foraged: Vec<Stat>,
+    pub switches_to: Vec<Stat>,
+    /// Switches to any task.
     pub switches: Stat,
+    /// The error of the allocation over the phase's second half, the mean over tasks of
+    /// |robot share − puck share|: taken at every step and averaged (`allocation_error`), and
+    /// of the half's mean shares (`allocation_error_of_means`).
+    pub allocation_error: Stat,
+    pub allocation_error_of_means: Stat,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize)]
+impl Serialize for PhaseSummary {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let t = &self.tasks;
+        let mut map = serializer.serialize_map(None)?;
+        map.serialize_entry("start", &self.start)?;
+        map.serialize_entry("end", &self.end)?;
+        map.serialize_entry(&format!("{}_puck_fraction", t[0]), &self.puck_fraction[0])?;
+        map.serialize_entry(&format!("{}_robot_fraction", t[0]), &self.robot_fraction[0])?;
+        for (name, stat) in t.iter().zip(&self.foraged) {
+            map.serialize_entry(&format!("foraged_{name}"), stat)?;
+        }
+        for (name, stat) in t.iter().zip(&self.switches_to) {
+            map.serialize_entry(&format!("switches_to_{name}"), stat)?;
+        }
+        map.serialize_entry("switches", &self.switches)?;
+        for (name, stat) in t.iter().zip(&self.puck_fraction).skip(1) {
+            map.serialize_entry(&format!("{name}_puck_fraction"), stat)?;
+        }
+        for (name, stat) in t.iter().zip(&self.robot_fraction).skip(1) {
+            map.serialize_entry(&format!("{name}_robot_fraction"), stat)?;
+        }
+        map.serialize_entry("allocation_error", &self.allocation_error)?;
+        map.serialize_entry("allocation_error_of_means", &self.allocation_error_of_means)?;
+        map.end()
+    }
+}
+
+/// A variant's whole runs; per-task values as in [`PhaseSummary`].
+#[derive(Clone, Debug, PartialEq)]
 pub struct TotalSummary {
-    pub foraged_red: Stat,
-    pub foraged_green: Stat,
-    pub switches_to_red: Stat,
-    pub switches_to_green: Stat,
+    pub tasks: Vec<String>,
+    pub foraged: Vec<Stat>,
+    pub switches_to: Vec<Stat>,
     pub switches: Stat,
     pub wandering_steps: Stat,
     pub blocked: Stat,
     pub energy: Stat,
     pub decisions: Stat,
+}
+
+impl Serialize for TotalSummary {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = serializer.serialize_map(None)?;
+        for (name, stat) in self.tasks.iter().zip(&self.foraged) {
+            map.serialize_entry(&format!("foraged_{name}"), stat)?;
+        }
+        for (name, stat) in self.tasks.iter().zip(&self.switches_to) {
+            map.serialize_entry(&format!("switches_to_{name}"), stat)?;
+        }
+        map.serialize_entry("switches", &self.switches)?;
+        map.serialize_entry("wandering_steps", &self.wandering_steps)?;
+        map.serialize_entry("blocked", &self.blocked)?;
+        map.serialize_entry("energy", &self.energy)?;
+        map.serialize_entry("decisions", &self.decisions)?;
+        map.end()
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -186,14 +241,13 @@ impl Serialize for SweepValues {
     }
 }
 
-const RED: usize = TaskIdx::RED.0 as usize;
-const GREEN: usize = TaskIdx::GREEN.0 as usize;
-
 /// Summarises `results[variant_idx][run_idx]`.
 /// Invariant: one result list per variant, each run holding steps 0..=total.
 pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
     assert_eq!(results.len(), scenario.variants.len(), "one result list per variant");
     let grid = scenario.sweeps.len() > 1;
+    let tasks: Vec<String> = scenario.tasks.iter().map(|t| t.name.clone()).collect();
+    let n_tasks = tasks.len();
     let variants = scenario
         .variants
         .iter()
@@ -203,24 +257,27 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
                 .phase_bounds()
                 .into_iter()
                 .map(|(start, end)| {
-                    let over_runs = |f: &dyn Fn(&[StepMeasures]) -> f64| Stat::of(runs.iter().map(|r| f(&r.steps)));
-                    let delta = |f: fn(&StepMeasures) -> u64| {
-                        over_runs(&|steps: &[StepMeasures]| {
-                            (f(&steps[end as usize]) - f(&steps[start as usize])) as f64
-                        })
+                    let delta = |f: &dyn Fn(&StepMeasures) -> u64| {
+                        Stat::of(runs.iter().map(|r| (f(&r.steps[end as usize]) - f(&r.steps[start as usize])) as f64))
                     };
-                    let shares: Vec<PhaseShares> =
-                        runs.iter().map(|r| phase_shares(&r.steps, variant.world.robots, start, end)).collect();
+                    let shares: Vec<PhaseShares> = runs
+                        .iter()
+                        .map(|r| phase_shares(&r.steps, variant.world.robots, n_tasks, start, end))
+                        .collect();
+                    let per_task = |f: &dyn Fn(&PhaseShares, usize) -> f64| -> Vec<Stat> {
+                        (0..n_tasks).map(|t| Stat::of(shares.iter().map(|s| f(s, t)))).collect()
+                    };
                     PhaseSummary {
+                        tasks: tasks.clone(),
                         start,
                         end,
-                        red_puck_fraction: Stat::of(shares.iter().map(|s| s.red_puck)),
-                        red_robot_fraction: Stat::of(shares.iter().map(|s| s.red_robot)),
-                        foraged_red: delta(|m| m.foraged[RED]),
-                        foraged_green: delta(|m| m.foraged[GREEN]),
-                        switches_to_red: delta(|m| m.switches_to[RED]),
-                        switches_to_green: delta(|m| m.switches_to[GREEN]),
-                        switches: delta(|m| m.switches()),
+                        puck_fraction: per_task(&|s, t| s.puck[t]),
+                        robot_fraction: per_task(&|s, t| s.robot[t]),
+                        foraged: (0..n_tasks).map(|t| delta(&|m| m.foraged[t])).collect(),
+                        switches_to: (0..n_tasks).map(|t| delta(&|m| m.switches_to[t])).collect(),
+                        switches: delta(&|m| m.switches()),
+                        allocation_error: Stat::of(shares.iter().map(|s| s.error_per_step)),
+                        allocation_error_of_means: Stat::of(shares.iter().map(|s| s.error_of_means)),
                     }
                 })
                 .collect();
@@ -242,10 +299,9 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
                 steps: variant.total_steps(),
                 phases,
                 total: TotalSummary {
-                    foraged_red: last(&|m| m.foraged[RED] as f64),
-                    foraged_green: last(&|m| m.foraged[GREEN] as f64),
-                    switches_to_red: last(&|m| m.switches_to[RED] as f64),
-                    switches_to_green: last(&|m| m.switches_to[GREEN] as f64),
+                    tasks: tasks.clone(),
+                    foraged: (0..n_tasks).map(|t| last(&|m| m.foraged[t] as f64)).collect(),
+                    switches_to: (0..n_tasks).map(|t| last(&|m| m.switches_to[t] as f64)).collect(),
                     switches: last(&|m| m.switches() as f64),
                     wandering_steps: last(&|m| m.wandering_steps as f64),
                     blocked: last(&|m| m.blocked as f64),
@@ -272,21 +328,44 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
 }
 
 /// A run's shares of one phase, the steps after `start` up to `end`, as `summary.json` gives
-/// them: the red-robot share averaged over the phase's second half (once it has settled), and
-/// the red puck share averaged over the whole phase.
+/// them: each task's robot share averaged over the phase's second half (once it has settled),
+/// its puck share averaged over the whole phase, and the allocation's error over the second
+/// half, per step and of the half's means.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PhaseShares {
-    pub red_robot: f64,
-    pub red_puck: f64,
+    pub robot: [f64; MAX_TASKS],
+    pub puck: [f64; MAX_TASKS],
+    pub error_per_step: f64,
+    pub error_of_means: f64,
 }
 
-/// The [`PhaseShares`] of the phase (`start`, `end`] of a run with these `steps` and `n_robots`.
-pub fn phase_shares(steps: &[StepMeasures], n_robots: usize, start: u64, end: u64) -> PhaseShares {
-    let second_half = start + (end - start) / 2 + 1;
-    PhaseShares {
-        red_robot: mean(&steps[second_half as usize..=end as usize], |m| f64::from(m.red_robots) / n_robots as f64),
-        red_puck: mean(&steps[start as usize + 1..=end as usize], |m| m.red_puck_fraction),
+impl PhaseShares {
+    /// The red (task 0) robot share.
+    pub fn red_robot(&self) -> f64 {
+        self.robot[0]
     }
+
+    /// The red (task 0) puck share.
+    pub fn red_puck(&self) -> f64 {
+        self.puck[0]
+    }
+}
+
+/// The [`PhaseShares`] of the phase (`start`, `end`] of a run with these `steps`, `n_robots`
+/// and `n_tasks`.
+pub fn phase_shares(steps: &[StepMeasures], n_robots: usize, n_tasks: usize, start: u64, end: u64) -> PhaseShares {
+    let second_half = &steps[(start + (end - start) / 2 + 1) as usize..=end as usize];
+    let phase = &steps[start as usize + 1..=end as usize];
+    let robots = n_robots as f64;
+    let robot: [f64; MAX_TASKS] = std::array::from_fn(|t| mean(second_half, |m| f64::from(m.task_robots[t]) / robots));
+    let puck: [f64; MAX_TASKS] = std::array::from_fn(|t| mean(phase, |m| m.puck_share[t]));
+    let error = |robot_share: &dyn Fn(usize) -> f64, puck_share: &dyn Fn(usize) -> f64| {
+        (0..n_tasks).map(|t| (robot_share(t) - puck_share(t)).abs()).sum::<f64>() / n_tasks as f64
+    };
+    let error_per_step = mean(second_half, |m| error(&|t| f64::from(m.task_robots[t]) / robots, &|t| m.puck_share[t]));
+    let half_puck: [f64; MAX_TASKS] = std::array::from_fn(|t| mean(second_half, |m| m.puck_share[t]));
+    let error_of_means = error(&|t| robot[t], &|t| half_puck[t]);
+    PhaseShares { robot, puck, error_per_step, error_of_means }
 }
 
 fn is_zero(value: &u64) -> bool {

@@ -1,20 +1,21 @@
 //! What a run measures (docs/model.md §6): the swarm's counters after every step and each robot's
 //! tallies at the end. Counts are cumulative from step 0.
 
-use crate::model::scenario::N_TASKS;
+use crate::model::scenario::MAX_TASKS;
 
-/// The swarm's state and cumulative counters after a step (step 0 is the initial state).
+/// The swarm's state and cumulative counters after a step (step 0 is the initial state). Per-task
+/// values are arrays of `MAX_TASKS`; the slots past the scenario's tasks stay 0.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepMeasures {
     pub step: u64,
-    /// Robots whose task is red, a pausing robot counting for its new task.
-    pub red_robots: u32,
+    /// Robots on each task, a pausing robot counting for its new task.
+    pub task_robots: [u32; MAX_TASKS],
     /// Pucks gripped, by colour.
-    pub foraged: [u64; N_TASKS],
+    pub foraged: [u64; MAX_TASKS],
     /// Task switches, by the task switched to.
-    pub switches_to: [u64; N_TASKS],
-    /// The true share of red among the pucks in the arena (0 when none is left).
-    pub red_puck_fraction: f64,
+    pub switches_to: [u64; MAX_TASKS],
+    /// The true share of each colour among the pucks in the arena (0 when none is left).
+    pub puck_share: [f64; MAX_TASKS],
     /// Robot-steps spent wandering (behaviour 5).
     pub wandering_steps: u64,
     /// Moves shortened or refused to keep bodies apart and inside the wall.
@@ -38,9 +39,12 @@ impl StepMeasures {
 /// One robot's totals over a run.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RobotTally {
-    pub theta_red: f64,
-    pub foraged: [u64; N_TASKS],
-    pub switches_to: [u64; N_TASKS],
+    /// The robot's thresholds at the start of the run, by task.
+    pub theta: [f64; MAX_TASKS],
+    /// Its thresholds at the end (the same unless thresholds adapt).
+    pub theta_end: [f64; MAX_TASKS],
+    pub foraged: [u64; MAX_TASKS],
+    pub switches_to: [u64; MAX_TASKS],
 }
 
 /// Everything a run produces: measures for steps 0..=total, and per-robot tallies.
@@ -106,49 +110,129 @@ impl FieldKind {
 }
 
 /// One measure of a record type `T`: its column name, its kind, and how to read and write it
-/// as a raw 64-bit value (a count, or a real's bits). The tables [`STEP_FIELDS`] and
-/// [`ROBOT_FIELDS`] are the one definition of the measures: the CSV columns, the unit files,
+/// as a raw 64-bit value (a count, or a real's bits). [`step_fields`] and [`robot_fields`] are
+/// the one definition of the measures for a scenario's tasks: the CSV columns, the unit files,
 /// the recording's measures and the loader of a finished folder are all derived from them, so
-/// a new measure is a field of the struct and a line of its table.
+/// a new measure is a field of the struct and a line of its list.
 pub struct Field<T> {
-    pub name: &'static str,
+    pub name: String,
     pub kind: FieldKind,
-    pub get: fn(&T) -> u64,
-    pub set: fn(&mut T, u64),
+    /// The task a per-task measure is about (0 for the others).
+    task: usize,
+    get: fn(&T, usize) -> u64,
+    set: fn(&mut T, usize, u64),
 }
 
-macro_rules! field {
-    ($name:literal, $kind:ident, |$r:ident| $get:expr, |$w:ident, $v:ident| $set:expr) => {
-        Field { name: $name, kind: FieldKind::$kind, get: |$r| $get, set: |$w, $v| $set }
+impl<T> Field<T> {
+    pub fn read(&self, record: &T) -> u64 {
+        (self.get)(record, self.task)
+    }
+
+    pub fn write(&self, record: &mut T, raw: u64) {
+        (self.set)(record, self.task, raw)
+    }
+}
+
+fn field<T>(
+    name: String,
+    kind: FieldKind,
+    task: usize,
+    get: fn(&T, usize) -> u64,
+    set: fn(&mut T, usize, u64),
+) -> Field<T> {
+    Field { name, kind, task, get, set }
+}
+
+/// The per-step measures of a scenario with tasks `tasks` (their names, in order), in the
+/// order of their CSV columns (after `variant,run`) and of their bytes in a unit file. The first
+/// task's robots and puck share sit where a two-task scenario has always had `red_robots` and
+/// `red_puck_fraction`; the other tasks' come after `moving_steps`, so that the columns of a
+/// two-task scenario are the ones it had before there could be more tasks, green's added last.
+pub fn step_fields(tasks: &[&str]) -> Vec<Field<StepMeasures>> {
+    use FieldKind::{Count, Count32, Real};
+    let mut fields: Vec<Field<StepMeasures>> =
+        vec![field("step".into(), Count, 0, |m, _| m.step, |m, _, v| m.step = v)];
+    let robots = |t: usize| -> Field<StepMeasures> {
+        field(
+            format!("{}_robots", tasks[t]),
+            Count32,
+            t,
+            |m, t| u64::from(m.task_robots[t]),
+            |m, t, v| m.task_robots[t] = v as u32,
+        )
     };
+    let puck_share = |t: usize| -> Field<StepMeasures> {
+        field(
+            format!("{}_puck_fraction", tasks[t]),
+            Real,
+            t,
+            |m, t| m.puck_share[t].to_bits(),
+            |m, t, v| m.puck_share[t] = f64::from_bits(v),
+        )
+    };
+    fields.push(robots(0));
+    for t in 0..tasks.len() {
+        fields.push(field(format!("foraged_{}", tasks[t]), Count, t, |m, t| m.foraged[t], |m, t, v| m.foraged[t] = v));
+    }
+    for t in 0..tasks.len() {
+        fields.push(field(
+            format!("switches_to_{}", tasks[t]),
+            Count,
+            t,
+            |m, t| m.switches_to[t],
+            |m, t, v| m.switches_to[t] = v,
+        ));
+    }
+    fields.push(puck_share(0));
+    fields.push(field("wandering_steps".into(), Count, 0, |m, _| m.wandering_steps, |m, _, v| m.wandering_steps = v));
+    fields.push(field("blocked".into(), Count, 0, |m, _| m.blocked, |m, _, v| m.blocked = v));
+    fields.push(field("decisions".into(), Count, 0, |m, _| m.decisions, |m, _, v| m.decisions = v));
+    fields.push(field("moving_steps".into(), Count, 0, |m, _| m.moving_steps, |m, _, v| m.moving_steps = v));
+    fields.extend((1..tasks.len()).map(robots));
+    fields.extend((1..tasks.len()).map(puck_share));
+    fields
 }
 
-/// The per-step measures, in the order of their CSV columns (after `variant,run`) and of
-/// their bytes in a unit file.
-pub const STEP_FIELDS: &[Field<StepMeasures>] = &[
-    field!("step", Count, |m| m.step, |m, v| m.step = v),
-    field!("red_robots", Count32, |m| u64::from(m.red_robots), |m, v| m.red_robots = v as u32),
-    field!("foraged_red", Count, |m| m.foraged[0], |m, v| m.foraged[0] = v),
-    field!("foraged_green", Count, |m| m.foraged[1], |m, v| m.foraged[1] = v),
-    field!("switches_to_red", Count, |m| m.switches_to[0], |m, v| m.switches_to[0] = v),
-    field!("switches_to_green", Count, |m| m.switches_to[1], |m, v| m.switches_to[1] = v),
-    field!("red_puck_fraction", Real, |m| m.red_puck_fraction.to_bits(), |m, v| m.red_puck_fraction =
-        f64::from_bits(v)),
-    field!("wandering_steps", Count, |m| m.wandering_steps, |m, v| m.wandering_steps = v),
-    field!("blocked", Count, |m| m.blocked, |m, v| m.blocked = v),
-    field!("decisions", Count, |m| m.decisions, |m, v| m.decisions = v),
-    field!("moving_steps", Count, |m| m.moving_steps, |m, v| m.moving_steps = v),
-];
-
-/// The per-robot tallies, in the order of their CSV columns (after `variant,run,robot`) and
-/// of their bytes in a unit file.
-pub const ROBOT_FIELDS: &[Field<RobotTally>] = &[
-    field!("theta_red", Real, |t| t.theta_red.to_bits(), |t, v| t.theta_red = f64::from_bits(v)),
-    field!("foraged_red", Count, |t| t.foraged[0], |t, v| t.foraged[0] = v),
-    field!("foraged_green", Count, |t| t.foraged[1], |t, v| t.foraged[1] = v),
-    field!("switches_to_red", Count, |t| t.switches_to[0], |t, v| t.switches_to[0] = v),
-    field!("switches_to_green", Count, |t| t.switches_to[1], |t, v| t.switches_to[1] = v),
-];
+/// The per-robot tallies of a scenario with tasks `tasks`, in the order of their CSV columns
+/// (after `variant,run,robot`) and of their bytes in a unit file: as for [`step_fields`], the
+/// two-task columns first (`theta_red`, foraged and switches per task), then the other tasks'
+/// starting thresholds, then every task's threshold at the end of the run.
+pub fn robot_fields(tasks: &[&str]) -> Vec<Field<RobotTally>> {
+    use FieldKind::{Count, Real};
+    let theta = |t: usize| -> Field<RobotTally> {
+        field(
+            format!("theta_{}", tasks[t]),
+            Real,
+            t,
+            |r, t| r.theta[t].to_bits(),
+            |r, t, v| r.theta[t] = f64::from_bits(v),
+        )
+    };
+    let mut fields = vec![theta(0)];
+    for t in 0..tasks.len() {
+        fields.push(field(format!("foraged_{}", tasks[t]), Count, t, |r, t| r.foraged[t], |r, t, v| r.foraged[t] = v));
+    }
+    for t in 0..tasks.len() {
+        fields.push(field(
+            format!("switches_to_{}", tasks[t]),
+            Count,
+            t,
+            |r, t| r.switches_to[t],
+            |r, t, v| r.switches_to[t] = v,
+        ));
+    }
+    fields.extend((1..tasks.len()).map(theta));
+    for t in 0..tasks.len() {
+        fields.push(field(
+            format!("theta_{}_end", tasks[t]),
+            Real,
+            t,
+            |r, t| r.theta_end[t].to_bits(),
+            |r, t, v| r.theta_end[t] = f64::from_bits(v),
+        ));
+    }
+    fields
+}
 
 /// Bytes of one record of `fields` in a unit file.
 pub fn record_width<T>(fields: &[Field<T>]) -> usize {
@@ -160,25 +244,47 @@ mod tests {
     use super::*;
 
     /// Every field's setter writes what its getter reads, and no two fields share a slot, so the
-    /// tables cover each measure once.
+    /// lists cover each measure once, for every number of tasks.
     #[test]
     fn every_field_round_trips_alone() {
         fn check<T: Default + PartialEq + std::fmt::Debug>(fields: &[Field<T>]) {
             for (idx, field) in fields.iter().enumerate() {
                 let mut record = T::default();
                 let raw = if field.kind == FieldKind::Real { 0.375f64.to_bits() } else { 7 };
-                (field.set)(&mut record, raw);
+                field.write(&mut record, raw);
                 for (other_idx, other) in fields.iter().enumerate() {
-                    let read = (other.get)(&record);
-                    let expected = if other_idx == idx { raw } else { (other.get)(&T::default()) };
+                    let read = other.read(&record);
+                    let expected = if other_idx == idx { raw } else { other.read(&T::default()) };
                     assert_eq!(read, expected, "{} written, {} read", field.name, other.name);
                 }
                 assert_eq!(field.kind.parse(&field.kind.text(raw)), Some(raw), "{}", field.name);
             }
         }
-        check(STEP_FIELDS);
-        check(ROBOT_FIELDS);
-        assert_eq!(record_width(STEP_FIELDS), 84);
-        assert_eq!(record_width(ROBOT_FIELDS), 40);
+        let names = ["a", "b", "c", "d", "e", "f", "g", "h"];
+        for n in 2..=MAX_TASKS {
+            check(&step_fields(&names[..n]));
+            check(&robot_fields(&names[..n]));
+        }
+        assert_eq!(record_width(&step_fields(&names[..2])), 84 + 4 + 8);
+        assert_eq!(record_width(&robot_fields(&names[..2])), 40 + 8 + 16);
+    }
+
+    /// Two tasks named red and green have the columns they had before tasks could be more,
+    /// in the same order, with green's robots and shares and the thresholds added after them.
+    #[test]
+    fn two_task_columns_keep_their_names_and_order() {
+        let names = |fields: Vec<String>| fields.join(",");
+        let step: Vec<String> = step_fields(&["red", "green"]).into_iter().map(|f| f.name).collect();
+        assert_eq!(
+            names(step),
+            "step,red_robots,foraged_red,foraged_green,switches_to_red,switches_to_green,red_puck_fraction,\
+             wandering_steps,blocked,decisions,moving_steps,green_robots,green_puck_fraction"
+        );
+        let robot: Vec<String> = robot_fields(&["red", "green"]).into_iter().map(|f| f.name).collect();
+        assert_eq!(
+            names(robot),
+            "theta_red,foraged_red,foraged_green,switches_to_red,switches_to_green,theta_green,theta_red_end,\
+             theta_green_end"
+        );
     }
 }

@@ -5,15 +5,12 @@
 
 use std::f64::consts::PI;
 
-/// How many tasks (puck colours) there are. Every experiment of the paper has two; tasks are
-/// indices, not booleans, so that more tasks are a change of this constant and of the
-/// two-task rules (thresholds, the ratio model), not a rewrite.
-pub const N_TASKS: usize = 2;
+/// At most this many tasks. Per-robot and per-step values are fixed arrays of this size, so
+/// that a step allocates nothing whatever the number of tasks.
+pub const MAX_TASKS: usize = 8;
 
-/// The names of the tasks, by index.
-pub const TASK_NAMES: [&str; N_TASKS] = ["red", "green"];
-
-/// A task, which is also the colour of the pucks it forages: an index into `TASK_NAMES`.
+/// A task, which is also the colour of the pucks it forages: an index into `Scenario::tasks`.
+/// Task 0 and task 1 are `red` and `green` in every scenario that does not list its tasks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct TaskIdx(pub u8);
 
@@ -24,15 +21,36 @@ impl TaskIdx {
     pub fn index(self) -> usize {
         self.0 as usize
     }
+}
 
-    /// The other task of two. Invariant: N_TASKS == 2 wherever this is used.
-    pub fn other(self) -> TaskIdx {
-        TaskIdx(1 - self.0)
-    }
+/// A colour for figures and the viewer, as `#rrggbb` writes it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Rgb(pub u8, pub u8, pub u8);
 
-    pub fn name(self) -> &'static str {
-        TASK_NAMES[self.index()]
+impl Rgb {
+    /// `#rrggbb` (case-insensitive); `None` for anything else.
+    pub fn parse(text: &str) -> Option<Rgb> {
+        let hex = text.strip_prefix('#')?;
+        if hex.len() != 6 || !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
+            return None;
+        }
+        let byte = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16).ok();
+        Some(Rgb(byte(0)?, byte(2)?, byte(4)?))
     }
+}
+
+impl std::fmt::Display for Rgb {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "#{:02x}{:02x}{:02x}", self.0, self.1, self.2)
+    }
+}
+
+/// One task of a scenario. Invariant: the name is letters, digits, `_` and `-`, unique in its
+/// scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Task {
+    pub name: String,
+    pub colour: Rgb,
 }
 
 /// The arena and what is in it (docs/model.md §1).
@@ -114,22 +132,99 @@ pub struct EnergyParams {
     pub switch_cost: f64,
 }
 
-/// One demand phase (docs/model.md §5). Invariants: steps ≥ 1; 0 ≤ red_fraction ≤ 1.
+/// One demand phase (docs/model.md §5). Invariants: steps ≥ 1; one share per task of the
+/// scenario, each ≥ 0, summing to 1 within 10⁻⁹.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Phase {
     pub steps: u64,
-    pub red_fraction: f64,
+    pub shares: Vec<f64>,
 }
 
-/// How each robot's response thresholds are set (Eq. 5–6, §4.5).
+impl Phase {
+    /// The share of task 0 (red in a two-task scenario).
+    pub fn red_fraction(&self) -> f64 {
+        self.shares[0]
+    }
+}
+
+/// How each robot's response thresholds are set (Eq. 5–6, §4.5; docs/model.md §4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ThresholdScheme {
-    /// θ_i,red = (i−1)/(M−1), evenly spaced over the swarm.
+    /// θ_i,red = (i−1)/(M−1), evenly spaced over the swarm (two tasks, or `cumulative`).
     Even,
-    /// θ_i,red uniform in [0, 1], drawn at set-up.
+    /// Uniform on the simplex, drawn at set-up (for two tasks θ_red uniform in [0, 1]).
     Random,
+    /// θ_ij = 1/N for every robot and task.
+    Equal,
 }
+
+/// How a robot turns its estimates and thresholds into a task.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Choice {
+    /// The task maximising S_j − θ_j (Eq. 2).
+    Argmax,
+    /// The task whose interval of the cumulative estimate holds the robot's number u.
+    Cumulative,
+}
+
+/// Whether the chosen task is taken at once or drawn (`response`, `steepness`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Response {
+    /// The paper's rule: the best task is taken.
+    Deterministic,
+    /// Bonabeau et al.: task j with probability T_j / Σ T, T_j = S_j^n / (S_j^n + θ_j^n).
+    Sigmoid { steepness: f64 },
+}
+
+/// Adaptive thresholds (Theraulaz et al.): after each decision the held task's threshold falls
+/// by `learn`, every other rises by `forget`, each kept in [0, 1].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Adapt {
+    pub learn: f64,
+    pub forget: f64,
+}
+
+/// What a threshold policy responds to.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Stimulus {
+    /// The demand estimate S_j itself (the paper).
+    Demand,
+    /// A per-robot stimulus that grows with the gap between the puck share and the robot share
+    /// of each task the robot sees: s_j ← min(max, max(0, s_j + gain·(p̂_j − r̂_j))).
+    Deficit { gain: f64, max: f64 },
+}
+
+/// The response rule of a threshold policy (History1, History2): the choice, the response, the
+/// adaptation and the stimulus. Invariants (checked by `config`): `cumulative` has a
+/// deterministic response, no adaptation and the demand stimulus; `task_order` holds each of the
+/// scenario's task indices once in its first N slots.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rule {
+    pub choice: Choice,
+    /// The order of the tasks' intervals under `cumulative`.
+    pub task_order: [u8; MAX_TASKS],
+    pub response: Response,
+    pub adapt: Option<Adapt>,
+    pub stimulus: Stimulus,
+}
+
+impl Default for Rule {
+    /// The paper's rule: `argmax`, deterministic, fixed thresholds, the demand as stimulus.
+    fn default() -> Rule {
+        Rule {
+            choice: Choice::Argmax,
+            task_order: IDENTITY_ORDER,
+            response: Response::Deterministic,
+            adapt: None,
+            stimulus: Stimulus::Demand,
+        }
+    }
+}
+
+/// The tasks in their own order.
+pub const IDENTITY_ORDER: [u8; MAX_TASKS] = [0, 1, 2, 3, 4, 5, 6, 7];
 
 /// How the entries of a history are weighted (Fig. 10).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
@@ -199,6 +294,8 @@ pub struct Variant {
     pub policy: PolicySpec,
     pub history_length: usize,
     pub thresholds: ThresholdScheme,
+    /// The response rule; threshold policies use it, the others keep the default.
+    pub rule: Rule,
     pub world: WorldParams,
     pub robot: RobotParams,
     pub energy: EnergyParams,
@@ -218,6 +315,11 @@ impl Variant {
 
     pub fn phase_bounds(&self) -> Vec<(u64, u64)> {
         phase_bounds(&self.phases)
+    }
+
+    /// The number of tasks: one share per task in every phase.
+    pub fn n_tasks(&self) -> usize {
+        self.phases[0].shares.len()
     }
 }
 
@@ -294,7 +396,8 @@ pub struct SweepCoord {
     pub value: SweepValue,
 }
 
-/// A whole experiment. Invariants: runs ≥ 1; first_run + runs ≤ i64::MAX; at least one phase
+/// A whole experiment. Invariants: 2 ≤ tasks ≤ MAX_TASKS, every phase of every variant has one
+/// share per task; runs ≥ 1; first_run + runs ≤ i64::MAX; at least one phase
 /// and one variant; variant names are unique; sweep keys and labels are unique, and every
 /// sweep applies to at least one variant.
 #[derive(Clone, Debug, PartialEq)]
@@ -306,6 +409,8 @@ pub struct Scenario {
     /// single run of a larger job can be run again alone, with its seed.
     pub first_run: u64,
     pub seed: u64,
+    /// The tasks, in order (2 to `MAX_TASKS`; `red` and `green` unless the file lists them).
+    pub tasks: Vec<Task>,
     pub world: WorldParams,
     pub robot: RobotParams,
     pub energy: EnergyParams,
@@ -320,6 +425,11 @@ impl Scenario {
     /// The length of the scenario's schedule (a variant may run its own: `Variant::total_steps`).
     pub fn total_steps(&self) -> u64 {
         total_steps(&self.phases)
+    }
+
+    /// The task names, in order.
+    pub fn task_names(&self) -> Vec<&str> {
+        self.tasks.iter().map(|t| t.name.as_str()).collect()
     }
 }
 

@@ -2,7 +2,7 @@
 //! never switches.
 
 use super::{Observation, Policy};
-use crate::model::scenario::{N_TASKS, TaskIdx};
+use crate::model::scenario::TaskIdx;
 use crate::rng::{self, Rng};
 
 /// The stochastic optimum (§4.1, Fig. 6): each decision draws the task with probability equal
@@ -25,7 +25,10 @@ impl Policy for Stochastic {
             }
         }
         // Rounding left the cumulative share a hair below 1, or there are no pucks at all.
-        if seen.puck_share.iter().sum::<f64>() > 0.0 { TaskIdx((N_TASKS - 1) as u8) } else { seen.task }
+        match seen.puck_share.iter().rposition(|&share| share > 0.0) {
+            Some(last) => TaskIdx(last as u8),
+            None => seen.task,
+        }
     }
 }
 

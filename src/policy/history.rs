@@ -4,7 +4,11 @@
 
 use std::collections::VecDeque;
 
-use crate::model::scenario::{N_TASKS, TaskIdx, Weights};
+use crate::model::scenario::{MAX_TASKS, TaskIdx, Weights};
+
+/// An estimate of the demand for each task: one share per task, the slots past the
+/// scenario's tasks 0.
+pub type Estimate = [f64; MAX_TASKS];
 
 /// The newest `capacity` items pushed, oldest first. Pushing into a full ring drops the oldest.
 #[derive(Clone, Debug, PartialEq)]
@@ -75,11 +79,11 @@ pub fn entry_weight(weights: Weights, age: usize, capacity: usize) -> f64 {
 
 /// History1's estimate of the demand for each task (Eq. 3): the weighted share of each colour
 /// in the history. Returns `None` for an empty history, which carries no information.
-pub fn history_estimate(history: &PuckHistory, weights: Weights) -> Option<[f64; N_TASKS]> {
+pub fn history_estimate(history: &PuckHistory, weights: Weights) -> Option<Estimate> {
     if history.is_empty() {
         return None;
     }
-    let mut weighted = [0.0; N_TASKS];
+    let mut weighted = [0.0; MAX_TASKS];
     let mut total = 0.0;
     for (age, colour) in history.iter().rev().enumerate() {
         let w = entry_weight(weights, age, history.capacity());
@@ -91,11 +95,11 @@ pub fn history_estimate(history: &PuckHistory, weights: Weights) -> Option<[f64;
 
 /// History2's estimate (Eq. 4): the weighted mean of the last L History1 estimates.
 /// Returns `None` when there are none yet.
-pub fn estimate_mean(estimates: &Ring<[f64; N_TASKS]>, weights: Weights) -> Option<[f64; N_TASKS]> {
+pub fn estimate_mean(estimates: &Ring<Estimate>, weights: Weights) -> Option<Estimate> {
     if estimates.is_empty() {
         return None;
     }
-    let mut weighted = [0.0; N_TASKS];
+    let mut weighted = [0.0; MAX_TASKS];
     let mut total = 0.0;
     for (age, estimate) in estimates.iter().rev().enumerate() {
         let w = entry_weight(weights, age, estimates.capacity());
@@ -162,7 +166,9 @@ mod tests {
         let mut estimates = Ring::new(3);
         assert_eq!(estimate_mean(&estimates, Weights::Uniform), None);
         for red in [0.0, 0.5, 1.0, 0.25] {
-            estimates.push([red, 1.0 - red]);
+            let mut estimate = [0.0; MAX_TASKS];
+            (estimate[0], estimate[1]) = (red, 1.0 - red);
+            estimates.push(estimate);
         }
         // The ring holds 0.5, 1.0, 0.25.
         let mean = estimate_mean(&estimates, Weights::Uniform).unwrap();

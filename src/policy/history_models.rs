@@ -1,30 +1,18 @@
 //! The history-based threshold models of the paper: History1 (Eq. 3) decides on the share of
 //! each colour in the robot's puck history, History2 (Eq. 4) on the mean of its last L
-//! History1 estimates.
+//! History1 estimates. Both respond by the variant's rule (`argmax` or `cumulative`,
+//! deterministic or sigmoid), to the estimate itself or to the neglect-driven stimulus it feeds.
 
-use super::history::{self, Ring};
-use super::threshold;
-use super::{Observation, Policy};
-use crate::model::scenario::{N_TASKS, TaskIdx, Weights};
+use super::history::{self, Estimate, Ring};
+use super::{Observation, Policy, response, threshold};
+use crate::model::scenario::{Choice, MAX_TASKS, Response, Rule, Stimulus, TaskIdx, Weights};
 use crate::rng::Rng;
 
 /// History1 (Eq. 3): the threshold rule on the share of each colour in the puck history.
 #[derive(Clone, Copy, Debug)]
 pub struct History1 {
     pub weights: Weights,
-}
-
-impl Policy for History1 {
-    type Memory = ();
-
-    fn memory(&self, _history_length: usize) {}
-
-    fn decide(&self, _memory: &mut (), seen: &Observation<'_>, _rng: &mut Rng) -> TaskIdx {
-        match history::history_estimate(seen.history, self.weights) {
-            Some(estimate) => threshold::choose(&estimate, seen.thresholds, seen.task),
-            None => seen.task,
-        }
-    }
+    pub rule: Rule,
 }
 
 /// History2 (Eq. 4): the threshold rule on the mean of the last L History1 estimates.
@@ -32,27 +20,188 @@ impl Policy for History1 {
 pub struct History2 {
     pub weights: Weights,
     pub estimate_weights: Weights,
+    pub rule: Rule,
+}
+
+/// What a history model keeps per robot beyond its puck history: History2's last L estimates,
+/// and the neglect-driven stimulus when the rule has one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HistoryMemory {
+    /// History2's last L History1 estimates (`None` under History1).
+    pub estimates: Option<Ring<Estimate>>,
+    pub deficit: Option<DeficitMemory>,
+}
+
+/// The `deficit` stimulus's per-robot state (docs/model.md §4): one stimulus per task, 1/N each
+/// until the robot's first decision sets them going (a memory is made before the number of
+/// tasks is known to it), and the tasks of the robots seen, newest L kept.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DeficitMemory {
+    pub stimuli: Option<[f64; MAX_TASKS]>,
+    pub robots_seen: Ring<TaskIdx>,
+}
+
+fn memory(rule: &Rule, history_length: usize, estimates: Option<Ring<Estimate>>) -> HistoryMemory {
+    let deficit = match rule.stimulus {
+        Stimulus::Demand => None,
+        Stimulus::Deficit { .. } => Some(DeficitMemory { stimuli: None, robots_seen: Ring::new(history_length) }),
+    };
+    HistoryMemory { estimates, deficit }
+}
+
+impl Policy for History1 {
+    type Memory = HistoryMemory;
+
+    fn memory(&self, history_length: usize) -> HistoryMemory {
+        memory(&self.rule, history_length, None)
+    }
+
+    fn decide(&self, memory: &mut HistoryMemory, seen: &Observation<'_>, rng: &mut Rng) -> TaskIdx {
+        let estimate = history::history_estimate(seen.history, self.weights);
+        respond(&self.rule, estimate, memory.deficit.as_mut(), seen, rng)
+    }
+
+    fn sees_robots(&self) -> bool {
+        self.rule.stimulus != Stimulus::Demand
+    }
+
+    fn memory_heap_bytes(&self, memory: &HistoryMemory) -> usize {
+        heap_bytes(memory)
+    }
+
+    fn stimuli<'m>(&self, memory: &'m HistoryMemory) -> Option<&'m [f64; MAX_TASKS]> {
+        memory.deficit.as_ref().and_then(|d| d.stimuli.as_ref())
+    }
 }
 
 impl Policy for History2 {
-    type Memory = Ring<[f64; N_TASKS]>;
+    type Memory = HistoryMemory;
 
-    fn memory(&self, history_length: usize) -> Self::Memory {
-        Ring::new(history_length)
+    fn memory(&self, history_length: usize) -> HistoryMemory {
+        memory(&self.rule, history_length, Some(Ring::new(history_length)))
     }
 
-    fn decide(&self, estimates: &mut Self::Memory, seen: &Observation<'_>, _rng: &mut Rng) -> TaskIdx {
-        let Some(estimate) = history::history_estimate(seen.history, self.weights) else {
-            return seen.task;
-        };
-        estimates.push(estimate);
-        match history::estimate_mean(estimates, self.estimate_weights) {
-            Some(mean) => threshold::choose(&mean, seen.thresholds, seen.task),
-            None => seen.task,
+    fn decide(&self, memory: &mut HistoryMemory, seen: &Observation<'_>, rng: &mut Rng) -> TaskIdx {
+        let estimate = history::history_estimate(seen.history, self.weights).and_then(|estimate| {
+            // Invariant: History2's memory is made with its estimates ring.
+            let estimates = memory.estimates.as_mut().expect("History2 keeps its estimates");
+            estimates.push(estimate);
+            history::estimate_mean(estimates, self.estimate_weights)
+        });
+        respond(&self.rule, estimate, memory.deficit.as_mut(), seen, rng)
+    }
+
+    fn sees_robots(&self) -> bool {
+        self.rule.stimulus != Stimulus::Demand
+    }
+
+    fn memory_heap_bytes(&self, memory: &HistoryMemory) -> usize {
+        heap_bytes(memory)
+    }
+
+    fn stimuli<'m>(&self, memory: &'m HistoryMemory) -> Option<&'m [f64; MAX_TASKS]> {
+        memory.deficit.as_ref().and_then(|d| d.stimuli.as_ref())
+    }
+}
+
+fn heap_bytes(memory: &HistoryMemory) -> usize {
+    memory.estimates.as_ref().map_or(0, Ring::heap_bytes)
+        + memory.deficit.as_ref().map_or(0, |d| d.robots_seen.heap_bytes())
+}
+
+/// A history model's decision once its estimate is known (`None`: an empty history, which keeps
+/// the task): under the `deficit` stimulus the robot first updates its stimuli from the estimate
+/// and the robots it saw, then responds to them instead of the estimate.
+fn respond(
+    rule: &Rule,
+    estimate: Option<Estimate>,
+    deficit: Option<&mut DeficitMemory>,
+    seen: &Observation<'_>,
+    rng: &mut Rng,
+) -> TaskIdx {
+    let n_tasks = seen.thresholds.len();
+    let stimulus = match (rule.stimulus, deficit) {
+        (Stimulus::Deficit { gain, max }, Some(deficit)) => {
+            for &task in seen.robots_seen {
+                deficit.robots_seen.push(task);
+            }
+            let Some(estimate) = estimate else { return seen.task };
+            let stimuli = deficit.stimuli.get_or_insert_with(|| {
+                let mut start = [0.0; MAX_TASKS];
+                start[..n_tasks].fill(1.0 / n_tasks as f64);
+                start
+            });
+            update_deficit(&mut stimuli[..n_tasks], &estimate, &deficit.robots_seen, seen.task, gain, max);
+            *stimuli
         }
-    }
+        _ => match estimate {
+            Some(estimate) => estimate,
+            None => return seen.task,
+        },
+    };
+    let stimulus = &stimulus[..n_tasks];
+    let current = seen.task.index();
+    let task = match (rule.choice, rule.response) {
+        (Choice::Argmax, Response::Deterministic) => response::argmax(stimulus, seen.thresholds, current),
+        (Choice::Argmax, Response::Sigmoid { steepness }) => {
+            response::sigmoid(stimulus, seen.thresholds, steepness, current, rng)
+        }
+        (Choice::Cumulative, _) => {
+            let u = threshold::cumulative_point(seen.thresholds, rule);
+            let order: [usize; MAX_TASKS] = rule.task_order.map(usize::from);
+            response::cumulative(stimulus, u, &order[..n_tasks], current)
+        }
+    };
+    TaskIdx(task as u8)
+}
 
-    fn memory_heap_bytes(&self, estimates: &Self::Memory) -> usize {
-        estimates.heap_bytes()
+/// s_j ← min(max, max(0, s_j + gain·(p̂_j − r̂_j))) for every task, r̂ being the share of each task
+/// among the robots seen (with none seen yet, the robot counts itself).
+fn update_deficit(
+    stimuli: &mut [f64],
+    estimate: &Estimate,
+    robots_seen: &Ring<TaskIdx>,
+    own: TaskIdx,
+    gain: f64,
+    max: f64,
+) {
+    let mut robot_counts = [0u32; MAX_TASKS];
+    let mut n_seen = 0u32;
+    for task in robots_seen.iter() {
+        robot_counts[task.index()] += 1;
+        n_seen += 1;
+    }
+    if n_seen == 0 {
+        robot_counts[own.index()] = 1;
+        n_seen = 1;
+    }
+    for (task, s) in stimuli.iter_mut().enumerate() {
+        let robot_share = f64::from(robot_counts[task]) / f64::from(n_seen);
+        *s = (*s + gain * (estimate[task] - robot_share)).clamp(0.0, max);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_deficit_grows_for_a_task_seen_more_in_pucks_than_in_robots() {
+        let mut stimuli = [0.5, 0.5];
+        let mut estimate = [0.0; MAX_TASKS];
+        (estimate[0], estimate[1]) = (0.8, 0.2);
+        let mut robots = Ring::new(4);
+        // No robot seen: the robot counts itself (red), so red's gap is 0.8 − 1.
+        update_deficit(&mut stimuli, &estimate, &robots, TaskIdx::RED, 0.1, 2.0);
+        assert!((stimuli[0] - 0.48).abs() < 1e-12 && (stimuli[1] - 0.52).abs() < 1e-12, "{stimuli:?}");
+        for _ in 0..4 {
+            robots.push(TaskIdx::GREEN);
+        }
+        update_deficit(&mut stimuli, &estimate, &robots, TaskIdx::RED, 0.1, 2.0);
+        assert!((stimuli[0] - 0.56).abs() < 1e-12 && (stimuli[1] - 0.44).abs() < 1e-12, "{stimuli:?}");
+        // Clipped to [0, max].
+        let mut full = [1.99, 0.01];
+        update_deficit(&mut full, &estimate, &robots, TaskIdx::RED, 1.0, 2.0);
+        assert_eq!(full, [2.0, 0.0]);
     }
 }

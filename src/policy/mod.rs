@@ -17,10 +17,10 @@ use std::fmt::Debug;
 
 pub use baseline::{Fixed, Stochastic};
 pub use history::PuckHistory;
-pub use history_models::{History1, History2};
+pub use history_models::{DeficitMemory, History1, History2, HistoryMemory};
 pub use ratio::{Ratio, RatioMemory, Sighting, ratio_rule};
 
-use crate::model::scenario::{N_TASKS, PolicySpec, TaskIdx};
+use crate::model::scenario::{MAX_TASKS, PolicySpec, Rule, TaskIdx, Variant};
 use crate::rng::Rng;
 
 /// What a robot knows when it decides, right after an observation.
@@ -29,16 +29,17 @@ pub struct Observation<'a> {
     pub robot_idx: usize,
     /// The task the robot holds now.
     pub task: TaskIdx,
-    /// θ per task.
-    pub thresholds: &'a [f64; N_TASKS],
+    /// θ per task, one per task of the scenario (so its length is the number of tasks).
+    pub thresholds: &'a [f64],
     /// The robot's puck history, this observation already appended.
     pub history: &'a PuckHistory,
     /// The colours of the pucks in view at this observation, nearest last.
     pub pucks_seen: &'a [TaskIdx],
     /// The current tasks of the robots in view at this observation, nearest last.
     pub robots_seen: &'a [TaskIdx],
-    /// The true share of the arena's pucks of each colour: global knowledge, for baselines.
-    pub puck_share: &'a [f64; N_TASKS],
+    /// The true share of the arena's pucks of each colour, one per task: global knowledge, for
+    /// baselines.
+    pub puck_share: &'a [f64],
 }
 
 /// A task policy. `Memory` is what the policy keeps per robot between observations.
@@ -61,6 +62,12 @@ pub trait Policy: Sync {
     /// (`Sim::heap_bytes`); policies whose memory owns no heap keep the default.
     fn memory_heap_bytes(&self, _memory: &Self::Memory) -> usize {
         0
+    }
+
+    /// The robot's per-task stimuli, for policies that keep their own (the `deficit` stimulus),
+    /// so that the replay can show them; `None` for the others.
+    fn stimuli<'m>(&self, _memory: &'m Self::Memory) -> Option<&'m [f64; MAX_TASKS]> {
+        None
     }
 }
 
@@ -112,6 +119,14 @@ macro_rules! registry {
                     _ => 0,
                 }
             }
+
+            fn stimuli<'m>(&self, memory: &'m BuiltinMemory) -> Option<&'m [f64; MAX_TASKS]> {
+                match (self, memory) {
+                    $((BuiltinPolicy::$name(p), BuiltinMemory::$name(m)) => p.stimuli(m),)+
+                    #[allow(unreachable_patterns)]
+                    _ => None,
+                }
+            }
         }
     };
 }
@@ -119,12 +134,24 @@ macro_rules! registry {
 registry!(History1, History2, Ratio, Stochastic, Fixed);
 
 impl BuiltinPolicy {
-    /// The built-in policy a variant's validated policy spec names.
+    /// The built-in policy `variant` runs, with its response rule.
+    pub fn for_variant(variant: &Variant) -> BuiltinPolicy {
+        BuiltinPolicy::with_rule(variant.policy, variant.rule)
+    }
+
+    /// The built-in policy a policy spec names, with the paper's response rule (a variant's
+    /// own rule: [`BuiltinPolicy::for_variant`]).
     pub fn from_spec(spec: PolicySpec) -> BuiltinPolicy {
+        BuiltinPolicy::with_rule(spec, Rule::default())
+    }
+
+    /// The built-in policy a policy spec names, responding by `rule` when it is a threshold
+    /// policy.
+    pub fn with_rule(spec: PolicySpec, rule: Rule) -> BuiltinPolicy {
         match spec {
-            PolicySpec::History1 { weights } => BuiltinPolicy::History1(History1 { weights }),
+            PolicySpec::History1 { weights } => BuiltinPolicy::History1(History1 { weights, rule }),
             PolicySpec::History2 { weights, estimate_weights } => {
-                BuiltinPolicy::History2(History2 { weights, estimate_weights })
+                BuiltinPolicy::History2(History2 { weights, estimate_weights, rule })
             }
             PolicySpec::Ratio { switch, history } => BuiltinPolicy::Ratio(Ratio { switch, history }),
             PolicySpec::Stochastic => BuiltinPolicy::Stochastic(Stochastic),
@@ -146,7 +173,7 @@ mod tests {
         history::history_of(capacity, colours)
     }
 
-    fn observation<'a>(task: TaskIdx, theta_red: &'a [f64; 2], history: &'a PuckHistory) -> Observation<'a> {
+    fn observation<'a>(task: TaskIdx, theta_red: &'a [f64], history: &'a PuckHistory) -> Observation<'a> {
         Observation {
             robot_idx: 0,
             task,
@@ -161,22 +188,23 @@ mod tests {
     #[test]
     fn history1_decides_on_the_history_share() {
         let mut rng = Rng::new(1);
-        let policy = History1 { weights: Weights::Uniform };
+        let policy = History1 { weights: Weights::Uniform, rule: Rule::default() };
+        let mut memory = policy.memory(20);
         let h = history(20, &[R, R, R, G]); // S_red = 0.75
         for (theta_red, current, want) in [(0.5, G, R), (0.8, R, G), (0.75, G, G), (0.75, R, R)] {
             let thresholds = [theta_red, 1.0 - theta_red];
-            let got = policy.decide(&mut (), &observation(current, &thresholds, &h), &mut rng);
+            let got = policy.decide(&mut memory, &observation(current, &thresholds, &h), &mut rng);
             assert_eq!(got, want, "θ_red {theta_red}");
         }
         let empty = history(20, &[]);
         let thresholds = [0.0, 1.0];
-        assert_eq!(policy.decide(&mut (), &observation(G, &thresholds, &empty), &mut rng), G);
+        assert_eq!(policy.decide(&mut memory, &observation(G, &thresholds, &empty), &mut rng), G);
     }
 
     #[test]
     fn history2_smooths_the_estimates() {
         let mut rng = Rng::new(1);
-        let policy = History2 { weights: Weights::Uniform, estimate_weights: Weights::Uniform };
+        let policy = History2 { weights: Weights::Uniform, estimate_weights: Weights::Uniform, rule: Rule::default() };
         let mut memory = policy.memory(3);
         let thresholds = [0.5, 0.5];
         // Three observations with S_red = 0, 1, 1: History2 means 0, 0.5, 0.667.
@@ -187,7 +215,7 @@ mod tests {
             let got = policy.decide(&mut memory, &observation(G, &thresholds, &seen), &mut rng);
             assert_eq!(got, want);
         }
-        assert_eq!(memory.len(), 3);
+        assert_eq!(memory.estimates.map(|e| e.len()), Some(3));
     }
 
     #[test]
@@ -203,7 +231,8 @@ mod tests {
             (0.5, 0.5, G, G),
         ];
         for (p, r, task, want) in cases {
-            assert_eq!(ratio_rule(p, r, task, RatioSwitch::Always, &mut rng), want, "p̂ {p} r̂ {r} {task:?}");
+            let got = ratio_rule(&[p, 1.0 - p], &[r, 1.0 - r], task, RatioSwitch::Always, &mut rng);
+            assert_eq!(got, want, "p̂ {p} r̂ {r} {task:?}");
         }
     }
 
@@ -211,7 +240,9 @@ mod tests {
     fn proportional_ratio_switches_with_probability_of_the_gap() {
         let mut rng = Rng::new(11);
         let n = 100_000;
-        let switched = (0..n).filter(|_| ratio_rule(0.2, 0.5, R, RatioSwitch::Proportional, &mut rng) == G).count();
+        let switched = (0..n)
+            .filter(|_| ratio_rule(&[0.2, 0.8], &[0.5, 0.5], R, RatioSwitch::Proportional, &mut rng) == G)
+            .count();
         let rate = switched as f64 / n as f64;
         assert!((rate - 0.3).abs() < 0.01, "switch rate {rate}, want 0.3");
     }

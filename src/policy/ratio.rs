@@ -3,7 +3,7 @@
 
 use super::history::Ring;
 use super::{Observation, Policy};
-use crate::model::scenario::{RatioHistory, RatioSwitch, TaskIdx};
+use crate::model::scenario::{MAX_TASKS, RatioHistory, RatioSwitch, TaskIdx};
 use crate::rng::{self, Rng};
 
 /// One entry of the ratio model's shared view history.
@@ -39,8 +39,9 @@ impl Policy for Ratio {
     }
 
     fn decide(&self, memory: &mut RatioMemory, seen: &Observation<'_>, rng: &mut Rng) -> TaskIdx {
-        // Red fractions of the puck entries (p̂) and robot entries (r̂).
-        let (puck_red, robot_red) = match memory {
+        // Counts of each task among the puck entries (p̂) and the robot entries (r̂).
+        let (mut pucks, mut robots) = ([0u32; MAX_TASKS], [0u32; MAX_TASKS]);
+        match memory {
             RatioMemory::Shared(view) => {
                 for &colour in seen.pucks_seen {
                     view.push(Sighting::Puck(colour));
@@ -48,34 +49,30 @@ impl Policy for Ratio {
                 for &task in seen.robots_seen {
                     view.push(Sighting::Robot(task));
                 }
-                let (mut pucks, mut puck_red, mut robots, mut robot_red) = (0u32, 0u32, 0u32, 0u32);
                 for sighting in view.iter() {
                     match sighting {
-                        Sighting::Puck(c) => {
-                            pucks += 1;
-                            puck_red += u32::from(c == TaskIdx::RED);
-                        }
-                        Sighting::Robot(t) => {
-                            robots += 1;
-                            robot_red += u32::from(t == TaskIdx::RED);
-                        }
+                        Sighting::Puck(c) => pucks[c.index()] += 1,
+                        Sighting::Robot(t) => robots[t.index()] += 1,
                     }
                 }
-                (share(puck_red, pucks), share(robot_red, robots))
             }
             RatioMemory::Separate(robot_view) => {
                 for &task in seen.robots_seen {
                     robot_view.push(task);
                 }
-                let puck_red = seen.history.iter().filter(|&c| c == TaskIdx::RED).count();
-                let robot_red = robot_view.iter().filter(|&t| t == TaskIdx::RED).count();
-                (share(puck_red as u32, seen.history.len() as u32), share(robot_red as u32, robot_view.len() as u32))
+                for colour in seen.history.iter() {
+                    pucks[colour.index()] += 1;
+                }
+                for task in robot_view.iter() {
+                    robots[task.index()] += 1;
+                }
             }
-        };
-        let (Some(p), Some(r)) = (puck_red, robot_red) else {
+        }
+        let n_tasks = seen.puck_share.len();
+        let (Some(puck_share), Some(robot_share)) = (shares(&pucks[..n_tasks]), shares(&robots[..n_tasks])) else {
             return seen.task; // No puck entry or no robot entry: nothing to compare.
         };
-        ratio_rule(p, r, seen.task, self.switch, rng)
+        ratio_rule(&puck_share[..n_tasks], &robot_share[..n_tasks], seen.task, self.switch, rng)
     }
 
     fn sees_robots(&self) -> bool {
@@ -83,22 +80,46 @@ impl Policy for Ratio {
     }
 }
 
-/// `count / total`, or `None` when there is nothing to count.
-fn share(count: u32, total: u32) -> Option<f64> {
-    (total > 0).then(|| f64::from(count) / f64::from(total))
+/// Each count's share of their total, or `None` when there is nothing to count.
+fn shares(counts: &[u32]) -> Option<[f64; MAX_TASKS]> {
+    let total: u32 = counts.iter().sum();
+    (total > 0).then(|| {
+        let mut out = [0.0; MAX_TASKS];
+        for (share, &count) in out.iter_mut().zip(counts) {
+            *share = f64::from(count) / f64::from(total);
+        }
+        out
+    })
 }
 
-/// The ratio model's switching condition. A red robot switches to green when the red share of
-/// pucks seen (p̂) is below the red share of robots seen (r̂); a green robot switches to red when
-/// the green share of pucks is below the green share of robots.
-pub fn ratio_rule(puck_red: f64, robot_red: f64, task: TaskIdx, switch: RatioSwitch, rng: &mut Rng) -> TaskIdx {
-    let condition = if task == TaskIdx::RED { puck_red < robot_red } else { (1.0 - puck_red) < (1.0 - robot_red) };
-    if !condition {
+/// The ratio model's switching rule for any number of tasks: a robot on task i leaves it when
+/// the share of i among the pucks seen (p̂_i) is below its share among the robots seen (r̂_i),
+/// for the task j ≠ i with the largest deficit p̂_j − r̂_j (ties to the lower index), always under
+/// `always` and with probability r̂_i − p̂_i under `proportional`. For two tasks: a red robot
+/// switches to green when the red share of pucks is below the red share of robots, a green robot
+/// to red when the green share of pucks is below the green share of robots.
+pub fn ratio_rule(
+    puck_share: &[f64],
+    robot_share: &[f64],
+    task: TaskIdx,
+    switch: RatioSwitch,
+    rng: &mut Rng,
+) -> TaskIdx {
+    let i = task.index();
+    if puck_share[i] >= robot_share[i] {
         return task;
     }
+    let deficit = |j: usize| puck_share[j] - robot_share[j];
+    let mut target = None;
+    for j in (0..puck_share.len()).filter(|&j| j != i) {
+        if target.is_none_or(|best| deficit(j) > deficit(best)) {
+            target = Some(j);
+        }
+    }
+    let Some(target) = target else { return task };
     let switches = match switch {
         RatioSwitch::Always => true,
-        RatioSwitch::Proportional => rng::uniform(rng) < (puck_red - robot_red).abs(),
+        RatioSwitch::Proportional => rng::uniform(rng) < robot_share[i] - puck_share[i],
     };
-    if switches { task.other() } else { task }
+    if switches { TaskIdx(target as u8) } else { task }
 }

@@ -2,18 +2,16 @@
 //! thresholds and its random stream: how thresholds are drawn on the simplex, the `argmax`
 //! rule of Eq. 2 with its ties, the `cumulative` rule (a robot's number falls into one task's
 //! interval of the cumulative estimate), Bonabeau's probabilistic `sigmoid` response, and the
-//! adaptive thresholds of Theraulaz et al. (docs/model.md §4). With two tasks each reduces to
-//! the two-task rule of `threshold`; the simulator does not call these yet (it runs two
-//! tasks), they are the decision logic the N-task model is built on, checked against the
-//! predictions in `experiment::nonspatial`.
+//! adaptive thresholds of Theraulaz et al. (docs/model.md §4). With two tasks and θ_green =
+//! 1 − θ_red, `argmax` is "red iff S_red > θ_red" (Eq. 2) and `cumulative` is the same rule.
 
 use crate::rng::{self, Rng};
 
-/// At most this many tasks.
-pub const MAX_TASKS: usize = 8;
+pub use crate::model::scenario::MAX_TASKS;
 
-/// Scores (and positions on the cumulative estimate) closer than this are a tie, as in
-/// `threshold`: a difference of rounding error must not decide a task.
+/// Scores (and positions on the cumulative estimate) closer than this are a tie: estimates and
+/// thresholds are computed in floating point, and a difference of rounding error must not
+/// decide a task.
 const TIE_TOLERANCE: f64 = 1e-12;
 
 /// Thresholds drawn uniformly on the simplex (Dirichlet(1, …, 1)) into `out` (one per task):
@@ -134,21 +132,19 @@ pub fn adapt(thresholds: &mut [f64], task: usize, learn: f64, forget: f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::scenario::TaskIdx;
-    use crate::policy::threshold;
     use proptest::prelude::*;
 
     use crate::rng::Rng;
 
     proptest! {
-        /// With two tasks and thresholds that sum to 1, the N-task rules are the two-task rule
-        /// of `threshold::choose`: `argmax` for any estimate, and `cumulative` with u = θ_red
-        /// away from the tie band.
+        /// With two tasks and thresholds that sum to 1, the N-task rules are the two-task rule:
+        /// `argmax` for any estimate, and `cumulative` with u = θ_red away from the tie band.
         #[test]
         fn two_tasks_reduce_to_the_two_task_rule(s_red in 0.0f64..=1.0, theta_red in 0.0f64..=1.0, current in 0usize..2) {
             let estimate = [s_red, 1.0 - s_red];
             let thresholds = [theta_red, 1.0 - theta_red];
-            let two = threshold::choose(&estimate, &thresholds, TaskIdx(current as u8)).index();
+            // Eq. 2 for two tasks: red iff S_red > θ_red, a tie keeps the current task.
+            let two = if s_red > theta_red + 1e-12 { 0 } else if s_red < theta_red - 1e-12 { 1 } else { current };
             prop_assert_eq!(argmax(&estimate, &thresholds, current), two);
             prop_assume!((s_red - theta_red).abs() > 1e-9);
             prop_assert_eq!(cumulative(&estimate, theta_red, &[0, 1], current), two);
@@ -171,8 +167,8 @@ mod tests {
             let (mut a, mut b) = (Rng::new(seed), Rng::new(seed));
             let mut theta = [0.0; 2];
             simplex_thresholds(&mut a, &mut theta);
-            let two = threshold::thresholds(crate::model::scenario::ThresholdScheme::Random, 0, 20, &mut b);
-            assert_eq!(theta, two, "seed {seed}");
+            let u = crate::rng::uniform(&mut b);
+            assert_eq!(theta, [u, 1.0 - u], "seed {seed}");
         }
     }
 

@@ -24,8 +24,9 @@ pub use run::{RunOptions, StepObserver, run, simulate};
 
 use std::f64::consts::{PI, TAU};
 
+use crate::model::demand;
 use crate::model::measure::{RobotTally, StepMeasures};
-use crate::model::scenario::{N_TASKS, Phase, Scenario, TaskIdx, Variant};
+use crate::model::scenario::{MAX_TASKS, Phase, Scenario, TaskIdx, Variant};
 use crate::policy::Policy;
 use crate::policy::history::PuckHistory;
 use crate::policy::threshold;
@@ -58,7 +59,9 @@ struct Scratch {
     tasks: Vec<TaskIdx>,
     regenerations: Vec<(usize, Vec2)>,
     cameras: Vec<CameraScratch>,
+    /// The pucks a new phase takes from the tasks with a surplus, in the order they are taken.
     recolour: Vec<usize>,
+    candidates: Vec<usize>,
 }
 
 /// One run of one variant: everything that changes while it runs.
@@ -67,18 +70,21 @@ pub struct Sim<'a, P: Policy> {
     phases: &'a [Phase],
     policy: &'a P,
     seed: RunSeed,
+    n_tasks: usize,
     body: Body,
     /// Steps done so far.
     step: u64,
     robot_positions: Vec<Vec2>,
     robots: Vec<Robot>,
     memories: Vec<P::Memory>,
-    thresholds: Vec<[f64; N_TASKS]>,
+    /// Each robot's thresholds by task (slots past the scenario's tasks 0); they change during a
+    /// run only when the variant's thresholds adapt.
+    thresholds: Vec<[f64; MAX_TASKS]>,
     tallies: Vec<RobotTally>,
     pucks: Vec<Puck>,
     /// Present pucks of each colour, kept up to date by every change to the pucks so that the
     /// puck share costs O(1) instead of a scan of all pucks.
-    present_by_colour: [usize; N_TASKS],
+    present_by_colour: [usize; MAX_TASKS],
     robot_grid: Grid,
     puck_grid: Grid,
     measures: StepMeasures,
@@ -97,20 +103,26 @@ fn puck_cell_m(body: &Body) -> f64 {
 
 impl<'a, P: Policy> Sim<'a, P> {
     /// Sets up run `seed` of `variant` (of `_scenario`; a variant holds every parameter it
-    /// runs with): robots at random non-overlapping places with random headings, a random half
-    /// of them red, pucks at random in the puck zone.
+    /// runs with): robots at random non-overlapping places with random headings, their tasks
+    /// dealt in N equal blocks of a random order (a random half red for two tasks), pucks at
+    /// random in the puck zone, coloured in blocks by index to the first phase's demand.
     pub fn new(_scenario: &'a Scenario, variant: &'a Variant, policy: &'a P, seed: RunSeed) -> Sim<'a, P> {
         let world = &variant.world;
         let body = Body::new(world, &variant.robot);
         let mut rng = seed.setup();
         let n_robots = world.robots;
+        let n_tasks = variant.n_tasks();
 
         let robot_positions = placement::place_robots(&mut rng, n_robots, body.centre_limit_m, body.robot_radius_m);
-        let mut tasks = vec![TaskIdx::GREEN; n_robots];
+        let mut tasks = vec![TaskIdx::RED; n_robots];
         let mut order: Vec<usize> = (0..n_robots).collect();
         placement::shuffle(&mut rng, &mut order);
-        for &robot_idx in &order[..n_robots / 2] {
-            tasks[robot_idx] = TaskIdx::RED;
+        // Block j of the order, [⌊j·M/N⌋, ⌊(j+1)·M/N⌋), takes task j.
+        for task in 0..n_tasks {
+            let block = &order[task * n_robots / n_tasks..(task + 1) * n_robots / n_tasks];
+            for &robot_idx in block {
+                tasks[robot_idx] = TaskIdx(task as u8);
+            }
         }
         let robots: Vec<Robot> = tasks
             .iter()
@@ -122,16 +134,25 @@ impl<'a, P: Policy> Sim<'a, P> {
                 history: PuckHistory::new(variant.history_length),
             })
             .collect();
-        let thresholds: Vec<[f64; N_TASKS]> = (0..n_robots)
-            .map(|robot_idx| threshold::thresholds(variant.thresholds, robot_idx, n_robots, &mut rng))
+        let thresholds: Vec<[f64; MAX_TASKS]> = (0..n_robots)
+            .map(|robot_idx| {
+                threshold::thresholds(variant.thresholds, &variant.rule, robot_idx, n_robots, n_tasks, &mut rng)
+            })
             .collect();
-        let tallies = thresholds.iter().map(|t| RobotTally { theta_red: t[0], ..RobotTally::default() }).collect();
+        let tallies =
+            thresholds.iter().map(|&t| RobotTally { theta: t, theta_end: t, ..RobotTally::default() }).collect();
 
-        let n_red = red_target(variant.phases[0].red_fraction, world.pucks);
-        let pucks: Vec<Puck> = (0..world.pucks)
-            .map(|puck_idx| Puck {
+        // The first target count of pucks by index take task 0, the next task 1, and so on.
+        let targets = demand::target_counts(&variant.phases[0].shares, world.pucks);
+        let mut colours = Vec::with_capacity(world.pucks);
+        for (task, &count) in targets[..n_tasks].iter().enumerate() {
+            colours.extend(std::iter::repeat_n(TaskIdx(task as u8), count));
+        }
+        let pucks: Vec<Puck> = colours
+            .into_iter()
+            .map(|colour| Puck {
                 position: placement::puck_position(&mut rng, world.puck_zone_radius_m()),
-                colour: if puck_idx < n_red { TaskIdx::RED } else { TaskIdx::GREEN },
+                colour,
                 present: true,
             })
             .collect();
@@ -141,6 +162,7 @@ impl<'a, P: Policy> Sim<'a, P> {
             phases: &variant.phases,
             policy,
             seed,
+            n_tasks,
             robot_grid: Grid::new(body.arena_radius_m, robot_cell_m(&body), n_robots),
             puck_grid: Grid::new(body.arena_radius_m, puck_cell_m(&body), world.pucks),
             body,
@@ -167,8 +189,10 @@ impl<'a, P: Policy> Sim<'a, P> {
         if world.pucks_are_obstacles {
             sim.move_pucks_off_robots(&mut rng);
         }
-        sim.measures.red_robots = sim.robots.iter().filter(|r| r.task == TaskIdx::RED).count() as u32;
-        sim.measures.red_puck_fraction = sim.puck_share()[0];
+        for robot in &sim.robots {
+            sim.measures.task_robots[robot.task.index()] += 1;
+        }
+        sim.measures.puck_share = sim.puck_share();
         sim
     }
 
@@ -206,6 +230,7 @@ impl<'a, P: Policy> Sim<'a, P> {
             + vec(&s.cameras)
             + cameras
             + vec(&s.recolour)
+            + vec(&s.candidates)
     }
 
     pub fn step_count(&self) -> u64 {
@@ -240,9 +265,20 @@ impl<'a, P: Policy> Sim<'a, P> {
         self.variant
     }
 
-    /// Each robot's response thresholds, by task.
-    pub fn thresholds(&self) -> &[[f64; N_TASKS]] {
+    /// Each robot's response thresholds, by task (slots past the scenario's tasks 0).
+    pub fn thresholds(&self) -> &[[f64; MAX_TASKS]] {
         &self.thresholds
+    }
+
+    /// The number of tasks.
+    pub fn n_tasks(&self) -> usize {
+        self.n_tasks
+    }
+
+    /// Robot `robot_idx`'s own stimuli by task, when its policy keeps them (the `deficit`
+    /// stimulus).
+    pub fn stimuli(&self, robot_idx: usize) -> Option<&[f64; MAX_TASKS]> {
+        self.policy.stimuli(&self.memories[robot_idx])
     }
 
     /// What each robot did in the last step (empty before the first step).
@@ -257,14 +293,9 @@ impl<'a, P: Policy> Sim<'a, P> {
     }
 }
 
-/// round(fraction × n), the number of red pucks a phase asks for.
-fn red_target(red_fraction: f64, n_pucks: usize) -> usize {
-    ((red_fraction * n_pucks as f64).round() as usize).min(n_pucks)
-}
-
 /// The number of present pucks of each colour, by a scan.
-fn count_present(pucks: &[Puck]) -> [usize; N_TASKS] {
-    let mut counts = [0usize; N_TASKS];
+fn count_present(pucks: &[Puck]) -> [usize; MAX_TASKS] {
+    let mut counts = [0usize; MAX_TASKS];
     for puck in pucks.iter().filter(|p| p.present) {
         counts[puck.colour.index()] += 1;
     }
@@ -272,10 +303,10 @@ fn count_present(pucks: &[Puck]) -> [usize; N_TASKS] {
 }
 
 /// The share of each colour among present pucks, from their counts.
-fn share_of(counts: [usize; N_TASKS]) -> [f64; N_TASKS] {
+fn share_of(counts: [usize; MAX_TASKS]) -> [f64; MAX_TASKS] {
     let total: usize = counts.iter().sum();
     if total == 0 {
-        return [0.0; N_TASKS];
+        return [0.0; MAX_TASKS];
     }
     counts.map(|c| c as f64 / total as f64)
 }

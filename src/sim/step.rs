@@ -4,8 +4,10 @@
 use rayon::prelude::*;
 
 use super::parallel::{CHUNK_ROBOTS, Parallelism, Scatter};
-use super::{CameraScratch, Sim, count_present, red_target, share_of};
-use crate::model::scenario::{N_TASKS, TaskIdx, VisionClock};
+use super::{CameraScratch, Sim, count_present, share_of};
+use crate::model::demand;
+use crate::model::scenario::{MAX_TASKS, TaskIdx, VisionClock};
+use crate::policy::response;
 use crate::policy::{Observation, Policy};
 use crate::rng::Rng;
 use crate::robot::{Action, Robot, choose_action};
@@ -36,8 +38,10 @@ impl<P: Policy> Sim<'_, P> {
         self.finish_step();
     }
 
-    /// At the first step of every phase but the first, recolours pucks of the surplus colour,
-    /// chosen uniformly, until the phase's share is red (docs/model.md §5).
+    /// At the first step of every phase but the first, recolours pucks so that each task has
+    /// its share of the pucks present (docs/model.md §5): every task with a surplus, in index
+    /// order, gives up a uniformly chosen subset of its pucks, and the pucks taken, in that order,
+    /// go to the tasks with a deficit, in index order.
     fn begin_phase_if_due(&mut self) {
         let mut start = 0;
         let mut phase = None;
@@ -54,22 +58,32 @@ impl<P: Policy> Sim<'_, P> {
         }
         let mut rng = self.seed.world_step(self.step);
         let present: usize = self.present_by_colour.iter().sum();
-        let target = red_target(phase.red_fraction, present);
-        let red = self.present_by_colour[TaskIdx::RED.index()];
-        let (from, to, n_change) = if red > target {
-            (TaskIdx::RED, TaskIdx::GREEN, red - target)
-        } else {
-            (TaskIdx::GREEN, TaskIdx::RED, target - red)
-        };
-        let candidates = &mut self.scratch.recolour;
-        candidates.clear();
-        candidates.extend((0..self.pucks.len()).filter(|&i| self.pucks[i].present && self.pucks[i].colour == from));
-        placement::partial_shuffle(&mut rng, candidates, n_change);
-        for &puck_idx in &candidates[..n_change] {
-            self.pucks[puck_idx].colour = to;
+        let targets = demand::target_counts(&phase.shares, present);
+        let (taken, candidates) = (&mut self.scratch.recolour, &mut self.scratch.candidates);
+        taken.clear();
+        for task in 0..self.n_tasks {
+            let surplus = self.present_by_colour[task].saturating_sub(targets[task]);
+            if surplus == 0 {
+                continue;
+            }
+            let colour = TaskIdx(task as u8);
+            candidates.clear();
+            candidates
+                .extend((0..self.pucks.len()).filter(|&i| self.pucks[i].present && self.pucks[i].colour == colour));
+            placement::partial_shuffle(&mut rng, candidates, surplus);
+            taken.extend_from_slice(&candidates[..surplus]);
+            self.present_by_colour[task] -= surplus;
         }
-        self.present_by_colour[from.index()] -= n_change;
-        self.present_by_colour[to.index()] += n_change;
+        let mut next = taken.iter();
+        for task in 0..self.n_tasks {
+            let deficit = targets[task].saturating_sub(self.present_by_colour[task]);
+            for &puck_idx in next.by_ref().take(deficit) {
+                self.pucks[puck_idx].colour = TaskIdx(task as u8);
+            }
+            self.present_by_colour[task] += deficit;
+        }
+        // Invariant: the targets add up to the pucks present, so every puck taken found a task.
+        debug_assert!(next.next().is_none(), "pucks left without a colour");
     }
 
     /// Rebuilds both grids; on a pool the two are built at once.
@@ -264,9 +278,12 @@ impl<P: Policy> Sim<'_, P> {
             pucks: &self.pucks,
             puck_grid: &self.puck_grid,
         };
+        let n_tasks = self.n_tasks;
         let puck_share = share_of(self.present_by_colour);
+        let puck_share = &puck_share[..n_tasks];
         let with_robots = self.policy.sees_robots();
-        let (policy, thresholds) = (self.policy, &self.thresholds[..]);
+        let policy = self.policy;
+        let adapt = self.variant.rule.adapt;
         let scratch = &mut self.scratch;
         // Tasks as they were before this step's decisions, which are held in `new_tasks`.
         for ((task, new_task), robot) in scratch.tasks.iter_mut().zip(scratch.new_tasks.iter_mut()).zip(&self.robots) {
@@ -275,12 +292,15 @@ impl<P: Policy> Sim<'_, P> {
         }
         let tasks = &scratch.tasks[..];
         let due = &scratch.due[..];
-        type Chunk<'c, M> =
-            (((&'c mut [Robot], &'c mut [M]), (&'c mut [Rng], &'c mut [TaskIdx])), &'c mut CameraScratch);
-        // Each chunk writes only its own robots' histories, memories, streams and new tasks,
-        // and returns how many decided.
+        type Chunk<'c, M> = (
+            ((&'c mut [Robot], &'c mut [M]), (&'c mut [Rng], &'c mut [TaskIdx])),
+            (&'c mut [[f64; MAX_TASKS]], &'c mut CameraScratch),
+        );
+        // Each chunk writes only its own robots' histories, memories, streams, thresholds and
+        // new tasks, and returns how many decided.
         let observe_chunk =
-            |chunk_idx: usize, (((robots, memories), (rngs, new_tasks)), camera): Chunk<'_, P::Memory>| {
+            |chunk_idx: usize,
+             (((robots, memories), (rngs, new_tasks)), (thresholds, camera)): Chunk<'_, P::Memory>| {
                 let first = chunk_idx * CHUNK_ROBOTS;
                 let mut decisions = 0u64;
                 for offset in 0..robots.len() {
@@ -311,15 +331,19 @@ impl<P: Policy> Sim<'_, P> {
                     let seen = Observation {
                         robot_idx,
                         task: robot.task,
-                        thresholds: &thresholds[robot_idx],
+                        thresholds: &thresholds[offset][..n_tasks],
                         history: &robot.history,
                         pucks_seen: &camera.colours_seen,
                         robots_seen: &camera.tasks_seen,
-                        puck_share: &puck_share,
+                        puck_share,
                     };
                     let choice = policy.decide(&mut memories[offset], &seen, &mut rngs[offset]);
                     // Invariant: a policy returns one of the scenario's tasks.
-                    assert!(choice.index() < N_TASKS, "policy returned task {choice:?}");
+                    assert!(choice.index() < n_tasks, "policy returned task {choice:?} of {n_tasks}");
+                    // Thresholds adapt after a decision made on something seen.
+                    if let Some(adapt) = adapt.filter(|_| !robot.history.is_empty()) {
+                        response::adapt(&mut thresholds[offset][..n_tasks], choice.index(), adapt.learn, adapt.forget);
+                    }
                     // Held back until the step ends, so that robots deciding later in this step
                     // still see the task this robot had.
                     new_tasks[offset] = choice;
@@ -332,7 +356,7 @@ impl<P: Policy> Sim<'_, P> {
                 .chunks_mut(CHUNK_ROBOTS)
                 .zip(self.memories.chunks_mut(CHUNK_ROBOTS))
                 .zip(scratch.rngs.chunks_mut(CHUNK_ROBOTS).zip(scratch.new_tasks.chunks_mut(CHUNK_ROBOTS)))
-                .zip(scratch.cameras.iter_mut())
+                .zip(self.thresholds.chunks_mut(CHUNK_ROBOTS).zip(scratch.cameras.iter_mut()))
                 .enumerate()
                 .map(|(i, c)| observe_chunk(i, c))
                 .sum(),
@@ -341,7 +365,7 @@ impl<P: Policy> Sim<'_, P> {
                     .par_chunks_mut(CHUNK_ROBOTS)
                     .zip(self.memories.par_chunks_mut(CHUNK_ROBOTS))
                     .zip(scratch.rngs.par_chunks_mut(CHUNK_ROBOTS).zip(scratch.new_tasks.par_chunks_mut(CHUNK_ROBOTS)))
-                    .zip(scratch.cameras.par_iter_mut())
+                    .zip(self.thresholds.par_chunks_mut(CHUNK_ROBOTS).zip(scratch.cameras.par_iter_mut()))
                     .enumerate()
                     .map(|(i, c)| observe_chunk(i, c))
                     .sum()
@@ -353,7 +377,7 @@ impl<P: Policy> Sim<'_, P> {
     /// Applies the step's switches and regenerations and records the step's measures.
     fn finish_step(&mut self) {
         let pause = self.variant.robot.switch_pause_steps;
-        let mut red_robots = 0u32;
+        let mut task_robots = [0u32; MAX_TASKS];
         for (robot_idx, robot) in self.robots.iter_mut().enumerate() {
             let new_task = self.scratch.new_tasks[robot_idx];
             if new_task != robot.task {
@@ -362,7 +386,12 @@ impl<P: Policy> Sim<'_, P> {
                 self.measures.switches_to[new_task.index()] += 1;
                 self.tallies[robot_idx].switches_to[new_task.index()] += 1;
             }
-            red_robots += u32::from(robot.task == TaskIdx::RED);
+            task_robots[robot.task.index()] += 1;
+        }
+        if self.variant.rule.adapt.is_some() {
+            for (tally, theta) in self.tallies.iter_mut().zip(&self.thresholds) {
+                tally.theta_end = *theta;
+            }
         }
         for &(puck_idx, position) in &self.scratch.regenerations {
             let puck = &mut self.pucks[puck_idx];
@@ -376,11 +405,11 @@ impl<P: Policy> Sim<'_, P> {
         }
         self.step += 1;
         self.measures.step = self.step;
-        self.measures.red_robots = red_robots;
-        self.measures.red_puck_fraction = self.puck_share()[0];
+        self.measures.task_robots = task_robots;
+        self.measures.puck_share = self.puck_share();
     }
 
-    pub(super) fn puck_share(&self) -> [f64; N_TASKS] {
+    pub(super) fn puck_share(&self) -> [f64; MAX_TASKS] {
         // Invariant: the running counts match the pucks (checked by a full scan in debug builds).
         debug_assert_eq!(self.present_by_colour, count_present(&self.pucks));
         share_of(self.present_by_colour)

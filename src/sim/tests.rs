@@ -32,14 +32,14 @@ fn check_invariants<P: Policy>(sim: &Sim<'_, P>, n_pucks: usize, regenerate: boo
     let red = sim.robots().iter().filter(|r| r.task == TaskIdx::RED).count();
     let green = sim.robots().iter().filter(|r| r.task == TaskIdx::GREEN).count();
     assert_eq!(red + green, sim.robots().len());
-    assert_eq!(m.red_robots as usize, red);
+    assert_eq!(m.task_robots[0] as usize, red);
     if regenerate {
         assert_eq!(sim.pucks().iter().filter(|p| p.present).count(), n_pucks, "puck count must stay constant");
     } else {
         let present = sim.pucks().iter().filter(|p| p.present).count() as u64;
         assert_eq!(present + m.foraged_total(), n_pucks as u64);
     }
-    assert!(m.red_puck_fraction.is_finite() && (0.0..=1.0).contains(&m.red_puck_fraction));
+    assert!(m.puck_share[0].is_finite() && (0.0..=1.0).contains(&m.puck_share[0]));
     let tallies: u64 = sim.tallies().iter().map(|t| t.foraged.iter().sum::<u64>()).sum();
     assert_eq!(tallies, m.foraged_total());
     let switches: u64 = sim.tallies().iter().map(|t| t.switches_to.iter().sum::<u64>()).sum();
@@ -76,7 +76,7 @@ proptest! {
         prop_assume!(parsed.is_ok(), "refused: {:?}", parsed.as_ref().err());
         let s = parsed.expect("assumed valid");
         let variant = &s.variants[0];
-        let policy = BuiltinPolicy::from_spec(variant.policy);
+        let policy = BuiltinPolicy::for_variant(&variant);
         let mut sim = Sim::new(&s, variant, &policy, RunSeed(seed));
         check_invariants(&sim, pucks, regenerate);
         for _ in 0..variant.total_steps() {
@@ -94,7 +94,7 @@ fn parallel_step_matches_sequential_step() {
     for policy_name in ["history1", "history2", "ratio", "stochastic"] {
         let s = crate::experiment::builtin::at_paper_density(5000, 40, policy_name, 20);
         let variant = &s.variants[0];
-        let policy = BuiltinPolicy::from_spec(variant.policy);
+        let policy = BuiltinPolicy::for_variant(&variant);
         let sequential = simulate(&s, variant, &policy, RunSeed(8));
         let parallel = run(
             &s,
@@ -111,7 +111,7 @@ fn parallel_step_matches_sequential_step() {
 fn same_seed_same_run_other_seed_other_run() {
     let s = scenario("[[phase]]\nsteps = 300\nred_fraction = 0.3\n");
     for variant in &s.variants {
-        let policy = BuiltinPolicy::from_spec(variant.policy);
+        let policy = BuiltinPolicy::for_variant(&variant);
         let a = simulate(&s, variant, &policy, RunSeed(5));
         let b = simulate(&s, variant, &policy, RunSeed(5));
         let c = simulate(&s, variant, &policy, RunSeed(6));
@@ -126,9 +126,9 @@ fn phases_recolour_pucks_to_the_target_share() {
         "[[phase]]\nsteps = 5\nred_fraction = 0.3\n[[phase]]\nsteps = 5\nred_fraction = 0.8\n[[phase]]\nsteps = 5\nred_fraction = 0.5\n",
     );
     let variant = &s.variants[0];
-    let policy = BuiltinPolicy::from_spec(variant.policy);
+    let policy = BuiltinPolicy::for_variant(&variant);
     let result = simulate(&s, variant, &policy, RunSeed(1));
-    let shares: Vec<f64> = [0usize, 5, 6, 10, 11, 15].iter().map(|&i| result.steps[i].red_puck_fraction).collect();
+    let shares: Vec<f64> = [0usize, 5, 6, 10, 11, 15].iter().map(|&i| result.steps[i].puck_share[0]).collect();
     assert_eq!(shares, [0.3, 0.3, 0.8, 0.8, 0.5, 0.5]);
 }
 
@@ -137,9 +137,9 @@ fn half_the_robots_start_red() {
     for robots in [1, 2, 7, 20] {
         let s = scenario(&format!("[world]\nrobots = {robots}\n"));
         let variant = &s.variants[0];
-        let policy = BuiltinPolicy::from_spec(variant.policy);
+        let policy = BuiltinPolicy::for_variant(&variant);
         let sim = Sim::new(&s, variant, &policy, RunSeed(3));
-        assert_eq!(sim.measures().red_robots as usize, robots / 2);
+        assert_eq!(sim.measures().task_robots[0] as usize, robots / 2);
     }
 }
 
@@ -149,7 +149,7 @@ fn a_paused_robot_stands_still() {
     // step must not move for the pause that follows.
     let s = scenario("[robot]\nswitch_pause_steps = 16\n[[phase]]\nsteps = 400\nred_fraction = 0.8\n");
     let variant = &s.variants[0];
-    let policy = BuiltinPolicy::from_spec(variant.policy);
+    let policy = BuiltinPolicy::for_variant(&variant);
     let mut sim = Sim::new(&s, variant, &policy, RunSeed(2));
     let mut checked = 0;
     for _ in 0..400 {
@@ -171,8 +171,8 @@ fn fixed_policy_never_switches_and_stochastic_switches_often() {
     let s = scenario(
         "[[phase]]\nsteps = 500\nred_fraction = 0.3\n[[variant]]\nname = \"F\"\npolicy = \"fixed\"\n[[variant]]\nname = \"S\"\npolicy = \"stochastic\"\n",
     );
-    let fixed = simulate(&s, &s.variants[0], &BuiltinPolicy::from_spec(s.variants[0].policy), RunSeed(1));
-    let stochastic = simulate(&s, &s.variants[1], &BuiltinPolicy::from_spec(s.variants[1].policy), RunSeed(1));
+    let fixed = simulate(&s, &s.variants[0], &BuiltinPolicy::for_variant(&s.variants[0]), RunSeed(1));
+    let stochastic = simulate(&s, &s.variants[1], &BuiltinPolicy::for_variant(&s.variants[1]), RunSeed(1));
     assert_eq!(fixed.last().switches(), 0);
     assert!(fixed.last().decisions > 0);
     let rate = stochastic.last().switches() as f64 / stochastic.last().decisions as f64;

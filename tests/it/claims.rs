@@ -102,10 +102,10 @@ fn fig14_threshold_policies_forage_less_red_than_their_red_share() {
     let e = builtin("fig14");
     for name in ["History1 cam30", "History2 cam30"] {
         let (v, variant) = e.variant(name);
-        let robots = v.phases[0].red_robot_fraction.mean;
-        let foraged = v.total.foraged_red.mean / (v.total.foraged_red.mean + v.total.foraged_green.mean);
+        let robots = v.phases[0].robot_fraction[0].mean;
+        let foraged = v.total.foraged[0].mean / (v.total.foraged[0].mean + v.total.foraged[1].mean);
         assert!(foraged < robots && foraged < 0.3, "{name}: foraged red share {foraged} vs red robots {robots}");
-        let (tracks, gap, bound) = runs::tracks_reference(variant, v.phases[0].red_puck_fraction.mean, robots);
+        let (tracks, gap, bound) = runs::tracks_reference(variant, v.phases[0].puck_fraction[0].mean, robots);
         assert!(tracks, "{name}: red robots {robots}, {gap:.3} from the non-spatial prediction (bound {bound:.3})");
     }
 }

@@ -89,7 +89,7 @@ fn a_short_scenario_writes_all_four_files() {
     let mut lines = timeseries.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "variant,run,step,red_robots,foraged_red,foraged_green,switches_to_red,switches_to_green,red_puck_fraction,wandering_steps,blocked,decisions,moving_steps"
+        "variant,run,step,red_robots,foraged_red,foraged_green,switches_to_red,switches_to_green,red_puck_fraction,wandering_steps,blocked,decisions,moving_steps,green_robots,green_puck_fraction"
     );
     // 2 variants × 3 runs × (80 steps + step 0).
     assert_eq!(lines.count(), 2 * 3 * 81);
@@ -97,7 +97,9 @@ fn a_short_scenario_writes_all_four_files() {
 
     let robots = read(out.join("robots.csv"));
     assert!(
-        robots.starts_with("variant,run,robot,theta_red,foraged_red,foraged_green,switches_to_red,switches_to_green\n")
+        robots.starts_with(
+            "variant,run,robot,theta_red,foraged_red,foraged_green,switches_to_red,switches_to_green,theta_green,theta_red_end,theta_green_end\n"
+        )
     );
     assert_eq!(robots.lines().count(), 1 + 2 * 3 * 20);
 

@@ -29,7 +29,7 @@ fn fig3_history2_switches_less_and_both_track_the_demand() {
         // The summary has one entry per phase of the variant's schedule, in order.
         assert_eq!(v.phases.len(), variant.phases.len());
         for (phase, scheduled) in v.phases.iter().zip(&variant.phases) {
-            let (red_pucks, red_robots) = (phase.red_puck_fraction.mean, phase.red_robot_fraction.mean);
+            let (red_pucks, red_robots) = (phase.puck_fraction[0].mean, phase.robot_fraction[0].mean);
             let (tracks, gap, bound) = runs::tracks_reference(variant, red_pucks, red_robots);
             eprintln!(
                 "{name} at red pucks {red_pucks:.3}: red robots {red_robots:.3}, {gap:.3} from the prediction (bound {bound:.3})"
@@ -43,11 +43,11 @@ fn fig3_history2_switches_less_and_both_track_the_demand() {
             // Every phase forages both colours, and more of the colour most pucks have: the
             // robots' share follows the pucks', and the square law (fig14) skews the
             // foraged share further the same way. An even demand predicts no order.
-            let (red, green) = (phase.foraged_red.mean, phase.foraged_green.mean);
+            let (red, green) = (phase.foraged[0].mean, phase.foraged[1].mean);
             assert!(red > 0.0 && green > 0.0, "{name} steps {}-{}: red {red}, green {green}", phase.start, phase.end);
-            let majority_foraged_more = if scheduled.red_fraction > 0.5 {
+            let majority_foraged_more = if scheduled.red_fraction() > 0.5 {
                 red > green
-            } else if scheduled.red_fraction < 0.5 {
+            } else if scheduled.red_fraction() < 0.5 {
                 green > red
             } else {
                 true
@@ -55,7 +55,9 @@ fn fig3_history2_switches_less_and_both_track_the_demand() {
             assert!(
                 majority_foraged_more,
                 "{name} steps {}-{}: red {red} vs green {green} foraged at red share {}",
-                phase.start, phase.end, scheduled.red_fraction
+                phase.start,
+                phase.end,
+                scheduled.red_fraction()
             );
         }
     }

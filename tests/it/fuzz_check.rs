@@ -35,12 +35,12 @@ pub fn check(text: &str) {
         {
             continue;
         }
-        let policy = BuiltinPolicy::from_spec(variant.policy);
+        let policy = BuiltinPolicy::for_variant(&variant);
         let mut sim = Sim::new(&scenario, variant, &policy, RunSeed::for_run(scenario.seed, 0));
         for _ in 0..variant.total_steps().min(STEPS) {
             sim.step();
             let m = sim.measures();
-            assert!(m.red_puck_fraction.is_finite() && m.red_robots as usize <= world.robots);
+            assert!(m.puck_share[0].is_finite() && m.task_robots[0] as usize <= world.robots);
             assert!(sim.robot_positions().iter().all(|p| p.is_finite()));
         }
     }

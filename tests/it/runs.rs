@@ -81,11 +81,12 @@ pub fn reference(variant: &Variant, red_fraction: f64) -> NonSpatialStats {
         n_robots: variant.world.robots,
         history_length: variant.history_length,
         thresholds: variant.thresholds,
-        red_fraction,
+        rule: variant.rule,
+        shares: vec![red_fraction, 1.0 - red_fraction],
         warmup: 200,
         observations: 20_000,
     };
-    nonspatial::run(&settings, &BuiltinPolicy::from_spec(variant.policy), RunSeed(1))
+    nonspatial::run(&settings, &BuiltinPolicy::for_variant(&variant), RunSeed(1))
 }
 
 /// Whether the arena's mean red-robot share `share` at puck share `red_fraction` is as close
@@ -96,6 +97,6 @@ pub fn reference(variant: &Variant, red_fraction: f64) -> NonSpatialStats {
 /// which the paper's "matches the puck ratio" excludes. Returns the gap and the bound.
 pub fn tracks_reference(variant: &Variant, red_fraction: f64, share: f64) -> (bool, f64, f64) {
     let predicted = reference(variant, red_fraction);
-    let gap = (share - predicted.red_share_mean).abs();
-    (gap < predicted.red_share_sd, gap, predicted.red_share_sd)
+    let gap = (share - predicted.red_share_mean()).abs();
+    (gap < predicted.red_share_sd(), gap, predicted.red_share_sd())
 }

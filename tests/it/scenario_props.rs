@@ -21,8 +21,8 @@ fn check_step<P: Policy>(sim: &Sim<'_, P>, previous: &forage::StepMeasures) {
     }
     let m = sim.measures();
     let red = sim.robots().iter().filter(|r| r.task == TaskIdx::RED).count();
-    assert_eq!(m.red_robots as usize, red);
-    assert!(m.red_puck_fraction.is_finite() && (0.0..=1.0).contains(&m.red_puck_fraction));
+    assert_eq!(m.task_robots[0] as usize, red);
+    assert!(m.puck_share[0].is_finite() && (0.0..=1.0).contains(&m.puck_share[0]));
     assert_eq!(m.step, previous.step + 1);
     for t in 0..2 {
         assert!(m.foraged[t] >= previous.foraged[t] && m.switches_to[t] >= previous.switches_to[t]);
@@ -157,7 +157,7 @@ proptest! {
         let again = config::parse(&config::to_toml(&scenario), "prop.toml").unwrap();
         prop_assert_eq!(&again, &scenario);
         for variant in &scenario.variants {
-            let policy = BuiltinPolicy::from_spec(variant.policy);
+            let policy = BuiltinPolicy::for_variant(&variant);
             let mut sim = Sim::new(&scenario, variant, &policy, RunSeed::for_run(scenario.seed, 1));
             for _ in 0..variant.total_steps().min(12) {
                 let previous = *sim.measures();

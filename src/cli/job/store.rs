@@ -21,7 +21,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 
 use forage::experiment::job::Unit;
-use forage::model::measure::{self, Field, ROBOT_FIELDS, RobotTally, STEP_FIELDS, StepMeasures};
+use forage::model::measure::{self, Field, RobotTally, StepMeasures};
+use forage::model::scenario::MAX_TASKS;
 use forage::{RunResult, Scenario, config};
 
 use crate::cli::UsageError;
@@ -31,7 +32,19 @@ use crate::cli::output::write_atomic;
 pub const UNITS_DIR: &str = "units";
 pub const HASH_FILE: &str = "hash";
 pub const SCENARIO_FILE: &str = "scenario.toml";
-const MAGIC: &[u8; 8] = b"FRGUNIT1";
+const MAGIC: &[u8; 8] = b"FRGUNIT2";
+
+/// A unit stores every task slot of the measures, whatever the scenario's tasks, so that its
+/// bytes do not depend on the scenario; the slots are named only for the field lists.
+const SLOTS: [&str; MAX_TASKS] = ["t0", "t1", "t2", "t3", "t4", "t5", "t6", "t7"];
+
+fn step_fields() -> Vec<Field<StepMeasures>> {
+    measure::step_fields(&SLOTS)
+}
+
+fn robot_fields() -> Vec<Field<RobotTally>> {
+    measure::robot_fields(&SLOTS)
+}
 const UNIT_EXT: &str = "bin";
 
 /// 64-bit FNV-1a.
@@ -137,18 +150,19 @@ pub fn clear(dir: &Path) -> Result<()> {
 
 /// A unit's bytes (see the module documentation for the layout).
 pub fn encode(unit: Unit, result: &RunResult) -> Vec<u8> {
-    let step_width = measure::record_width(STEP_FIELDS);
-    let robot_width = measure::record_width(ROBOT_FIELDS);
+    let (step_fields, robot_fields) = (step_fields(), robot_fields());
+    let step_width = measure::record_width(&step_fields);
+    let robot_width = measure::record_width(&robot_fields);
     let mut out = Vec::with_capacity(40 + result.steps.len() * step_width + result.robots.len() * robot_width + 8);
     out.extend_from_slice(MAGIC);
     for v in [unit.variant_idx as u64, unit.run_idx, result.steps.len() as u64, result.robots.len() as u64] {
         out.extend_from_slice(&v.to_le_bytes());
     }
     for m in &result.steps {
-        put_record(&mut out, STEP_FIELDS, m);
+        put_record(&mut out, &step_fields, m);
     }
     for t in &result.robots {
-        put_record(&mut out, ROBOT_FIELDS, t);
+        put_record(&mut out, &robot_fields, t);
     }
     let check = fnv1a64(&out);
     out.extend_from_slice(&check.to_le_bytes());
@@ -157,7 +171,7 @@ pub fn encode(unit: Unit, result: &RunResult) -> Vec<u8> {
 
 fn put_record<T>(out: &mut Vec<u8>, fields: &[Field<T>], record: &T) {
     for field in fields {
-        let raw = (field.get)(record);
+        let raw = field.read(record);
         out.extend_from_slice(&raw.to_le_bytes()[..field.kind.width()]);
     }
 }
@@ -177,14 +191,15 @@ pub fn decode(bytes: &[u8]) -> Option<(Unit, RunResult)> {
     let n_steps = usize::try_from(r.u64()?).ok()?;
     let n_robots = usize::try_from(r.u64()?).ok()?;
     // The counts must match the bytes there are, so a corrupt count cannot make a huge vector.
+    let (step_fields, robot_fields) = (step_fields(), robot_fields());
     let expected = n_steps
-        .checked_mul(measure::record_width(STEP_FIELDS))?
-        .checked_add(n_robots.checked_mul(measure::record_width(ROBOT_FIELDS))?)?;
+        .checked_mul(measure::record_width(&step_fields))?
+        .checked_add(n_robots.checked_mul(measure::record_width(&robot_fields))?)?;
     if r.bytes.len() != expected {
         return None;
     }
-    let steps: Vec<StepMeasures> = (0..n_steps).map(|_| r.record(STEP_FIELDS)).collect::<Option<_>>()?;
-    let robots: Vec<RobotTally> = (0..n_robots).map(|_| r.record(ROBOT_FIELDS)).collect::<Option<_>>()?;
+    let steps: Vec<StepMeasures> = (0..n_steps).map(|_| r.record(&step_fields)).collect::<Option<_>>()?;
+    let robots: Vec<RobotTally> = (0..n_robots).map(|_| r.record(&robot_fields)).collect::<Option<_>>()?;
     if steps.is_empty() {
         // Invariant of RunResult: it holds step 0.
         return None;
@@ -220,7 +235,7 @@ impl Reader<'_> {
     fn record<T: Default>(&mut self, fields: &[Field<T>]) -> Option<T> {
         let mut record = T::default();
         for field in fields {
-            (field.set)(&mut record, self.raw(field.kind.width())?);
+            field.write(&mut record, self.raw(field.kind.width())?);
         }
         Some(record)
     }
@@ -234,10 +249,10 @@ mod tests {
         let steps = (0..5)
             .map(|i| StepMeasures {
                 step: i,
-                red_robots: 7 + i as u32,
-                foraged: [i, 2 * i],
-                switches_to: [3, u64::MAX],
-                red_puck_fraction: 0.1 + i as f64 / 3.0,
+                task_robots: [7 + i as u32, 1, 0, 0, 0, 0, 0, 9],
+                foraged: [i, 2 * i, 0, 0, 0, 0, 5, 0],
+                switches_to: [3, u64::MAX, 0, 0, 1, 0, 0, 0],
+                puck_share: [0.1 + i as f64 / 3.0, 0.2, 0.0, 0.0, 0.0, 0.0, 0.0, f64::MIN_POSITIVE],
                 wandering_steps: 11,
                 blocked: 12,
                 decisions: 13,
@@ -245,8 +260,18 @@ mod tests {
             })
             .collect();
         let robots = vec![
-            RobotTally { theta_red: 0.123456789, foraged: [1, 2], switches_to: [3, 4] },
-            RobotTally { theta_red: f64::MIN_POSITIVE, foraged: [0, 0], switches_to: [0, 9] },
+            RobotTally {
+                theta: [0.123456789, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.25],
+                theta_end: [0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.75],
+                foraged: [1, 2, 0, 0, 0, 0, 0, 3],
+                switches_to: [3, 4, 0, 0, 0, 0, 5, 0],
+            },
+            RobotTally {
+                theta: [f64::MIN_POSITIVE; 8],
+                theta_end: [0.3; 8],
+                foraged: [0; 8],
+                switches_to: [0, 9, 0, 0, 0, 0, 0, 0],
+            },
         ];
         RunResult { steps, robots }
     }
@@ -255,7 +280,8 @@ mod tests {
     fn a_unit_round_trips_bit_for_bit() {
         let unit = Unit { variant_idx: 3, run_idx: 17 };
         let bytes = encode(unit, &sample());
-        assert_eq!(bytes.len(), 8 + 32 + 5 * 84 + 2 * 40 + 8);
+        // Every task slot is stored: a step is 8 + 8 × (4 + 8 + 8 + 8) + 4 × 8 bytes, a robot 4 × 8 × 8.
+        assert_eq!(bytes.len(), 8 + 32 + 5 * 264 + 2 * 256 + 8);
         let (back_unit, back) = decode(&bytes).unwrap();
         assert_eq!(back_unit, unit);
         assert_eq!(back, sample());

@@ -7,7 +7,7 @@ use std::io::Write;
 
 use anyhow::Result;
 
-use forage::model::measure::{Field, ROBOT_FIELDS, STEP_FIELDS};
+use forage::model::measure::{self, Field};
 use forage::{RunResult, Scenario, Variant};
 
 /// The key columns of each file, before the measures.
@@ -66,7 +66,7 @@ fn write_rows<T, W: Write>(
                 cells.push(variant.name.clone());
                 cells.push((scenario.first_run + run_idx as u64).to_string());
                 cells.extend(key.map(|k| k.to_string()));
-                cells.extend(fields.iter().map(|f| f.kind.text((f.get)(record))));
+                cells.extend(fields.iter().map(|f| f.kind.text(f.read(record))));
                 cells.extend(sweep.iter().cloned());
                 csv.write_record(&cells)?;
             }
@@ -77,11 +77,13 @@ fn write_rows<T, W: Write>(
 }
 
 pub fn write_timeseries(w: &mut impl Write, scenario: &Scenario, results: &[Vec<RunResult>]) -> Result<()> {
-    write_rows(w, scenario, results, &TIMESERIES_KEYS, STEP_FIELDS, |run| run.steps.iter().map(|m| (None, m)).collect())
+    let fields = measure::step_fields(&scenario.task_names());
+    write_rows(w, scenario, results, &TIMESERIES_KEYS, &fields, |run| run.steps.iter().map(|m| (None, m)).collect())
 }
 
 pub fn write_robots(w: &mut impl Write, scenario: &Scenario, results: &[Vec<RunResult>]) -> Result<()> {
-    write_rows(w, scenario, results, &ROBOTS_KEYS, ROBOT_FIELDS, |run| {
+    let fields = measure::robot_fields(&scenario.task_names());
+    write_rows(w, scenario, results, &ROBOTS_KEYS, &fields, |run| {
         run.robots.iter().enumerate().map(|(robot_idx, t)| (Some(robot_idx), t)).collect()
     })
 }

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 
-use forage::model::measure::{Field, ROBOT_FIELDS, STEP_FIELDS};
+use forage::model::measure::{self, Field};
 use forage::{RunResult, Scenario, config};
 
 use super::{ROBOTS_FILE, SCENARIO_FILE, SUMMARY_FILE, TIMESERIES_FILE};
@@ -38,10 +38,12 @@ pub fn load_job(dir: &Path) -> Result<(Scenario, Vec<Vec<RunResult>>)> {
                 .collect()
         })
         .collect();
-    for_each_row(&dir.join(TIMESERIES_FILE), &scenario, &mut results, 2, STEP_FIELDS, |result, m| {
+    let names = scenario.task_names();
+    let (step_fields, robot_fields) = (measure::step_fields(&names), measure::robot_fields(&names));
+    for_each_row(&dir.join(TIMESERIES_FILE), &scenario, &mut results, 2, &step_fields, |result, m| {
         result.steps.push(m)
     })?;
-    for_each_row(&dir.join(ROBOTS_FILE), &scenario, &mut results, 3, ROBOT_FIELDS, |result, t| result.robots.push(t))?;
+    for_each_row(&dir.join(ROBOTS_FILE), &scenario, &mut results, 3, &robot_fields, |result, t| result.robots.push(t))?;
     for (variant, runs) in scenario.variants.iter().zip(&results) {
         for (run_idx, run) in runs.iter().enumerate() {
             if run.steps.len() as u64 != variant.total_steps() + 1 || run.robots.len() != variant.world.robots {
@@ -123,7 +125,7 @@ fn for_each_row<T: Default>(
                     }
                 )
             })?;
-            (field.set)(&mut value, raw);
+            field.write(&mut value, raw);
         }
         push(result, value);
     }

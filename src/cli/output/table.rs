@@ -45,10 +45,10 @@ pub fn summary_table(scenario: &Scenario, summary: &Summary, interval: Interval)
             rows.push([
                 variant.name.clone(),
                 format!("{}-{}", phase.start, phase.end),
-                format!("{:.2}", spec.red_fraction),
-                pm(phase.red_robot_fraction, 3),
-                pm(phase.foraged_red, 1),
-                pm(phase.foraged_green, 1),
+                format!("{:.2}", spec.red_fraction()),
+                pm(phase.robot_fraction[0], 3),
+                pm(phase.foraged[0], 1),
+                pm(phase.foraged[1], 1),
                 pm(phase.switches, 1),
             ]);
         }
@@ -62,8 +62,8 @@ pub fn summary_table(scenario: &Scenario, summary: &Summary, interval: Interval)
             "total".into(),
             String::new(),
             String::new(),
-            pm(t.foraged_red, 1),
-            pm(t.foraged_green, 1),
+            pm(t.foraged[0], 1),
+            pm(t.foraged[1], 1),
             pm(t.switches, 1),
         ]);
     }

@@ -24,7 +24,7 @@ use forage::record::{Behaviour, Recording};
 use forage::{Scenario, TaskIdx};
 
 use forage::experiment::job::Unit;
-use forage::model::measure::STEP_FIELDS;
+use forage::model::measure;
 
 use crate::cli::UsageError;
 use crate::cli::output::{RECORDING_FILE, write_atomic};
@@ -71,17 +71,20 @@ pub struct RecordingFile {
     pub history_data: String,
 }
 
-/// The per-step measures, one column per field of the measure table
-/// (`forage::model::measure::STEP_FIELDS`) in its order, one entry per step from step 0.
+/// The per-step measures, one column per field of the scenario's measure list
+/// (`forage::model::measure::step_fields`) in its order, one entry per step from step 0.
 #[derive(Debug, Default)]
 pub struct Measures(pub Vec<(String, Vec<serde_json::Value>)>);
 
 impl Measures {
-    pub fn of(steps: &[forage::StepMeasures]) -> Measures {
+    pub fn of(steps: &[forage::StepMeasures], tasks: &[&str]) -> Measures {
         Measures(
-            STEP_FIELDS
-                .iter()
-                .map(|f| (f.name.to_string(), steps.iter().map(|m| f.kind.json((f.get)(m))).collect()))
+            measure::step_fields(tasks)
+                .into_iter()
+                .map(|f| {
+                    let values = steps.iter().map(|m| f.kind.json(f.read(m))).collect();
+                    (f.name, values)
+                })
                 .collect(),
         )
     }
@@ -256,10 +259,10 @@ pub fn encode(scenario: &Scenario, target: Unit, recording: &Recording) -> Recor
             .phase_bounds()
             .into_iter()
             .zip(&variant.phases)
-            .map(|((start, end), p)| (start, end, p.red_fraction))
+            .map(|((start, end), p)| (start, end, p.red_fraction()))
             .collect(),
         thresholds_red: recording.thresholds_red.clone(),
-        measures: Measures::of(&recording.measures),
+        measures: Measures::of(&recording.measures, &scenario.task_names()),
         frame_steps: recording.frames.iter().map(|f| f.step).collect(),
         frames: base64_encode(&frames),
         puck_events: recording.puck_events.len(),

@@ -66,7 +66,7 @@ fn half_way_time(o: &Outcome<'_>, variant_idx: usize) -> f64 {
     let bounds = variant.phase_bounds();
     let mut total = 0.0;
     for (k, &(start, end)) in bounds.iter().enumerate().skip(1) {
-        let (from, to) = (variant.phases[k - 1].red_fraction, variant.phases[k].red_fraction);
+        let (from, to) = (variant.phases[k - 1].red_fraction(), variant.phases[k].red_fraction());
         let half = (from + to) / 2.0;
         let phase = &curve[start as usize + 1..=end as usize];
         let crossed = phase.iter().position(|&s| if to > from { s >= half } else { s <= half });
@@ -84,8 +84,8 @@ pub(super) fn fig5(o: &Outcome<'_>) -> Checks {
     let (h1_react, h2_react, ratio_react) = (half_way_time(o, i1), half_way_time(o, i2), half_way_time(o, ir));
     let (_, over_ratio) = response(o, ir);
     let minor_over = ratio.phases.iter().all(|p| {
-        let target = p.red_puck_fraction.mean;
-        let share = p.red_robot_fraction.mean;
+        let target = p.puck_fraction[0].mean;
+        let share = p.robot_fraction[0].mean;
         if target < 0.45 {
             share > target + 0.02
         } else if target > 0.55 {
@@ -131,8 +131,8 @@ pub(super) fn fig5(o: &Outcome<'_>) -> Checks {
             minor_over,
             format!(
                 "Ratio over-allocates the minor colour: red-robot share {} at red puck shares {} (want above the puck share by more than 0.02 where it is below 0.45, below it by more than 0.02 where it is above 0.55)",
-                ratio.phases.iter().map(|p| pm_p(p.red_robot_fraction, 2)).collect::<Vec<_>>().join(" / "),
-                ratio.phases.iter().map(|p| pm_p(p.red_puck_fraction, 2)).collect::<Vec<_>>().join(" / ")
+                ratio.phases.iter().map(|p| pm_p(p.robot_fraction[0], 2)).collect::<Vec<_>>().join(" / "),
+                ratio.phases.iter().map(|p| pm_p(p.puck_fraction[0], 2)).collect::<Vec<_>>().join(" / ")
             ),
         ),
     ])
@@ -154,13 +154,12 @@ pub(super) fn fig6(o: &Outcome<'_>) -> Checks {
             ),
         ),
         check(
-            st.total.foraged_red.mean > h1.total.foraged_red.mean
-                && st.total.foraged_red.mean > h2.total.foraged_red.mean,
+            st.total.foraged[0].mean > h1.total.foraged[0].mean && st.total.foraged[0].mean > h2.total.foraged[0].mean,
             format!(
                 "more red foraged: {}",
                 vs_each(
-                    st.total.foraged_red,
-                    &[("History1", h1.total.foraged_red), ("History2", h2.total.foraged_red)],
+                    st.total.foraged[0],
+                    &[("History1", h1.total.foraged[0]), ("History2", h2.total.foraged[0])],
                     1
                 )
             ),
@@ -184,13 +183,13 @@ pub(super) fn fig14(o: &Outcome<'_>) -> Checks {
         let (i_narrow, narrow) = variant(o, &format!("{base} cam10"))?;
         let (i_dense, dense) = variant(o, &format!("{base} cam10 150 pucks"))?;
         let (i_wide, _) = variant(o, &format!("{base} cam30"))?;
-        let share = wide.phases[0].red_robot_fraction.mean;
-        let foraged_share = wide.total.foraged_red.mean / foraged(wide).max(1e-9);
+        let share = wide.phases[0].robot_fraction[0].mean;
+        let foraged_share = wide.total.foraged[0].mean / foraged(wide).max(1e-9);
         checks.push(check(
             (share - 0.3).abs() < MATCH && foraged_share < 0.3,
             format!(
                 "{base} (±30°): robot share {} ≈ 0.3 (want within {MATCH}), foraged red share {foraged_share:.3} < 0.3 (mean red pucks ÷ mean pucks; square law 0.155)",
-                pm_p(wide.phases[0].red_robot_fraction, 3)
+                pm_p(wide.phases[0].robot_fraction[0], 3)
             ),
         ));
         let settle = |idx: usize| {

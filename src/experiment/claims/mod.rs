@@ -246,7 +246,7 @@ fn variant<'a>(o: &'a Outcome<'_>, name: &str) -> Result<(usize, &'a VariantSumm
 
 /// Mean over phases of |red-robot share − red puck share| (each phase's second half).
 pub fn share_error(v: &VariantSummary) -> f64 {
-    v.phases.iter().map(|p| (p.red_robot_fraction.mean - p.red_puck_fraction.mean).abs()).sum::<f64>()
+    v.phases.iter().map(|p| (p.robot_fraction[0].mean - p.puck_fraction[0].mean).abs()).sum::<f64>()
         / v.phases.len().max(1) as f64
 }
 
@@ -255,7 +255,7 @@ fn switches(v: &VariantSummary) -> Stat {
 }
 
 fn foraged(v: &VariantSummary) -> f64 {
-    v.total.foraged_red.mean + v.total.foraged_green.mean
+    v.total.foraged[0].mean + v.total.foraged[1].mean
 }
 
 /// The mean over runs of the red-robot share at every step.
@@ -264,7 +264,7 @@ fn mean_share_curve(o: &Outcome<'_>, variant_idx: usize) -> Vec<f64> {
     let robots = o.scenario.variants[variant_idx].world.robots as f64;
     let n_steps = runs.first().map_or(0, |r| r.steps.len());
     (0..n_steps)
-        .map(|s| runs.iter().map(|r| f64::from(r.steps[s].red_robots) / robots).sum::<f64>() / runs.len() as f64)
+        .map(|s| runs.iter().map(|r| f64::from(r.steps[s].task_robots[0]) / robots).sum::<f64>() / runs.len() as f64)
         .collect()
 }
 
@@ -277,8 +277,8 @@ fn response(o: &Outcome<'_>, variant_idx: usize) -> (f64, f64) {
     let bounds = variant.phase_bounds();
     let (mut time, mut overshoot, mut changes) = (0.0, 0.0, 0.0);
     for (k, &(start, end)) in bounds.iter().enumerate().skip(1) {
-        let target = variant.phases[k].red_fraction;
-        let rising = target > variant.phases[k - 1].red_fraction;
+        let target = variant.phases[k].red_fraction();
+        let rising = target > variant.phases[k - 1].red_fraction();
         let phase = &curve[start as usize + 1..=end as usize];
         let reached = phase.iter().position(|&s| (s - target).abs() < MATCH).unwrap_or(phase.len());
         let past = phase.iter().map(|&s| if rising { s - target } else { target - s }).fold(0.0, f64::max);
@@ -413,8 +413,8 @@ mod tests {
                 let n = shares.len() as f64;
                 let robot = shares.iter().map(|run| run[k].0).sum::<f64>() / n;
                 let puck = shares.iter().map(|run| run[k].1).sum::<f64>() / n;
-                assert!((robot - phase.red_robot_fraction.mean).abs() < 1e-12, "{} phase {k}", v.name);
-                assert!((puck - phase.red_puck_fraction.mean).abs() < 1e-12, "{} phase {k}", v.name);
+                assert!((robot - phase.robot_fraction[0].mean).abs() < 1e-12, "{} phase {k}", v.name);
+                assert!((puck - phase.puck_fraction[0].mean).abs() < 1e-12, "{} phase {k}", v.name);
             }
             let e = numbers::share_error_stat(&o, idx, share_error(v));
             assert_eq!(e.mean, share_error(v));

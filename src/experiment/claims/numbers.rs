@@ -102,8 +102,8 @@ pub(super) fn run_shares(o: &Outcome<'_>, idx: usize) -> Vec<Vec<(f64, f64)>> {
             bounds
                 .iter()
                 .map(|&(start, end)| {
-                    let shares = phase_shares(&run.steps, variant.world.robots, start, end);
-                    (shares.red_robot, shares.red_puck)
+                    let shares = phase_shares(&run.steps, variant.world.robots, variant.n_tasks(), start, end);
+                    (shares.red_robot(), shares.red_puck())
                 })
                 .collect()
         })

@@ -13,7 +13,7 @@ pub(super) fn fig12(o: &Outcome<'_>) -> Checks {
     let (i1, h1) = variant(o, "History1")?;
     let (_, h2) = variant(o, "History2")?;
     let (_, ratio) = variant(o, "Ratio")?;
-    let both = [h1, h2, ratio].iter().all(|v| v.total.foraged_red.mean > 0.0 && v.total.foraged_green.mean > 0.0);
+    let both = [h1, h2, ratio].iter().all(|v| v.total.foraged[0].mean > 0.0 && v.total.foraged[1].mean > 0.0);
     let curve = mean_share_curve(o, i1);
     let third = curve.len() / 3;
     let (min_idx, min) = curve[..third.max(1)]
@@ -26,8 +26,8 @@ pub(super) fn fig12(o: &Outcome<'_>) -> Checks {
             both,
             format!(
                 "both colours foraged by every method (mean above 0): History1 red {}, green {} pucks",
-                pm(h1.total.foraged_red),
-                pm(h1.total.foraged_green)
+                pm(h1.total.foraged[0]),
+                pm(h1.total.foraged[1])
             ),
         ),
         check(

@@ -23,7 +23,7 @@ pub(super) fn fig3(o: &Outcome<'_>) -> Checks {
     let (i2, h2) = variant(o, "History2")?;
     let (ir, ratio) = variant(o, "Ratio")?;
     let steady = [h1, h2, ratio].iter().all(|v| {
-        let per_phase: Vec<f64> = v.phases.iter().map(|p| p.foraged_red.mean + p.foraged_green.mean).collect();
+        let per_phase: Vec<f64> = v.phases.iter().map(|p| p.foraged[0].mean + p.foraged[1].mean).collect();
         let mean = per_phase.iter().sum::<f64>() / per_phase.len() as f64;
         per_phase.iter().all(|&f| (f - mean).abs() <= 0.25 * mean)
     });

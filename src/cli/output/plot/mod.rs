@@ -215,8 +215,8 @@ impl FigureData {
                 VariantSeries {
                     name: variant.name.clone(),
                     style,
-                    red_robots: Series::of(runs, stride, |m| f64::from(m.red_robots) / robots),
-                    puck_fraction: Series::of(runs, stride, |m| m.red_puck_fraction),
+                    red_robots: Series::of(runs, stride, |m| f64::from(m.task_robots[0]) / robots),
+                    puck_fraction: Series::of(runs, stride, |m| m.puck_share[0]),
                     foraged: [0, 1].map(|c| Series::of(runs, stride, |m| m.foraged[c] as f64)),
                     switches: [0, 1].map(|c| Series::of(runs, stride, |m| m.switches_to[c] as f64)),
                     foraged_red_share: Series::where_defined(runs, stride, share),
@@ -257,7 +257,8 @@ fn prediction(variant: &Variant) -> Vec<(f64, f64, f64)> {
         .iter()
         .zip(&variant.phases)
         .map(|(&(start, end), phase)| {
-            let share = meanfield::history1_red_share(phase.red_fraction, variant.world.robots, variant.history_length);
+            let share =
+                meanfield::history1_red_share(phase.red_fraction(), variant.world.robots, variant.history_length);
             (start as f64, end as f64, share)
         })
         .collect()

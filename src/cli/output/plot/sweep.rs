@@ -50,8 +50,8 @@ struct SweepPointStats {
 fn run_error(variant: &Variant, run: &RunResult) -> f64 {
     let bounds = variant.phase_bounds();
     let per_phase = bounds.iter().map(|&(start, end)| {
-        let shares = phase_shares(&run.steps, variant.world.robots, start, end);
-        (shares.red_robot - shares.red_puck).abs()
+        let shares = phase_shares(&run.steps, variant.world.robots, variant.n_tasks(), start, end);
+        (shares.red_robot() - shares.red_puck()).abs()
     });
     per_phase.sum::<f64>() / bounds.len().max(1) as f64
 }
@@ -85,7 +85,7 @@ impl SweepData {
                 predicted
                     .iter()
                     .zip(&variant.phases)
-                    .map(|(&(_, _, share), phase)| (share - phase.red_fraction).abs())
+                    .map(|(&(_, _, share), phase)| (share - phase.red_fraction()).abs())
                     .sum::<f64>()
                     / n_phases
             });

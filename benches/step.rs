@@ -15,7 +15,7 @@ fn main() {
 fn bench_step(bencher: divan::Bencher, robots: usize, policy_name: &str, pool: Option<&rayon::ThreadPool>) {
     let scenario = builtin::at_paper_density(robots, 1_000_000, policy_name, 20);
     let variant = &scenario.variants[0];
-    let policy = BuiltinPolicy::for_variant(&variant);
+    let policy = BuiltinPolicy::for_variant(variant);
     let mut sim = Sim::new(&scenario, variant, &policy, RunSeed::for_run(1, 0));
     sim.step();
     bencher.counter(divan::counter::ItemsCount::new(robots)).bench_local(|| match pool {

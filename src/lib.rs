@@ -16,7 +16,7 @@
 //!
 //! let scenario = config::parse("[[phase]]\nsteps = 50\nred_fraction = 0.3\n", "example").unwrap();
 //! let variant = &scenario.variants[0];
-//! let policy = BuiltinPolicy::for_variant(&variant);
+//! let policy = BuiltinPolicy::for_variant(variant);
 //! let result = simulate(&scenario, variant, &policy, RunSeed::for_run(scenario.seed, 0));
 //! assert_eq!(result.steps.len(), 51);
 //! ```

@@ -226,7 +226,7 @@ mod tests {
     fn recorded(every: u64) -> (crate::Scenario, Recording) {
         let s = config::parse(TEXT, "test").unwrap();
         let variant = &s.variants[0];
-        let policy = BuiltinPolicy::for_variant(&variant);
+        let policy = BuiltinPolicy::for_variant(variant);
         let mut recording = Recording::new(every, s.total_steps());
         record_run(&s, variant, &policy, &mut recording);
         (s, recording)
@@ -236,7 +236,7 @@ mod tests {
     fn recording_does_not_change_the_run() {
         let s = config::parse(TEXT, "test").unwrap();
         let variant = &s.variants[0];
-        let policy = BuiltinPolicy::for_variant(&variant);
+        let policy = BuiltinPolicy::for_variant(variant);
         let mut recording = Recording::new(1, s.total_steps());
         let with = record_run(&s, variant, &policy, &mut recording);
         assert_eq!(with, simulate(&s, variant, &policy, RunSeed(4)));
@@ -261,7 +261,7 @@ mod tests {
     fn puck_events_replay_to_the_final_pucks() {
         let s = config::parse(TEXT, "test").unwrap();
         let variant = &s.variants[0];
-        let policy = BuiltinPolicy::for_variant(&variant);
+        let policy = BuiltinPolicy::for_variant(variant);
         let mut recording = Recording::new(7, s.total_steps());
         let mut final_pucks = Vec::new();
         let mut final_histories = Vec::new();

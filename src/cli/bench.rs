@@ -62,7 +62,7 @@ pub fn execute_bench(args: &BenchArgs) -> Result<()> {
         for &policy_name in &policies {
             let scenario = builtin::at_paper_density(robots, 2 * steps + 1, policy_name, 20);
             let variant = &scenario.variants[0];
-            let policy = BuiltinPolicy::for_variant(&variant);
+            let policy = BuiltinPolicy::for_variant(variant);
             let mut sim = Sim::new(&scenario, variant, &policy, RunSeed::for_run(1, 0));
             // One untimed step grows the scratch buffers and warms the caches.
             sim.step();
@@ -139,7 +139,7 @@ pub fn execute_bench(args: &BenchArgs) -> Result<()> {
         stop_if_interrupted()?;
         let scenario = builtin::at_paper_density(memory_robots, 10, policy_name, 20);
         let variant = &scenario.variants[0];
-        let policy = BuiltinPolicy::for_variant(&variant);
+        let policy = BuiltinPolicy::for_variant(variant);
         let mut sim = Sim::new(&scenario, variant, &policy, RunSeed::for_run(1, 0));
         sim.step();
         let bytes = sim.heap_bytes() + std::mem::size_of_val(&sim);

@@ -125,7 +125,7 @@ pub fn run_units<H: JobHooks>(
                     return Ok(None);
                 }
                 let variant = &scenario.variants[unit.variant_idx];
-                let policy = BuiltinPolicy::for_variant(&variant);
+                let policy = BuiltinPolicy::for_variant(variant);
                 let recorded = record.filter(|r| r.unit == unit);
                 let stored = if recorded.is_some() { None } else { hooks.stored(unit) };
                 let was_stored = stored.is_some();
@@ -192,7 +192,7 @@ mod tests {
     fn a_stopped_run_gives_nothing_and_a_free_run_the_library_result() {
         let scenario = config::parse("[[phase]]\nsteps = 60\nred_fraction = 0.3\n", "t").unwrap();
         for variant in &scenario.variants {
-            let policy = BuiltinPolicy::for_variant(&variant);
+            let policy = BuiltinPolicy::for_variant(variant);
             let seed = RunSeed::for_run(scenario.seed, 3);
             let calls = std::sync::atomic::AtomicUsize::new(0);
             let keep_going = || calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1 < 10;
@@ -213,7 +213,7 @@ mod tests {
         let a = run_all(&scenario, &one);
         assert_eq!(a, run_all(&scenario, &two));
         for (variant, runs) in scenario.variants.iter().zip(&a) {
-            let policy = BuiltinPolicy::for_variant(&variant);
+            let policy = BuiltinPolicy::for_variant(variant);
             for (run_idx, result) in runs.iter().enumerate() {
                 let seed = RunSeed::for_run(scenario.seed, run_idx as u64);
                 assert_eq!(*result, sim::simulate(&scenario, variant, &policy, seed));

@@ -171,12 +171,12 @@ pub fn step_fields(tasks: &[&str]) -> Vec<Field<StepMeasures>> {
         )
     };
     fields.push(robots(0));
-    for t in 0..tasks.len() {
-        fields.push(field(format!("foraged_{}", tasks[t]), Count, t, |m, t| m.foraged[t], |m, t, v| m.foraged[t] = v));
+    for (t, name) in tasks.iter().enumerate() {
+        fields.push(field(format!("foraged_{name}"), Count, t, |m, t| m.foraged[t], |m, t, v| m.foraged[t] = v));
     }
-    for t in 0..tasks.len() {
+    for (t, name) in tasks.iter().enumerate() {
         fields.push(field(
-            format!("switches_to_{}", tasks[t]),
+            format!("switches_to_{name}"),
             Count,
             t,
             |m, t| m.switches_to[t],
@@ -209,12 +209,12 @@ pub fn robot_fields(tasks: &[&str]) -> Vec<Field<RobotTally>> {
         )
     };
     let mut fields = vec![theta(0)];
-    for t in 0..tasks.len() {
-        fields.push(field(format!("foraged_{}", tasks[t]), Count, t, |r, t| r.foraged[t], |r, t, v| r.foraged[t] = v));
+    for (t, name) in tasks.iter().enumerate() {
+        fields.push(field(format!("foraged_{name}"), Count, t, |r, t| r.foraged[t], |r, t, v| r.foraged[t] = v));
     }
-    for t in 0..tasks.len() {
+    for (t, name) in tasks.iter().enumerate() {
         fields.push(field(
-            format!("switches_to_{}", tasks[t]),
+            format!("switches_to_{name}"),
             Count,
             t,
             |r, t| r.switches_to[t],
@@ -222,9 +222,9 @@ pub fn robot_fields(tasks: &[&str]) -> Vec<Field<RobotTally>> {
         ));
     }
     fields.extend((1..tasks.len()).map(theta));
-    for t in 0..tasks.len() {
+    for (t, name) in tasks.iter().enumerate() {
         fields.push(field(
-            format!("theta_{}_end", tasks[t]),
+            format!("theta_{name}_end"),
             Real,
             t,
             |r, t| r.theta_end[t].to_bits(),

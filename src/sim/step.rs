@@ -61,8 +61,8 @@ impl<P: Policy> Sim<'_, P> {
         let targets = demand::target_counts(&phase.shares, present);
         let (taken, candidates) = (&mut self.scratch.recolour, &mut self.scratch.candidates);
         taken.clear();
-        for task in 0..self.n_tasks {
-            let surplus = self.present_by_colour[task].saturating_sub(targets[task]);
+        for (task, &target) in targets.iter().enumerate().take(self.n_tasks) {
+            let surplus = self.present_by_colour[task].saturating_sub(target);
             if surplus == 0 {
                 continue;
             }
@@ -75,8 +75,8 @@ impl<P: Policy> Sim<'_, P> {
             self.present_by_colour[task] -= surplus;
         }
         let mut next = taken.iter();
-        for task in 0..self.n_tasks {
-            let deficit = targets[task].saturating_sub(self.present_by_colour[task]);
+        for (task, &target) in targets.iter().enumerate().take(self.n_tasks) {
+            let deficit = target.saturating_sub(self.present_by_colour[task]);
             for &puck_idx in next.by_ref().take(deficit) {
                 self.pucks[puck_idx].colour = TaskIdx(task as u8);
             }

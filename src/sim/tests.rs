@@ -76,7 +76,7 @@ proptest! {
         prop_assume!(parsed.is_ok(), "refused: {:?}", parsed.as_ref().err());
         let s = parsed.expect("assumed valid");
         let variant = &s.variants[0];
-        let policy = BuiltinPolicy::for_variant(&variant);
+        let policy = BuiltinPolicy::for_variant(variant);
         let mut sim = Sim::new(&s, variant, &policy, RunSeed(seed));
         check_invariants(&sim, pucks, regenerate);
         for _ in 0..variant.total_steps() {
@@ -94,7 +94,7 @@ fn parallel_step_matches_sequential_step() {
     for policy_name in ["history1", "history2", "ratio", "stochastic"] {
         let s = crate::experiment::builtin::at_paper_density(5000, 40, policy_name, 20);
         let variant = &s.variants[0];
-        let policy = BuiltinPolicy::for_variant(&variant);
+        let policy = BuiltinPolicy::for_variant(variant);
         let sequential = simulate(&s, variant, &policy, RunSeed(8));
         let parallel = run(
             &s,
@@ -111,7 +111,7 @@ fn parallel_step_matches_sequential_step() {
 fn same_seed_same_run_other_seed_other_run() {
     let s = scenario("[[phase]]\nsteps = 300\nred_fraction = 0.3\n");
     for variant in &s.variants {
-        let policy = BuiltinPolicy::for_variant(&variant);
+        let policy = BuiltinPolicy::for_variant(variant);
         let a = simulate(&s, variant, &policy, RunSeed(5));
         let b = simulate(&s, variant, &policy, RunSeed(5));
         let c = simulate(&s, variant, &policy, RunSeed(6));
@@ -126,7 +126,7 @@ fn phases_recolour_pucks_to_the_target_share() {
         "[[phase]]\nsteps = 5\nred_fraction = 0.3\n[[phase]]\nsteps = 5\nred_fraction = 0.8\n[[phase]]\nsteps = 5\nred_fraction = 0.5\n",
     );
     let variant = &s.variants[0];
-    let policy = BuiltinPolicy::for_variant(&variant);
+    let policy = BuiltinPolicy::for_variant(variant);
     let result = simulate(&s, variant, &policy, RunSeed(1));
     let shares: Vec<f64> = [0usize, 5, 6, 10, 11, 15].iter().map(|&i| result.steps[i].puck_share[0]).collect();
     assert_eq!(shares, [0.3, 0.3, 0.8, 0.8, 0.5, 0.5]);
@@ -137,7 +137,7 @@ fn half_the_robots_start_red() {
     for robots in [1, 2, 7, 20] {
         let s = scenario(&format!("[world]\nrobots = {robots}\n"));
         let variant = &s.variants[0];
-        let policy = BuiltinPolicy::for_variant(&variant);
+        let policy = BuiltinPolicy::for_variant(variant);
         let sim = Sim::new(&s, variant, &policy, RunSeed(3));
         assert_eq!(sim.measures().task_robots[0] as usize, robots / 2);
     }
@@ -149,7 +149,7 @@ fn a_paused_robot_stands_still() {
     // step must not move for the pause that follows.
     let s = scenario("[robot]\nswitch_pause_steps = 16\n[[phase]]\nsteps = 400\nred_fraction = 0.8\n");
     let variant = &s.variants[0];
-    let policy = BuiltinPolicy::for_variant(&variant);
+    let policy = BuiltinPolicy::for_variant(variant);
     let mut sim = Sim::new(&s, variant, &policy, RunSeed(2));
     let mut checked = 0;
     for _ in 0..400 {

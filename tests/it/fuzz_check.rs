@@ -35,7 +35,7 @@ pub fn check(text: &str) {
         {
             continue;
         }
-        let policy = BuiltinPolicy::for_variant(&variant);
+        let policy = BuiltinPolicy::for_variant(variant);
         let mut sim = Sim::new(&scenario, variant, &policy, RunSeed::for_run(scenario.seed, 0));
         for _ in 0..variant.total_steps().min(STEPS) {
             sim.step();

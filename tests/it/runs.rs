@@ -86,7 +86,7 @@ pub fn reference(variant: &Variant, red_fraction: f64) -> NonSpatialStats {
         warmup: 200,
         observations: 20_000,
     };
-    nonspatial::run(&settings, &BuiltinPolicy::for_variant(&variant), RunSeed(1))
+    nonspatial::run(&settings, &BuiltinPolicy::for_variant(variant), RunSeed(1))
 }
 
 /// Whether the arena's mean red-robot share `share` at puck share `red_fraction` is as close

@@ -157,7 +157,7 @@ proptest! {
         let again = config::parse(&config::to_toml(&scenario), "prop.toml").unwrap();
         prop_assert_eq!(&again, &scenario);
         for variant in &scenario.variants {
-            let policy = BuiltinPolicy::for_variant(&variant);
+            let policy = BuiltinPolicy::for_variant(variant);
             let mut sim = Sim::new(&scenario, variant, &policy, RunSeed::for_run(scenario.seed, 1));
             for _ in 0..variant.total_steps().min(12) {
                 let previous = *sim.measures();

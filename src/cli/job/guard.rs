@@ -134,7 +134,7 @@ pub fn measured_rate() -> f64 {
     use forage::rng::RunSeed;
     let scenario = forage::experiment::builtin::at_paper_density(1000, 1000, "history1", 20);
     let variant = &scenario.variants[0];
-    let policy = BuiltinPolicy::for_variant(&variant);
+    let policy = BuiltinPolicy::for_variant(variant);
     let mut sim = forage::sim::Sim::new(&scenario, variant, &policy, RunSeed(1));
     sim.step();
     let started = std::time::Instant::now();

@@ -178,3 +178,151 @@ fn fixed_policy_never_switches_and_stochastic_switches_often() {
     let rate = stochastic.last().switches() as f64 / stochastic.last().decisions as f64;
     assert!((rate - 0.42).abs() < 0.05, "stochastic switches per decision {rate}, want ≈ 2·0.3·0.7");
 }
+
+/// `scenario` with `n_tasks` tasks: every phase of every variant gets the shares `shares(phase
+/// index)`, and each variant the rule `rule` and thresholds `thresholds`.
+fn with_tasks(
+    mut s: Scenario,
+    n_tasks: usize,
+    shares: impl Fn(usize) -> Vec<f64>,
+    rule: Rule,
+    thresholds: ThresholdScheme,
+) -> Scenario {
+    let names = ["red", "green", "blue", "amber", "violet", "teal", "grey", "pink"];
+    s.tasks = names[..n_tasks]
+        .iter()
+        .map(|name| crate::model::scenario::Task { name: name.to_string(), colour: crate::model::scenario::Rgb(0, 0, 0) })
+        .collect();
+    for phases in std::iter::once(&mut s.phases).chain(s.variants.iter_mut().map(|v| &mut v.phases)) {
+        for (idx, phase) in phases.iter_mut().enumerate() {
+            phase.shares = shares(idx);
+        }
+    }
+    for v in &mut s.variants {
+        v.rule = rule;
+        v.thresholds = thresholds;
+    }
+    s
+}
+
+use crate::model::scenario::{Adapt, Choice, Response, Rule, Stimulus, ThresholdScheme};
+
+/// Every policy and rule runs for 2 to 8 tasks; robots are counted once per task, each phase
+/// starts with its target counts of pucks, thresholds stay in [0, 1] and the tallies end with
+/// the thresholds the robots hold.
+#[test]
+fn every_policy_and_rule_runs_for_two_to_eight_tasks() {
+    let argmax = Rule::default();
+    let rules = [
+        (argmax, ThresholdScheme::Random),
+        (argmax, ThresholdScheme::Equal),
+        (Rule { choice: Choice::Cumulative, task_order: [7, 6, 5, 4, 3, 2, 1, 0], ..argmax }, ThresholdScheme::Even),
+        (Rule { response: Response::Sigmoid { steepness: 2.0 }, ..argmax }, ThresholdScheme::Random),
+        (Rule { adapt: Some(Adapt { learn: 0.05, forget: 0.01 }), ..argmax }, ThresholdScheme::Equal),
+        (
+            Rule {
+                adapt: Some(Adapt { learn: 0.05, forget: 0.01 }),
+                stimulus: Stimulus::Deficit { gain: 0.1, max: 2.0 },
+                ..argmax
+            },
+            ThresholdScheme::Random,
+        ),
+    ];
+    for n_tasks in 2..=8usize {
+        // Phase k puts half the demand on task k mod N and spreads the rest evenly.
+        let shares = |phase: usize| -> Vec<f64> {
+            (0..n_tasks).map(|t| if t == phase % n_tasks { 0.5 } else { 0.5 / (n_tasks - 1) as f64 }).collect()
+        };
+        for policy in ["history1", "history2", "ratio", "stochastic", "fixed"] {
+            for &(rule, thresholds) in &rules {
+                let uses_rule = matches!(policy, "history1" | "history2");
+                if !uses_rule && rule != argmax {
+                    continue;
+                }
+                // The cumulative rule needs its order to be a permutation of the tasks.
+                let mut rule = rule;
+                if rule.choice == Choice::Cumulative {
+                    let mut order = [0u8; MAX_TASKS];
+                    for (slot, o) in order.iter_mut().enumerate().take(n_tasks) {
+                        *o = (n_tasks - 1 - slot) as u8;
+                    }
+                    rule.task_order = order;
+                }
+                let base = scenario(&format!(
+                    "[world]\nrobots = 30\npucks = 61\n[[phase]]\nsteps = 40\nred_fraction = 0.5\n[[phase]]\nsteps = 40\n\
+                     red_fraction = 0.5\n[[variant]]\npolicy = \"{policy}\"\nhistory_length = 5\n[variant.robot]\n\
+                     vision_period_steps = 2\n"
+                ));
+                let s = with_tasks(base, n_tasks, shares, rule, thresholds);
+                let variant = &s.variants[0];
+                let p = BuiltinPolicy::for_variant(variant);
+                let mut sim = Sim::new(&s, variant, &p, RunSeed(n_tasks as u64));
+                let context = format!("{policy} {rule:?} {thresholds:?}, {n_tasks} tasks");
+                for step in 0..80u64 {
+                    if step == 0 || step == 40 {
+                        let phase = &variant.phases[(step / 40) as usize];
+                        let want = crate::model::demand::target_counts(&phase.shares, 61);
+                        if step == 40 {
+                            sim.step(); // the recolouring happens at the phase's first step
+                        }
+                        let mut counts = [0usize; MAX_TASKS];
+                        for puck in sim.pucks().iter().filter(|p| p.present) {
+                            counts[puck.colour.index()] += 1;
+                        }
+                        // Regenerated pucks keep their colour, so the step's grips leave the counts.
+                        assert_eq!(counts, want, "{context}: the phase starting at step {step}");
+                        if step == 40 {
+                            continue;
+                        }
+                    }
+                    sim.step();
+                    let m = sim.measures();
+                    let mut on_task = [0u32; MAX_TASKS];
+                    for robot in sim.robots() {
+                        assert!(robot.task.index() < n_tasks, "{context}: task {:?}", robot.task);
+                        on_task[robot.task.index()] += 1;
+                    }
+                    assert_eq!(m.task_robots, on_task, "{context}");
+                    let share_sum: f64 = m.puck_share.iter().sum();
+                    assert!((share_sum - 1.0).abs() < 1e-12, "{context}: puck shares sum to {share_sum}");
+                    for theta in sim.thresholds() {
+                        assert!(theta[..n_tasks].iter().all(|t| (0.0..=1.0).contains(t)), "{context}: {theta:?}");
+                        assert!(theta[n_tasks..].iter().all(|&t| t == 0.0));
+                    }
+                }
+                for (tally, theta) in sim.tallies().iter().zip(sim.thresholds()) {
+                    assert_eq!(&tally.theta_end, theta, "{context}");
+                }
+            }
+        }
+    }
+}
+
+/// Robots start in N equal blocks: ⌊k·M/N⌋ robots on the first k tasks.
+#[test]
+fn initial_tasks_are_dealt_in_equal_blocks() {
+    for (robots, n_tasks) in [(20usize, 2usize), (20, 3), (7, 5), (60, 8)] {
+        let base = scenario(&format!("[world]\nrobots = {robots}\n[[variant]]\npolicy = \"fixed\"\n"));
+        let s = with_tasks(base, n_tasks, |_| vec![1.0 / n_tasks as f64; n_tasks], Rule::default(), ThresholdScheme::Even);
+        let p = BuiltinPolicy::for_variant(&s.variants[0]);
+        let sim = Sim::new(&s, &s.variants[0], &p, RunSeed(4));
+        for task in 0..n_tasks {
+            let want = (task + 1) * robots / n_tasks - task * robots / n_tasks;
+            assert_eq!(sim.measures().task_robots[task] as usize, want, "{robots} robots, {n_tasks} tasks, task {task}");
+        }
+    }
+}
+
+/// For two tasks `cumulative` with `even` is `argmax` with `even`, row for row (docs/model.md §4).
+#[test]
+fn cumulative_is_argmax_for_two_tasks() {
+    let s = crate::experiment::builtin::load("fig3").unwrap().unwrap();
+    for variant in s.variants.iter().filter(|v| v.policy.uses_thresholds()) {
+        let cumulative = Variant { rule: Rule { choice: Choice::Cumulative, ..variant.rule }, ..variant.clone() };
+        for seed in 0..2u64 {
+            let a = simulate(&s, variant, &BuiltinPolicy::for_variant(variant), RunSeed(seed));
+            let b = simulate(&s, &cumulative, &BuiltinPolicy::for_variant(&cumulative), RunSeed(seed));
+            assert!(a == b, "{} seed {seed}: cumulative differs from argmax", variant.name);
+        }
+    }
+}

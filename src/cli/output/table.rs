@@ -1,5 +1,6 @@
 //! The table `forage run` prints: per variant and phase, the target red share, the red-robot
-//! share reached (mean ± sd over runs), pucks foraged and task switches.
+//! share reached (mean ± sd over runs), pucks foraged and task switches; with more than two
+//! tasks, the share of robots on every task beside its demand, and the allocation's error.
 
 use forage::Scenario;
 use forage::experiment::summary::{Stat, Summary};
@@ -37,12 +38,24 @@ impl Interval {
 /// The table of `summary`: a row per variant and phase, and a total row per variant when it has
 /// more than one phase; each cell is the mean over runs ± `interval`.
 pub fn summary_table(scenario: &Scenario, summary: &Summary, interval: Interval) -> String {
+    if scenario.tasks.len() > 2 {
+        return tasks_table(scenario, summary, interval);
+    }
     let pm = |stat: Stat, decimals: usize| format!("{:.*} ± {:.*}", decimals, stat.mean, decimals, interval.of(stat));
-    let header = ["variant", "steps", "target red", "red robots", "foraged red", "foraged green", "switches"];
-    let mut rows: Vec<[String; 7]> = Vec::new();
+    let names = scenario.task_names();
+    let header: Vec<String> = vec![
+        "variant".into(),
+        "steps".into(),
+        format!("target {}", names[0]),
+        format!("{} robots", names[0]),
+        format!("foraged {}", names[0]),
+        format!("foraged {}", names[1]),
+        "switches".into(),
+    ];
+    let mut rows: Vec<Vec<String>> = Vec::new();
     for (variant_idx, variant) in summary.variants.iter().enumerate() {
         for (phase, spec) in variant.phases.iter().zip(&scenario.variants[variant_idx].phases) {
-            rows.push([
+            rows.push(vec![
                 variant.name.clone(),
                 format!("{}-{}", phase.start, phase.end),
                 format!("{:.2}", spec.red_fraction()),
@@ -57,7 +70,7 @@ pub fn summary_table(scenario: &Scenario, summary: &Summary, interval: Interval)
             continue;
         }
         let t = &variant.total;
-        rows.push([
+        rows.push(vec![
             variant.name.clone(),
             "total".into(),
             String::new(),
@@ -67,15 +80,60 @@ pub fn summary_table(scenario: &Scenario, summary: &Summary, interval: Interval)
             pm(t.switches, 1),
         ]);
     }
-    let mut widths = header.map(|h| h.chars().count());
-    for row in &rows {
+    let mut out = layout_table(&header, &rows);
+    out.push_str(&format!(
+        "\n{} robots: share of robots on {}, mean over the second half of the phase; ± is {}.\n",
+        names[0],
+        names[0],
+        interval.meaning()
+    ));
+    out.push_str("switches: task switches in both directions; foraged and switches are counts within the phase.\n");
+    out
+}
+
+/// The table of a scenario with more than two tasks: per variant and phase, each task's robot
+/// share with its demand in brackets, the pucks foraged and switches of all tasks, and the
+/// allocation's error (the mean over tasks of |robot share − puck share| at each step).
+fn tasks_table(scenario: &Scenario, summary: &Summary, interval: Interval) -> String {
+    let pm = |stat: Stat, decimals: usize| format!("{:.*} ± {:.*}", decimals, stat.mean, decimals, interval.of(stat));
+    let names = scenario.task_names();
+    let mut header: Vec<String> = vec!["variant".into(), "steps".into()];
+    header.extend(names.iter().map(|name| format!("{name} robots (demand)")));
+    header.extend(["foraged".into(), "switches".into(), "error".into()]);
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    for (variant_idx, variant) in summary.variants.iter().enumerate() {
+        for (phase, spec) in variant.phases.iter().zip(&scenario.variants[variant_idx].phases) {
+            let mut row = vec![variant.name.clone(), format!("{}-{}", phase.start, phase.end)];
+            row.extend(
+                phase.robot_fraction.iter().zip(&spec.shares).map(|(&robots, share)| format!("{} ({share:.2})", pm(robots, 3))),
+            );
+            let foraged: f64 = phase.foraged.iter().map(|s| s.mean).sum();
+            row.extend([format!("{foraged:.1}"), pm(phase.switches, 1), pm(phase.allocation_error, 3)]);
+            rows.push(row);
+        }
+    }
+    let mut out = layout_table(&header, &rows);
+    out.push_str(&format!(
+        "\nrobots: share of robots on the task, mean over the second half of the phase, with the phase's demand in brackets; ± is {}.\n",
+        interval.meaning()
+    ));
+    out.push_str(
+        "foraged: mean pucks of all tasks foraged in the phase; error: mean over tasks of |robot share − puck share| per step, second half.\n",
+    );
+    out
+}
+
+/// Aligns `rows` under `header`: the first column left, the others right.
+fn layout_table(header: &[String], rows: &[Vec<String>]) -> String {
+    let mut widths: Vec<usize> = header.iter().map(|h| h.chars().count()).collect();
+    for row in rows {
         for (w, cell) in widths.iter_mut().zip(row) {
             *w = (*w).max(cell.chars().count());
         }
     }
     let line = |cells: &[String]| {
         let mut s = String::new();
-        for (i, (cell, w)) in cells.iter().zip(widths).enumerate() {
+        for (i, (cell, w)) in cells.iter().zip(&widths).enumerate() {
             let pad = w - cell.chars().count();
             if i == 0 {
                 s.push_str(cell);
@@ -88,15 +146,10 @@ pub fn summary_table(scenario: &Scenario, summary: &Summary, interval: Interval)
         }
         s.trim_end().to_string() + "\n"
     };
-    let mut out = line(&header.map(String::from));
-    out.push_str(&line(&widths.map(|w| "-".repeat(w))));
-    for row in &rows {
+    let mut out = line(header);
+    out.push_str(&line(&widths.iter().map(|&w| "-".repeat(w)).collect::<Vec<_>>()));
+    for row in rows {
         out.push_str(&line(row));
     }
-    out.push_str(&format!(
-        "\nred robots: share of robots on red, mean over the second half of the phase; ± is {}.\n",
-        interval.meaning()
-    ));
-    out.push_str("switches: task switches in both directions; foraged and switches are counts within the phase.\n");
     out
 }

@@ -8,9 +8,11 @@
 //! - `fig-ratio`: the red-robot share of each variant against the red puck share, with the
 //!   mean-field prediction for History1 (Figs. 5, 8a, 9a, 10a);
 //! - `fig-robots`: per-robot pucks and switches (Fig. 4);
-//! - `fig-sweep`: for a numeric sweep, each measure against the swept value (Figs. 7, 8, 11).
+//! - `fig-sweep`: for a numeric sweep, each measure against the swept value (Figs. 7, 8, 11);
+//! - `fig-tasks`, instead of the three red/green figures when a scenario has more than two
+//!   tasks: each variant's share of robots on every task against that task's demand.
 //!
-//! Red and green are the tasks' colours only; each variant's colour and dash pattern come
+//! The tasks' colours belong to the tasks only; each variant's colour and dash pattern come
 //! from `style::assign_styles`, once per job, so a variant looks the same in every figure.
 
 use std::rc::Rc;
@@ -30,6 +32,7 @@ mod layout;
 mod robots;
 mod style;
 mod sweep;
+mod tasks;
 #[cfg(test)]
 mod tests;
 mod time;
@@ -56,11 +59,16 @@ pub fn draw_all(staged: &mut Staged, scenario: &Scenario, results: &[Vec<RunResu
 /// The figures of a job, by file name, in the order they are drawn.
 fn figures(scenario: &Scenario, results: &[Vec<RunResult>], summary: &Summary) -> Vec<(&'static str, Figure)> {
     let styles = style::assign_styles(scenario);
-    let data = Rc::new(FigureData::new(scenario, results, &styles));
-    let mut figures =
-        vec![("fig-foraging", Figure::Foraging(data.clone())), ("fig-ratio", Figure::Ratio(data.clone()))];
-    if scenario.variants.iter().all(|v| v.world.robots <= 100) {
-        figures.push(("fig-robots", Figure::Robots(data)));
+    let mut figures = Vec::new();
+    if scenario.tasks.len() > 2 {
+        figures.push(("fig-tasks", Figure::Tasks(tasks::TaskData::new(scenario, results))));
+    } else {
+        let data = Rc::new(FigureData::new(scenario, results, &styles));
+        figures.push(("fig-foraging", Figure::Foraging(data.clone())));
+        figures.push(("fig-ratio", Figure::Ratio(data.clone())));
+        if scenario.variants.iter().all(|v| v.world.robots <= 100) {
+            figures.push(("fig-robots", Figure::Robots(data)));
+        }
     }
     if let Some(sweep) = SweepData::new(scenario, results, summary, &styles) {
         figures.push(("fig-sweep", Figure::Sweep(sweep)));
@@ -74,6 +82,7 @@ enum Figure {
     Ratio(Rc<FigureData>),
     Robots(Rc<FigureData>),
     Sweep(SweepData),
+    Tasks(tasks::TaskData),
 }
 
 impl Figure {
@@ -84,6 +93,7 @@ impl Figure {
             Figure::Ratio(data) => time::ratio_layout(data),
             Figure::Robots(data) => robots::layout(data),
             Figure::Sweep(data) => sweep::layout(data),
+            Figure::Tasks(data) => tasks::layout(data),
         }
     }
 
@@ -95,6 +105,7 @@ impl Figure {
             Figure::Ratio(data) => time::draw_ratio(root, layout, data, &mut drawn)?,
             Figure::Robots(data) => robots::draw(root, layout, data, &mut drawn)?,
             Figure::Sweep(data) => sweep::draw(root, layout, data, &mut drawn)?,
+            Figure::Tasks(data) => tasks::draw(root, layout, data, &mut drawn)?,
         }
         Ok(drawn)
     }

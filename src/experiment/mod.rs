@@ -1,6 +1,7 @@
 //! Jobs and what is made of them: the units of a job and their runner, the built-in
 //! scenarios, the statistics over runs, the paper's claims with their verdict rule, and the
-//! references a spatial run is compared with (the mean field and the non-spatial model).
+//! references a spatial run is compared with (the mean field and the non-spatial model), and
+//! the per-robot specialisation over time that the beyond-the-paper experiments report.
 
 pub mod allocation;
 pub mod builtin;
@@ -8,4 +9,5 @@ pub mod claims;
 pub mod job;
 pub mod meanfield;
 pub mod nonspatial;
+pub mod specialisation;
 pub mod summary;

@@ -1,0 +1,145 @@
+//! Specialisation over time: how each robot's time splits between tasks within successive
+//! windows of a run, which the per-step measures (counts of robots per task) cannot show. A
+//! swarm can hold 30 % of its robots on red with every robot switching often, or with six
+//! specialists that never leave red; the windows tell them apart. The run is the job's own run
+//! (same scenario, variant and seed give the same steps), observed as it goes.
+
+use crate::model::scenario::{MAX_TASKS, Scenario, Variant};
+use crate::policy::BuiltinPolicy;
+use crate::rng::RunSeed;
+use crate::sim::{RunOptions, Sim, StepObserver, run};
+
+/// A robot counts as a specialist in a window when it spent at least this share of the
+/// window's steps on one task.
+pub const SPECIALIST_SHARE: f64 = 0.95;
+
+/// One window of a run (the steps after `start` up to `end`), over its robots.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Window {
+    pub start: u64,
+    pub end: u64,
+    /// The share of robots that spent at least `SPECIALIST_SHARE` of the window on one task.
+    pub specialists: f64,
+    /// The standard deviation over robots of each robot's share of the window spent on task 0
+    /// (red): near 0 when every robot mixes tasks alike, near √(p(1 − p)) when each robot is a
+    /// specialist.
+    pub spread: f64,
+    /// The mean share of the swarm on task 0 over the window.
+    pub red_share: f64,
+    /// The share of robots, at the window's end, with some task's threshold at 0: a saturated
+    /// specialist, which no estimate of that task can fall below.
+    pub saturated: f64,
+}
+
+/// The windows of `window_steps` steps of run `seed` of `variant` (a last, shorter window takes
+/// what is left).
+pub fn windows(scenario: &Scenario, variant: &Variant, seed: RunSeed, window_steps: u64) -> Vec<Window> {
+    // Invariant: a window holds at least one step.
+    assert!(window_steps >= 1, "a window of no steps");
+    let policy = BuiltinPolicy::for_variant(variant);
+    let n_robots = variant.world.robots;
+    let n_tasks = variant.n_tasks();
+    let mut steps_on = vec![[0u32; MAX_TASKS]; n_robots];
+    let mut out = Vec::new();
+    let mut window_start = 0u64;
+    let total = variant.total_steps();
+    let mut observe = |sim: &Sim<'_, BuiltinPolicy>| {
+        let step = sim.step_count();
+        if step == 0 {
+            return;
+        }
+        for (counts, robot) in steps_on.iter_mut().zip(sim.robots()) {
+            counts[robot.task.index()] += 1;
+        }
+        if step - window_start < window_steps && step < total {
+            return;
+        }
+        let length = (step - window_start) as f64;
+        let red: Vec<f64> = steps_on.iter().map(|c| f64::from(c[0]) / length).collect();
+        let mean_red = red.iter().sum::<f64>() / n_robots as f64;
+        let variance = red.iter().map(|r| (r - mean_red) * (r - mean_red)).sum::<f64>() / n_robots as f64;
+        let specialists = steps_on
+            .iter()
+            .filter(|c| c[..n_tasks].iter().any(|&on| f64::from(on) >= SPECIALIST_SHARE * length))
+            .count();
+        let saturated = sim.thresholds().iter().filter(|theta| theta[..n_tasks].contains(&0.0)).count();
+        out.push(Window {
+            start: window_start,
+            end: step,
+            specialists: specialists as f64 / n_robots as f64,
+            spread: variance.sqrt(),
+            red_share: mean_red,
+            saturated: saturated as f64 / n_robots as f64,
+        });
+        steps_on.iter_mut().for_each(|c| *c = [0; MAX_TASKS]);
+        window_start = step;
+    };
+    let observer: &mut StepObserver<'_, BuiltinPolicy> = &mut observe;
+    let options = RunOptions { on_step: Some(observer), ..RunOptions::default() };
+    // Invariant: a run nothing can stop finishes.
+    run(scenario, variant, &policy, seed, options).expect("a run without keep_going finishes");
+    out
+}
+
+/// The windows of every run of `variant` in `scenario`'s job (runs `first_run..first_run + runs`,
+/// seeded as the job seeds them), each field averaged over the runs.
+pub fn mean_windows(scenario: &Scenario, variant: &Variant, window_steps: u64) -> Vec<Window> {
+    let runs: Vec<Vec<Window>> = (scenario.first_run..scenario.first_run + scenario.runs)
+        .map(|run_idx| windows(scenario, variant, RunSeed::for_run(scenario.seed, run_idx), window_steps))
+        .collect();
+    let n = runs.len() as f64;
+    (0..runs[0].len())
+        .map(|w| {
+            let mean = |f: fn(&Window) -> f64| runs.iter().map(|r| f(&r[w])).sum::<f64>() / n;
+            Window {
+                start: runs[0][w].start,
+                end: runs[0][w].end,
+                specialists: mean(|x| x.specialists),
+                spread: mean(|x| x.spread),
+                red_share: mean(|x| x.red_share),
+                saturated: mean(|x| x.saturated),
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config;
+
+    fn scenario(variant: &str) -> Scenario {
+        let text = format!(
+            "runs = 2\n[[phase]]\nsteps = 600\nred_fraction = 0.3\n[[variant]]\npolicy = \"{variant}\"\nhistory_length = 10\n"
+        );
+        config::parse(&text, "test").unwrap()
+    }
+
+    /// A swarm that never switches is all specialists with the spread of its initial split
+    /// (half red: sd 0.5), and the windows tile the run.
+    #[test]
+    fn a_fixed_swarm_is_all_specialists() {
+        let s = scenario("fixed");
+        let windows = windows(&s, &s.variants[0], RunSeed(1), 250);
+        assert_eq!(windows.iter().map(|w| (w.start, w.end)).collect::<Vec<_>>(), [(0, 250), (250, 500), (500, 600)]);
+        for w in &windows {
+            assert_eq!(w.specialists, 1.0);
+            assert!((w.spread - 0.5).abs() < 1e-12 && (w.red_share - 0.5).abs() < 1e-12, "{w:?}");
+        }
+    }
+
+    /// The windows' mean red share is the job's red-robot share over the same steps.
+    #[test]
+    fn the_windows_agree_with_the_runs_measures() {
+        let s = scenario("history1");
+        let v = &s.variants[0];
+        let seed = RunSeed::for_run(s.seed, 0);
+        let result = crate::sim::simulate(&s, v, &BuiltinPolicy::for_variant(v), seed);
+        let windows = windows(&s, v, seed, 200);
+        for w in windows {
+            let steps = &result.steps[w.start as usize + 1..=w.end as usize];
+            let share = steps.iter().map(|m| f64::from(m.task_robots[0])).sum::<f64>() / (steps.len() as f64 * 20.0);
+            assert!((share - w.red_share).abs() < 1e-12, "{w:?} vs {share}");
+        }
+    }
+}

@@ -10,7 +10,9 @@
 //! - `fig-robots`: per-robot pucks and switches (Fig. 4);
 //! - `fig-sweep`: for a numeric sweep, each measure against the swept value (Figs. 7, 8, 11);
 //! - `fig-tasks`, instead of the three red/green figures when a scenario has more than two
-//!   tasks: each variant's share of robots on every task against that task's demand.
+//!   tasks: each variant's share of robots on every task against that task's demand;
+//! - `fig-specialisation`, when some variant's thresholds adapt or its stimulus is its own:
+//!   specialists, the spread of the robots' time on red and saturated thresholds over time.
 //!
 //! The tasks' colours belong to the tasks only; each variant's colour and dash pattern come
 //! from `style::assign_styles`, once per job, so a variant looks the same in every figure.
@@ -30,6 +32,7 @@ use super::Staged;
 
 mod layout;
 mod robots;
+mod specialisation;
 mod style;
 mod sweep;
 mod tasks;
@@ -73,6 +76,9 @@ fn figures(scenario: &Scenario, results: &[Vec<RunResult>], summary: &Summary) -
     if let Some(sweep) = SweepData::new(scenario, results, summary, &styles) {
         figures.push(("fig-sweep", Figure::Sweep(sweep)));
     }
+    if let Some(data) = specialisation::SpecialisationData::new(scenario, &styles) {
+        figures.push(("fig-specialisation", Figure::Specialisation(data)));
+    }
     figures
 }
 
@@ -83,6 +89,7 @@ enum Figure {
     Robots(Rc<FigureData>),
     Sweep(SweepData),
     Tasks(tasks::TaskData),
+    Specialisation(specialisation::SpecialisationData),
 }
 
 impl Figure {
@@ -94,6 +101,7 @@ impl Figure {
             Figure::Robots(data) => robots::layout(data),
             Figure::Sweep(data) => sweep::layout(data),
             Figure::Tasks(data) => tasks::layout(data),
+            Figure::Specialisation(data) => specialisation::layout(data),
         }
     }
 
@@ -106,6 +114,7 @@ impl Figure {
             Figure::Robots(data) => robots::draw(root, layout, data, &mut drawn)?,
             Figure::Sweep(data) => sweep::draw(root, layout, data, &mut drawn)?,
             Figure::Tasks(data) => tasks::draw(root, layout, data, &mut drawn)?,
+            Figure::Specialisation(data) => specialisation::draw(root, layout, data, &mut drawn)?,
         }
         Ok(drawn)
     }

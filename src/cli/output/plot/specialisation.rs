@@ -1,0 +1,104 @@
+//! `fig-specialisation`, drawn for a job in which some variant's thresholds adapt or whose
+//! stimulus is its own: per variant over windows of the run, the share of robots that spent at
+//! least 95 % of the window on one task, the spread over robots of their time on red, and the
+//! share of robots with a threshold at 0. The windows come from `experiment::specialisation`,
+//! which runs the job's runs again, observed (the same seeds give the same steps).
+
+use anyhow::Result;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use forage::Scenario;
+use forage::experiment::specialisation::{self, Window};
+
+use super::layout::{self, Drawn, Layout, LegendEntry};
+use super::style::VariantStyle;
+use super::{chart, draw_line};
+
+/// Windows per run: enough to show a drift, few enough that each holds many decisions.
+const WINDOWS: u64 = 12;
+
+/// At most this many robot-steps per variant are run again for the figure.
+const MAX_ROBOT_STEPS: u64 = 50_000_000;
+
+pub(super) struct SpecialisationData {
+    scenario: String,
+    runs: u64,
+    variants: Vec<(String, VariantStyle, Vec<Window>)>,
+    total_steps: f64,
+}
+
+impl SpecialisationData {
+    /// The figure's data, or `None` when no variant adapts its thresholds or keeps its own
+    /// stimulus, or when running the job again would cost too much.
+    pub(super) fn new(scenario: &Scenario, styles: &[VariantStyle]) -> Option<SpecialisationData> {
+        let adapts = scenario
+            .variants
+            .iter()
+            .any(|v| v.rule.adapt.is_some() || v.rule.stimulus != forage::model::scenario::Stimulus::Demand);
+        let cost = |v: &forage::Variant| v.total_steps() * v.world.robots as u64 * scenario.runs;
+        if !adapts || scenario.variants.iter().any(|v| cost(v) > MAX_ROBOT_STEPS) {
+            return None;
+        }
+        let total_steps = scenario.variants.iter().map(|v| v.total_steps()).max().unwrap_or(1).max(1);
+        let variants = scenario
+            .variants
+            .iter()
+            .zip(styles)
+            .map(|(v, &style)| {
+                let window = v.total_steps().div_ceil(WINDOWS).max(1);
+                (v.name.clone(), style, specialisation::mean_windows(scenario, v, window))
+            })
+            .collect();
+        Some(SpecialisationData {
+            scenario: scenario.name.clone(),
+            runs: scenario.runs,
+            variants,
+            total_steps: total_steps as f64,
+        })
+    }
+}
+
+fn entries(data: &SpecialisationData) -> Vec<LegendEntry> {
+    data.variants.iter().map(|(name, style, _)| LegendEntry::line(name, *style)).collect()
+}
+
+pub(super) fn layout(data: &SpecialisationData) -> Layout {
+    layout::grid(1500, 1, (1, 3), 400, &entries(data))
+}
+
+pub(super) fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    layout: &Layout,
+    data: &SpecialisationData,
+    drawn: &mut Drawn,
+) -> Result<()> {
+    let title = format!("{}: specialisation over time, in windows of each run", data.scenario);
+    let subtitle = format!("each point: one window, mean over {} runs; x: the window's last step", data.runs);
+    layout::draw_title(root, layout, &title, &[subtitle])?;
+    type Pick = fn(&Window) -> f64;
+    let panels: [(&str, &str, Pick); 3] = [
+        ("robots ≥ 95 % of the window on one task", "specialists / all robots (share)", |w| w.specialists),
+        ("spread over robots of their time on red", "sd over robots of the share on red", |w| w.spread),
+        ("robots with a threshold at 0", "saturated robots / all robots (share)", |w| w.saturated),
+    ];
+    for ((caption, y_label, pick), rect) in panels.iter().zip(&layout.panels) {
+        let area = layout::area(root, *rect);
+        let y_format = super::number_format(1.0);
+        let mut chart = chart(
+            &area,
+            drawn,
+            caption,
+            (0.0..data.total_steps, 0.0..1.0),
+            ("time (steps)", y_label),
+            &|x: &f64| format!("{x:.0}"),
+            &y_format,
+            (40, 62),
+        )?;
+        for (_, style, windows) in &data.variants {
+            let points: Vec<(f64, f64)> = windows.iter().map(|w| (w.end as f64, pick(w))).collect();
+            draw_line(&mut chart, points, style.colour, 2, style.dash)?;
+        }
+    }
+    layout::draw_legend(root, layout, &entries(data), drawn)
+}

@@ -2,7 +2,7 @@
 //! scenario within what the simulator's index types and a machine can hold.
 
 use super::file::{POLICIES, VariantFile};
-use crate::model::scenario::{EnergyParams, Phase, Rgb, RobotParams, Task, VisionClock, WorldParams};
+use crate::model::scenario::{EnergyParams, MAX_TASKS, Phase, Rgb, RobotParams, Task, VisionClock, WorldParams};
 
 pub(super) fn default_world() -> WorldParams {
     WorldParams {
@@ -39,9 +39,23 @@ pub(super) fn default_energy() -> EnergyParams {
     EnergyParams { move_cost: 1.0, grip_cost: 1.0, switch_cost: 0.0 }
 }
 
+/// The colour of a listed task that gives none, by its index: the paper's red and green, then
+/// five of Okabe and Ito's colour-blind-safe colours (blue, orange, reddish purple, sky blue,
+/// yellow) and a grey, chosen to stay apart from each other and from the first two.
+pub(super) const PALETTE: [Rgb; MAX_TASKS] = [
+    Rgb(200, 50, 50),
+    Rgb(40, 150, 60),
+    Rgb(0, 114, 178),
+    Rgb(230, 159, 0),
+    Rgb(204, 121, 167),
+    Rgb(86, 180, 233),
+    Rgb(240, 228, 66),
+    Rgb(153, 153, 153),
+];
+
 /// The paper's two tasks, in its colours.
 pub(super) fn default_tasks() -> Vec<Task> {
-    vec![Task { name: "red".into(), colour: Rgb(200, 50, 50) }, Task { name: "green".into(), colour: Rgb(40, 150, 60) }]
+    vec![Task { name: "red".into(), colour: PALETTE[0] }, Task { name: "green".into(), colour: PALETTE[1] }]
 }
 
 /// fig3's schedule: 30 % → 80 % → 50 % red, 1000 steps each.
@@ -62,6 +76,21 @@ pub(super) fn default_variants() -> Vec<VariantFile> {
 pub(super) const DEFAULT_POLICY: crate::model::scenario::PolicySpec = POLICIES[0];
 
 pub(super) const DEFAULT_HISTORY_LENGTH: usize = 20;
+
+/// The sigmoid's steepness n when `response = "sigmoid"` gives none (Bonabeau et al.'s n = 2).
+pub(super) const DEFAULT_STEEPNESS: f64 = 2.0;
+/// The adaptive thresholds' rates, per decision: Theraulaz et al.'s ratio ξ : φ = 10 : 1 at a
+/// size that suits thresholds in [0, 1] changed once per observation.
+pub(super) const DEFAULT_LEARN: f64 = 0.01;
+pub(super) const DEFAULT_FORGET: f64 = 0.001;
+/// The `deficit` stimulus's gain and ceiling. A ceiling of 1 would leave a saturated
+/// specialist (θ = 0 on its task, 1 on the others) beyond recruiting.
+pub(super) const DEFAULT_STIMULUS_GAIN: f64 = 0.1;
+pub(super) const DEFAULT_STIMULUS_MAX: f64 = 2.0;
+/// The steepest sigmoid: beyond it S^n underflows for small shares.
+pub(super) const MAX_STEEPNESS: f64 = 100.0;
+pub(super) const MAX_STIMULUS_GAIN: f64 = 100.0;
+pub(super) const MAX_STIMULUS_MAX: f64 = 1e6;
 
 pub(super) const MAX_ROBOTS: i64 = 100_000_000;
 pub(super) const MAX_PUCKS: i64 = 100_000_000;

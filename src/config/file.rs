@@ -9,8 +9,8 @@ use serde::de::{self, Deserializer, Visitor};
 use serde::{Deserialize, Serialize, Serializer};
 
 use crate::model::scenario::{
-    EnergyParams, Phase, PolicySpec, RatioHistory, RatioSwitch, RobotParams, ThresholdScheme, VisionClock, Weights,
-    WorldParams,
+    Choice, EnergyParams, Phase, PolicySpec, RatioHistory, RatioSwitch, RobotParams, ThresholdScheme, VisionClock,
+    Weights, WorldParams,
 };
 
 /// A scenario file as written. Every field is optional; absent ones take the model's default (docs/model.md).
@@ -27,6 +27,9 @@ pub struct ScenarioFile {
     pub first_run: Option<i64>,
     #[serde(default, deserialize_with = "whole", skip_serializing_if = "Option::is_none")]
     pub seed: Option<i64>,
+    /// The tasks in order; `red` and `green` when absent.
+    #[serde(rename = "task", skip_serializing_if = "Option::is_none")]
+    pub tasks: Option<Vec<TaskFile>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub world: Option<WorldFile>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -86,6 +89,17 @@ pub struct SweepFile {
     pub label: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub values: Option<Vec<toml::Value>>,
+}
+
+/// One `[[task]]`: a name and, optionally, the colour of its pucks.
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, expecting = "a table of task keys ([[task]])")]
+pub struct TaskFile {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// `"#rrggbb"`; checked by resolution, so that the message can say what a colour looks like.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub colour: Option<String>,
 }
 
 #[derive(Clone, Debug, Default, Deserialize, Serialize)]
@@ -158,6 +172,94 @@ pub struct PhaseFile {
     pub steps: Option<i64>,
     #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
     pub red_fraction: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shares: Option<SharesFile>,
+}
+
+/// A phase's shares as the file writes them: a list in task order, or a table by task name
+/// (absent tasks 0). The table keeps the file's order, so that messages and a copied phase
+/// follow the text.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SharesFile {
+    List(Vec<f64>),
+    Named(Vec<(String, f64)>),
+}
+
+impl Serialize for SharesFile {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        match self {
+            SharesFile::List(shares) => shares.serialize(serializer),
+            SharesFile::Named(named) => {
+                let mut map = serializer.serialize_map(Some(named.len()))?;
+                for (name, share) in named {
+                    map.serialize_entry(name, share)?;
+                }
+                map.end()
+            }
+        }
+    }
+}
+
+// By hand, for the same reason as `SweepsFile`'s, and so that each share is read as a number
+// in the file's terms.
+impl<'de> Deserialize<'de> for SharesFile {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<SharesFile, D::Error> {
+        deserializer.deserialize_any(SharesVisitor)
+    }
+}
+
+struct SharesVisitor;
+
+impl<'de> Visitor<'de> for SharesVisitor {
+    type Value = SharesFile;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a list of shares, one per task ([0.5, 0.5]), or a table of them by task name ({ red = 0.5 })")
+    }
+
+    fn visit_seq<A: de::SeqAccess<'de>>(self, mut seq: A) -> Result<SharesFile, A::Error> {
+        let mut shares = Vec::new();
+        while let Some(Share(share)) = seq.next_element()? {
+            shares.push(share);
+        }
+        Ok(SharesFile::List(shares))
+    }
+
+    fn visit_map<A: de::MapAccess<'de>>(self, mut map: A) -> Result<SharesFile, A::Error> {
+        let mut named = Vec::new();
+        while let Some((name, Share(share))) = map.next_entry::<String, Share>()? {
+            named.push((name, share));
+        }
+        Ok(SharesFile::Named(named))
+    }
+}
+
+/// One share: a number, whole or not.
+struct Share(f64);
+
+impl<'de> Deserialize<'de> for Share {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Share, D::Error> {
+        deserializer.deserialize_f64(NumberVisitor).map(Share)
+    }
+}
+
+/// How a threshold policy responds, as the file names it (`response`); the steepness is its
+/// own key.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ResponseName {
+    Deterministic,
+    Sigmoid,
+}
+
+/// What a threshold policy responds to, as the file names it (`stimulus`); the gain and the
+/// maximum are their own keys.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StimulusName {
+    Demand,
+    Deficit,
 }
 
 #[derive(Clone, Debug, Default, Deserialize, Serialize)]
@@ -187,6 +289,27 @@ pub struct VariantFile {
     pub ratio_switch: Option<RatioSwitch>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ratio_history: Option<RatioHistory>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub choice: Option<Choice>,
+    /// Task names, in the order of their intervals under `cumulative`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub task_order: Option<Vec<String>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub response: Option<ResponseName>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub steepness: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub adapt: Option<bool>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub learn: Option<f64>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub forget: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stimulus: Option<StimulusName>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub stimulus_gain: Option<f64>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub stimulus_max: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub world: Option<WorldFile>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -226,7 +349,10 @@ pub(super) fn policies_with(key: &str) -> Option<PolicyKey> {
         "history_length" => {
             (|p| !matches!(p, PolicySpec::Stochastic | PolicySpec::Fixed), "policies history1, history2 and ratio")
         }
-        "thresholds" | "weights" => (PolicySpec::uses_thresholds, "policies history1 and history2"),
+        "thresholds" | "weights" | "choice" | "task_order" | "response" | "steepness" | "adapt" | "learn"
+        | "forget" | "stimulus" | "stimulus_gain" | "stimulus_max" => {
+            (PolicySpec::uses_thresholds, "policies history1 and history2")
+        }
         "estimate_weights" => (|p| matches!(p, PolicySpec::History2 { .. }), "policy history2"),
         "ratio_switch" | "ratio_history" => (|p| matches!(p, PolicySpec::Ratio { .. }), "policy ratio"),
         _ => return None,
@@ -374,8 +500,17 @@ impl From<&EnergyParams> for EnergyFile {
     }
 }
 
-impl From<&Phase> for PhaseFile {
-    fn from(p: &Phase) -> PhaseFile {
-        PhaseFile { steps: Some(p.steps as i64), red_fraction: Some(p.red_fraction()) }
+impl PhaseFile {
+    /// A phase in the file's form: `red_fraction` when `red_green` (the scenario's tasks are
+    /// `red` and `green`) and the shares are exactly that fraction and its complement, as every
+    /// file written before tasks could be listed has them; a list of shares otherwise.
+    pub fn of(p: &Phase, red_green: bool) -> PhaseFile {
+        let steps = Some(p.steps as i64);
+        match p.shares.as_slice() {
+            &[red, green] if red_green && green == 1.0 - red => {
+                PhaseFile { steps, red_fraction: Some(red), shares: None }
+            }
+            shares => PhaseFile { steps, red_fraction: None, shares: Some(SharesFile::List(shares.to_vec())) },
+        }
     }
 }

@@ -17,7 +17,10 @@ mod suggest;
 mod sweep;
 mod write;
 
-pub use file::{EnergyFile, PhaseFile, RobotFile, ScenarioFile, SweepFile, SweepsFile, VariantFile, WorldFile};
+pub use file::{
+    EnergyFile, PhaseFile, ResponseName, RobotFile, ScenarioFile, SharesFile, StimulusName, SweepFile, SweepsFile,
+    TaskFile, VariantFile, WorldFile,
+};
 pub use locate::ScenarioError;
 pub use suggest::question;
 pub use write::to_toml;

@@ -1,14 +1,20 @@
 //! Sweeps: checking the `[sweep]` table or `[[sweep]]` tables against the variant keys they
 //! name, and expanding every variant into the grid of the sweeps that apply to it.
 
-use super::defaults::{DEFAULT_HISTORY_LENGTH, default_energy, default_phases, default_robot, default_world};
+use super::defaults::{
+    DEFAULT_FORGET, DEFAULT_HISTORY_LENGTH, DEFAULT_LEARN, DEFAULT_STEEPNESS, DEFAULT_STIMULUS_GAIN,
+    DEFAULT_STIMULUS_MAX, default_energy, default_robot, default_world,
+};
 use super::file::{
-    EnergyFile, PhaseFile, PolicyKey, RobotFile, SweepFile, SweepsFile, VariantFile, WorldFile, policies_with,
+    EnergyFile, PhaseFile, PolicyKey, ResponseName, RobotFile, SharesFile, StimulusName, SweepFile, SweepsFile,
+    VariantFile, WorldFile, policies_with,
 };
 use super::locate::{Path, Problem, Seg, path_string, problem, with};
+use super::resolve::{red_green, task_list};
 use super::suggest::{did_you_mean, suggest_in_message};
 use crate::model::scenario::{
-    PolicySpec, RatioHistory, RatioSwitch, Sweep, SweepCoord, SweepPoint, SweepValue, ThresholdScheme, Variant, Weights,
+    Choice, PolicySpec, RatioHistory, RatioSwitch, Sweep, SweepCoord, SweepPoint, SweepValue, Task, ThresholdScheme,
+    Variant, Weights,
 };
 
 /// A checked sweep and what resolution needs to know about its key.
@@ -102,10 +108,24 @@ fn variant_schema() -> toml::Table {
         estimate_weights: Some(Weights::Uniform),
         ratio_switch: Some(RatioSwitch::Proportional),
         ratio_history: Some(RatioHistory::Shared),
+        choice: Some(Choice::Argmax),
+        task_order: Some(Vec::new()),
+        response: Some(ResponseName::Deterministic),
+        steepness: Some(DEFAULT_STEEPNESS),
+        adapt: Some(false),
+        learn: Some(DEFAULT_LEARN),
+        forget: Some(DEFAULT_FORGET),
+        stimulus: Some(StimulusName::Demand),
+        stimulus_gain: Some(DEFAULT_STIMULUS_GAIN),
+        stimulus_max: Some(DEFAULT_STIMULUS_MAX),
         world: Some(WorldFile::from(&default_world())),
         robot: Some(RobotFile::from(&default_robot())),
         energy: Some(EnergyFile::from(&default_energy())),
-        phases: Some(default_phases().iter().take(1).map(PhaseFile::from).collect()),
+        phases: Some(vec![PhaseFile {
+            steps: Some(1),
+            red_fraction: Some(0.5),
+            shares: Some(SharesFile::List(vec![0.5, 0.5])),
+        }]),
     };
     // Invariant: a variant file of plain values always converts to a table.
     toml::Table::try_from(&every_key).unwrap_or_default()
@@ -117,7 +137,11 @@ const TABLES: [&str; 4] = ["world", "robot", "energy", "phase"];
 /// The type of value `key` takes, or why it cannot be swept.
 fn key_kind(schema: &toml::Table, key: &str) -> Result<Kind, String> {
     let unknown = |field: &str, table: &toml::Table, what: &str| {
-        let names: Vec<&str> = table.keys().map(String::as_str).filter(|k| !TABLES.contains(k)).collect();
+        let names: Vec<&str> = table
+            .iter()
+            .filter(|(k, v)| !TABLES.contains(&k.as_str()) && !v.is_array())
+            .map(|(k, _)| k.as_str())
+            .collect();
         let listed: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
         format!(
             "cannot sweep `{key}`: unknown field `{field}`, expected one of {}{what}{}",
@@ -144,12 +168,18 @@ fn key_kind(schema: &toml::Table, key: &str) -> Result<Kind, String> {
         }
         _ => return Err(shape()),
     };
+    if value.is_array() {
+        return Err(format!(
+            "cannot sweep `{key}`: it takes a list, and a sweep's values are single numbers, booleans or names; \
+             write one variant per list instead"
+        ));
+    }
     Ok(Kind::of(value))
 }
 
 /// Checks the file's sweeps: each a known key, its values of the key's type and distinct;
-/// no key or label twice.
-pub(super) fn resolve_sweeps(file: Option<&SweepsFile>) -> Result<Vec<Axis>, Problem> {
+/// no key or label twice; `phase.red_fraction` only for the tasks red and green.
+pub(super) fn resolve_sweeps(file: Option<&SweepsFile>, tasks: &[Task]) -> Result<Vec<Axis>, Problem> {
     let tables: Vec<(&SweepFile, Path)> = match file {
         None => Vec::new(),
         Some(SweepsFile::One(one)) => vec![(one, vec![Seg::Key("sweep")])],
@@ -161,6 +191,16 @@ pub(super) fn resolve_sweeps(file: Option<&SweepsFile>) -> Result<Vec<Axis>, Pro
     let mut axes: Vec<Axis> = Vec::with_capacity(tables.len());
     for (table, path) in tables {
         let axis = resolve_sweep(table, path, &schema)?;
+        if axis.sweep.key == "phase.red_fraction" && !red_green(tasks) {
+            return Err(problem(
+                axis.at("key"),
+                format!(
+                    "cannot sweep `phase.red_fraction`: it is for the two default tasks, red and green, and this \
+                     scenario's tasks are {}",
+                    task_list(tasks)
+                ),
+            ));
+        }
         if let Some(earlier) = axes.iter().find(|a| a.sweep.key == axis.sweep.key) {
             return Err(problem(
                 axis.at("key"),
@@ -380,6 +420,10 @@ fn set_key(table: &mut toml::Table, key: &str, value: toml::Value, scenario_phas
             if let toml::Value::Array(items) = phases {
                 for item in items {
                     if let toml::Value::Table(t) = item {
+                        // A swept red fraction says the phase's shares, which it replaces.
+                        if field == "red_fraction" {
+                            t.remove("shares");
+                        }
                         t.insert(field.to_string(), value.clone());
                     }
                 }

@@ -116,7 +116,91 @@ const SCENARIOS: &[(&str, usize, &str, &[&str])] = &[
     ("[[variant]]\npolicy = \"histroy1\"\n", 2, "variant[0].policy", &["did you mean `history1`?"]),
     // The first run.
     ("first_run = -1\n", 1, "first_run", &["expected a run index from 0 to 9223372036854775807", "found -1"]),
-    ("first_run = 9223372036854775807\nruns = 2\n", 1, "first_run", &["beyond the largest run index"]),
+    ("first_run = 9223372036854775807\nruns = 2\n", 1, "first_run", &["beyond the largest run index"]), // Tasks and their shares (three tasks `a`, `b`, `c` where listed).
+    (
+        "[[task]]\nname = \"a\"\n[[task]]\nname = \"b\"\n[[task]]\nname = \"c\"\n[[phase]]\nsteps = 5\nshares = [0.5, 0.3, 0.3]\n",
+        9,
+        "phase[0].shares",
+        &["the shares sum to 1.1", "expected them to sum to 1"],
+    ),
+    (
+        "[[task]]\nname = \"a\"\n[[task]]\nname = \"b\"\n[[task]]\nname = \"c\"\n[[phase]]\nsteps = 5\nshares = { a = 0.5, d = 0.5 }\n",
+        9,
+        "phase[0].shares.d",
+        &["a share for an unknown task `d`", "`a`, `b`, `c`"],
+    ),
+    (
+        "[[task]]\nname = \"a\"\n[[task]]\nname = \"b\"\n[[task]]\nname = \"c\"\n[[phase]]\nsteps = 5\nshares = [0.4, 0.3, 0.2, 0.1]\n",
+        9,
+        "phase[0].shares",
+        &["4 shares are too many for the 3 tasks"],
+    ),
+    (
+        "[[task]]\nname = \"a\"\n[[task]]\nname = \"b\"\n[[task]]\nname = \"c\"\n[[phase]]\nsteps = 5\nred_fraction = 0.5\n",
+        9,
+        "phase[0].red_fraction",
+        &["`red_fraction` is for the two default tasks", "give `shares`"],
+    ),
+    ("[[task]]\nname = \"a\"\n[[task]]\nname = \"a\"\n", 4, "task[1].name", &["the task name \"a\" is used twice"]),
+    (
+        "[[task]]\nname = \"a b\"\n[[task]]\nname = \"c\"\n",
+        2,
+        "task[0].name",
+        &["expected a task name", "found \"a b\""],
+    ),
+    (
+        "[[task]]\nname = \"t1\"\n[[task]]\nname = \"t2\"\n[[task]]\nname = \"t3\"\n[[task]]\nname = \"t4\"\n\
+         [[task]]\nname = \"t5\"\n[[task]]\nname = \"t6\"\n[[task]]\nname = \"t7\"\n[[task]]\nname = \"t8\"\n\
+         [[task]]\nname = \"t9\"\n",
+        17,
+        "task[8]",
+        &["at most 8 tasks"],
+    ),
+    (
+        "[[task]]\nname = \"a\"\ncolour = \"red\"\n[[task]]\nname = \"b\"\n",
+        3,
+        "task[0].colour",
+        &["\"#rrggbb\"", "found \"red\""],
+    ),
+    // Response rules.
+    (
+        "[[task]]\nname = \"a\"\n[[task]]\nname = \"b\"\n[[task]]\nname = \"c\"\n[[phase]]\nsteps = 5\nshares = [0.5, 0.3, 0.2]\n[[variant]]\nthresholds = \"even\"\n",
+        11,
+        "variant[0].thresholds",
+        &["defined for two tasks", "`random` or `equal`", "`choice = \"cumulative\"`"],
+    ),
+    (
+        "[[variant]]\nchoice = \"cumulative\"\nresponse = \"sigmoid\"\n",
+        3,
+        "variant[0].response",
+        &["`response = \"sigmoid\"` needs `choice = \"argmax\"`"],
+    ),
+    ("[[variant]]\nadapt = true\nlearn = -0.1\n", 3, "variant[0].learn", &["at least 0", "found -0.1"]),
+    (
+        "[[variant]]\npolicy = \"ratio\"\nstimulus = \"deficit\"\n",
+        3,
+        "variant[0].stimulus",
+        &["`stimulus` applies only to policies history1 and history2", "\"ratio\""],
+    ),
+    (
+        "[[variant]]\nstimulus = \"deficit\"\nstimulus_max = 0\n",
+        3,
+        "variant[0].stimulus_max",
+        &["greater than 0", "found 0"],
+    ),
+    (
+        "[[task]]\nname = \"a\"\n[[task]]\nname = \"b\"\n[[task]]\nname = \"c\"\n[[phase]]\nsteps = 5\nshares = [0.5, 0.3, 0.2]\n[[variant]]\nchoice = \"cumulative\"\ntask_order = [\"a\", \"b\", \"b\"]\n",
+        12,
+        "variant[0].task_order",
+        &["`b` is listed twice", "each of the scenario's tasks (`a`, `b`, `c`) once"],
+    ),
+    (
+        "[[variant]]\ntask_order = [\"green\", \"red\"]\n",
+        2,
+        "variant[0].task_order",
+        &["`task_order` applies only with `choice = \"cumulative\"`"],
+    ),
+    ("[[variant]]\nsteepnes = 3\n", 2, "variant[0].steepnes", &["unknown field", "did you mean `steepness`?"]),
 ];
 
 /// (arguments, exit code, words stderr must contain). Run in a folder holding `ok.toml` (a

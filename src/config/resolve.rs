@@ -751,6 +751,8 @@ fn resolve_task_order(order: &[String], path: &[Seg], tasks: &[Task]) -> Result<
         if order[..slot].contains(name) {
             return Err(problem(path.to_vec(), format!("`{name}` is listed twice; {expected}")));
         }
+        // A known name not yet listed: at most MAX_TASKS of them, so the slot exists; the check
+        // keeps that a fact of this function rather than of its callers.
         if slot < MAX_TASKS {
             indices[slot] = task as u8;
         }

@@ -1,210 +1,603 @@
-//! What each response rule allocates when every robot's estimate is exact (S_i = the true
-//! shares): the swarm's share of robots per task, the reference against which the N-task
-//! decision logic is read. `cumulative` with `even` numbers is exactly proportional to demand;
-//! `argmax` with thresholds drawn on the simplex is so only for two tasks; the `sigmoid`
-//! response pulls every task toward 1/N. Random rules are estimated by Monte Carlo over
-//! independently drawn robots, whose standard error is at most 0.5/√draws per task. The same
-//! rules with real histories (each robot's estimate the shares in its own last L sightings,
-//! observations drawn independently) are `allocation_with_histories`, the N-task form of the
-//! non-spatial reference.
+//! The expected allocation of a threshold swarm when every observation is independent: the
+//! reference the N-task decision logic is read against, in the non-spatial run and beside the
+//! arena. Each prediction is the mean, over a robot's thresholds and its estimate, of the task
+//! the robot holds, with the thresholds set up by `policy::threshold::thresholds` as the
+//! simulator sets them up and the choice made by `policy::response`:
+//!
+//! - `perfect_allocation`: every robot's estimate is the true shares. `cumulative` with `even`
+//!   numbers is then exactly proportional to demand for any number of tasks; `argmax` with
+//!   thresholds uniform on the simplex is so only for two tasks; the `sigmoid` response pulls
+//!   every task toward 1/N.
+//! - `history_allocation`: every robot's estimate is that of a full history of L independent
+//!   draws with the true shares (History1: Multinomial(L, shares)/L with uniform weights; History2:
+//!   the mean of the L estimates of 2L − 1 draws), the stationary state of the non-spatial run
+//!   computed robot by robot, with no swarm and no rounds. For two tasks with `even`
+//!   thresholds it is `meanfield::history1_red_share`.
+//! - `predict`: a variant's prediction at given shares, for the report.
 
-use crate::policy::history::Ring;
-use crate::policy::response::{self, MAX_TASKS};
+use crate::model::scenario::{
+    Choice, MAX_TASKS, PolicySpec, Response, Rule, Stimulus, ThresholdScheme, Variant, Weights,
+};
+use crate::policy::history::entry_weight;
+use crate::policy::{response, threshold};
 use crate::rng::{self, Rng, RunSeed};
 
-/// A rule a robot decides by, as `perfect_allocation` evaluates it.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Rule {
-    /// `argmax` with thresholds uniform on the simplex.
-    ArgmaxRandom,
-    /// `cumulative` with the swarm's `even` numbers u_i = (i − 1)/(M − 1), in task order.
-    CumulativeEven,
-    /// `sigmoid` with thresholds uniform on the simplex and this steepness.
-    SigmoidRandom { steepness: f64 },
+/// The share of robots on each task, with its Monte Carlo standard error (0 for a share that is
+/// computed exactly).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Allocation {
+    pub share: Vec<f64>,
+    pub se: Vec<f64>,
 }
 
-/// The share of robots on each task when every robot knows `shares` exactly: over `robots`
-/// robots for the deterministic `CumulativeEven` (each robot once, its number by index), over
-/// `robots` independent robots drawn from `seed` for the random rules.
-pub fn perfect_allocation(rule: Rule, shares: &[f64], robots: usize, seed: u64) -> Vec<f64> {
-    let n = shares.len();
-    // Invariant: a scenario has between one and MAX_TASKS tasks, and at least one robot.
-    assert!((1..=MAX_TASKS).contains(&n) && robots > 0, "{n} tasks, {robots} robots");
-    let order: Vec<usize> = (0..n).collect();
-    let mut counts = vec![0u64; n];
-    let mut rng: Rng = RunSeed(seed).setup();
-    let mut theta = [0.0f64; MAX_TASKS];
-    for robot_idx in 0..robots {
-        // Every robot starts on task 0; with exact estimates only ties could keep it there.
-        let task = match rule {
-            Rule::ArgmaxRandom => {
-                response::simplex_thresholds(&mut rng, &mut theta[..n]);
-                response::argmax(shares, &theta[..n], 0)
-            }
-            Rule::CumulativeEven => {
-                let u = if robots > 1 { robot_idx as f64 / (robots - 1) as f64 } else { 0.5 };
-                response::cumulative(shares, u, &order, 0)
-            }
-            Rule::SigmoidRandom { steepness } => {
-                response::simplex_thresholds(&mut rng, &mut theta[..n]);
-                response::sigmoid(shares, &theta[..n], steepness, 0, &mut rng)
-            }
-        };
-        counts[task] += 1;
-    }
-    counts.iter().map(|&c| c as f64 / robots as f64).collect()
-}
-
-/// The settings of an allocation measured with real histories: `robots` robots, each
-/// observing one puck colour a round (drawn independently with the true `shares`) into a
-/// history of `history_length`, and deciding by the rule after every observation.
+/// The robots a prediction averages over: sample d is robot d mod M, so that every robot of
+/// the swarm counts equally.
 #[derive(Clone, Copy, Debug)]
-pub struct WithHistories {
-    pub robots: usize,
-    pub history_length: usize,
-    /// Rounds discarded before measuring, so that histories are full.
-    pub warmup: u64,
-    /// Rounds measured after the warm-up.
-    pub rounds: u64,
+pub enum Thresholds<'a> {
+    /// The robots of a swarm of `robots` set up by `scheme`. Under `random` every sample draws
+    /// its robot's thresholds afresh, so the mean is over swarms, not over one swarm's draws.
+    Drawn { scheme: ThresholdScheme, robots: usize },
+    /// The robots of one swarm, by the thresholds it gave them (`nonspatial::thresholds` gives a
+    /// non-spatial run's): the prediction for that swarm.
+    Given(&'a [[f64; MAX_TASKS]]),
 }
 
-/// The decision logic alone for N tasks: the mean over rounds of the share of robots on each
-/// task, when each robot's estimate is the share of each colour in its own history (History1,
-/// uniform weights) rather than the truth. Robots start on task 0.
-pub fn allocation_with_histories(rule: Rule, shares: &[f64], settings: &WithHistories, seed: u64) -> Vec<f64> {
-    let n = shares.len();
-    let m = settings.robots;
-    // Invariant: between one and MAX_TASKS tasks, at least one robot, a history of at least one.
-    assert!((1..=MAX_TASKS).contains(&n) && m > 0 && settings.history_length > 0);
-    let seed = RunSeed(seed);
-    let mut setup = seed.setup();
-    let mut thresholds = vec![[0.0f64; MAX_TASKS]; m];
-    if !matches!(rule, Rule::CumulativeEven) {
-        for theta in &mut thresholds {
-            response::simplex_thresholds(&mut setup, &mut theta[..n]);
+impl Thresholds<'_> {
+    fn robots(&self) -> usize {
+        match self {
+            Thresholds::Drawn { robots, .. } => *robots,
+            Thresholds::Given(thresholds) => thresholds.len(),
         }
     }
-    let order: Vec<usize> = (0..n).collect();
-    let mut histories: Vec<Ring<u8>> = (0..m).map(|_| Ring::new(settings.history_length)).collect();
-    let mut tasks = vec![0usize; m];
-    let mut totals = vec![0u64; n];
-    let mut estimate = [0.0f64; MAX_TASKS];
-    for round in 0..settings.warmup + settings.rounds {
-        for robot_idx in 0..m {
-            let mut rng = seed.robot_step(round, robot_idx as u64);
-            let draw = rng::uniform(&mut rng);
-            let mut colour = n - 1;
-            let mut cumulative = 0.0;
-            for (j, &share) in shares.iter().enumerate() {
-                cumulative += share;
-                if draw < cumulative {
-                    colour = j;
-                    break;
-                }
+
+    /// Whether a robot's thresholds are fixed by its index, so that one sample per robot
+    /// gives the perfect-estimate allocation exactly.
+    fn fixed(&self) -> bool {
+        !matches!(self, Thresholds::Drawn { scheme: ThresholdScheme::Random, .. })
+    }
+
+    fn of_sample(&self, rule: &Rule, sample: u64, n_tasks: usize, rng: &mut Rng) -> [f64; MAX_TASKS] {
+        let robot_idx = (sample % self.robots() as u64) as usize;
+        match self {
+            Thresholds::Drawn { scheme, robots } => {
+                threshold::thresholds(*scheme, rule, robot_idx, *robots, n_tasks, rng)
             }
-            let history = &mut histories[robot_idx];
-            history.push(colour as u8);
-            estimate[..n].fill(0.0);
-            for c in history.iter() {
-                estimate[usize::from(c)] += 1.0;
+            Thresholds::Given(thresholds) => thresholds[robot_idx],
+        }
+    }
+}
+
+/// The estimate a threshold policy decides on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Estimator {
+    /// History1 (Eq. 3): the weighted share of each colour in the last L observations.
+    History1 { weights: Weights },
+    /// History2 (Eq. 4): the weighted mean of the last L History1 estimates.
+    History2 { weights: Weights, estimate_weights: Weights },
+}
+
+impl Estimator {
+    /// The estimate of a threshold policy; `None` for the policies without thresholds.
+    pub fn of(policy: PolicySpec) -> Option<Estimator> {
+        match policy {
+            PolicySpec::History1 { weights } => Some(Estimator::History1 { weights }),
+            PolicySpec::History2 { weights, estimate_weights } => {
+                Some(Estimator::History2 { weights, estimate_weights })
             }
-            let len = history.len() as f64;
-            estimate[..n].iter_mut().for_each(|e| *e /= len);
-            let current = tasks[robot_idx];
-            tasks[robot_idx] = match rule {
-                Rule::ArgmaxRandom => response::argmax(&estimate[..n], &thresholds[robot_idx][..n], current),
-                Rule::CumulativeEven => {
-                    let u = if m > 1 { robot_idx as f64 / (m - 1) as f64 } else { 0.5 };
-                    response::cumulative(&estimate[..n], u, &order, current)
-                }
-                Rule::SigmoidRandom { steepness } => {
-                    response::sigmoid(&estimate[..n], &thresholds[robot_idx][..n], steepness, current, &mut rng)
-                }
+            PolicySpec::Ratio { .. } | PolicySpec::Stochastic | PolicySpec::Fixed => None,
+        }
+    }
+}
+
+/// A swarm of threshold robots as `history_allocation` sees it.
+#[derive(Clone, Copy, Debug)]
+pub struct Swarm<'a> {
+    pub estimator: Estimator,
+    /// The response rule; its thresholds must stay fixed and it must respond to the demand
+    /// estimate (`predictable`).
+    pub rule: Rule,
+    pub thresholds: Thresholds<'a>,
+    pub history_length: usize,
+}
+
+/// Whether the predictions cover `rule`: fixed thresholds and the demand estimate as the
+/// stimulus. Adaptive thresholds and the `deficit` stimulus carry a state that the robot's own
+/// past decisions and the robots it sees set, which independent observations of pucks do not
+/// describe.
+pub fn predictable(rule: &Rule) -> bool {
+    rule.adapt.is_none() && rule.stimulus == Stimulus::Demand
+}
+
+/// The share of robots on each task when every robot's estimate is the true `shares`.
+///
+/// Thresholds fixed by the robot's index (`even`, `equal`, given) take each robot once, and
+/// the result is exact (the sigmoid's choice is taken as its expectation T_j / Σ_k T_k).
+/// `random` thresholds are a Monte Carlo over `draws` independent robots from `seed`, whose
+/// standard error is at most 0.5/√draws per task (√(a(1 − a)/draws) for a deterministic
+/// response at share a; the sigmoid's expectation spreads less); `se` holds its estimate.
+/// An estimate that never changes cannot break a tie, which then keeps the task the robot
+/// started with: this counts the robot on the task the rule gives from task 0 (under `argmax`
+/// the lowest-index task of the tie).
+pub fn perfect_allocation(
+    rule: &Rule,
+    thresholds: Thresholds<'_>,
+    shares: &[f64],
+    draws: u64,
+    seed: u64,
+) -> Allocation {
+    let n = check(rule, shares);
+    let mut estimate = [0.0; MAX_TASKS];
+    estimate[..n].copy_from_slice(shares);
+    let samples = if thresholds.fixed() { thresholds.robots() as u64 } else { draws };
+    let mut rng = RunSeed(seed).setup();
+    let mut tally = Tally::new(n);
+    let mut probabilities = [0.0; MAX_TASKS];
+    for sample in 0..samples {
+        let theta = thresholds.of_sample(rule, sample, n, &mut rng);
+        let p = &mut probabilities[..n];
+        p.fill(0.0);
+        match rule.response {
+            Response::Sigmoid { steepness } => sigmoid_probabilities(&estimate[..n], &theta[..n], steepness, p),
+            Response::Deterministic => p[choose(rule, &estimate[..n], &theta[..n], 0)] = 1.0,
+        }
+        tally.add(p);
+    }
+    tally.finish(thresholds.fixed())
+}
+
+/// The expected share of robots on each task when every observation is an independent draw
+/// with the true `shares`: the stationary state of the non-spatial run (after its warm-up), or of
+/// Eq. 1 with the N-task transition rates of independent observations.
+///
+/// A Monte Carlo over `draws` (thresholds, history) pairs from `seed`, each a robot of
+/// `swarm.thresholds` (sample d is robot d mod M) with a full history of independently drawn
+/// colours, evaluated alone: no swarm, no rounds. The sigmoid's choice is taken as its
+/// expectation T_j / Σ_k T_k (Σ T > 0 for any estimate, which sums to 1), so a sample is a
+/// probability; a deterministic response's sample is the task's indicator. The standard error
+/// is at most 0.5/√draws per task; `se` holds its estimate from the samples, which treats them
+/// as independent and so slightly overstates it when robots are taken in turn (`even`,
+/// `equal`, given thresholds).
+///
+/// Ties: a robot's current task matters only at a tie (for `argmax`, scores within 10⁻¹²; for
+/// `cumulative`, a number on a boundary), and the current task is what the robot decided on
+/// the previous observation's history, which holds all but the newest colour of this one. So
+/// when a history ties, the prediction draws the colours before it, one at a time, until a
+/// history decides the task whatever the robot held, then replays the rule forward to the
+/// newest history: the task a robot that has observed for ever holds, exactly. Random
+/// thresholds under `argmax` tie with probability 0 and `cumulative` with `even` numbers only
+/// where a number i/(M − 1) equals a boundary k/L (the first and last robot, which end on the
+/// first and last task of the order and stay; others only when M − 1 and L share a factor);
+/// `equal` thresholds (a plurality vote) tie often. A tie that no history within 20·L
+/// observations breaks (only when a share is 0, for example the robot at u = 0 when the first
+/// task of the order has no pucks, which keeps the task it started with) is counted on the
+/// task the rule gives from task 0.
+pub fn history_allocation(swarm: &Swarm<'_>, shares: &[f64], draws: u64, seed: u64) -> Allocation {
+    let rule = &swarm.rule;
+    let n = check(rule, shares);
+    let length = swarm.history_length;
+    // Invariant: a history holds at least one observation.
+    assert!(length >= 1, "a history of length 0");
+    let mut rng = RunSeed(seed).setup();
+    let mut observations = Observations::new(shares, swarm.estimator, length);
+    let mut tally = Tally::new(n);
+    let mut probabilities = [0.0; MAX_TASKS];
+    for sample in 0..draws {
+        let theta = swarm.thresholds.of_sample(rule, sample, n, &mut rng);
+        let theta = &theta[..n];
+        observations.clear();
+        let p = &mut probabilities[..n];
+        p.fill(0.0);
+        match rule.response {
+            Response::Sigmoid { steepness } => {
+                let estimate = observations.estimate(0, &mut rng);
+                sigmoid_probabilities(&estimate[..n], theta, steepness, p);
+            }
+            Response::Deterministic => p[stationary_task(rule, theta, &mut observations, &mut rng)] = 1.0,
+        }
+        tally.add(p);
+    }
+    tally.finish(false)
+}
+
+/// Samples behind `predict`: a standard error of at most 0.5/√200,000 ≈ 0.0011 per task.
+pub const PREDICT_DRAWS: u64 = 200_000;
+
+/// The non-spatial prediction of `variant`'s allocation at `shares` (one per task): what its
+/// robots would do if every observation were an independent draw with these shares.
+///
+/// - History1 and History2 with fixed thresholds and the demand stimulus: `history_allocation`
+///   for the variant's estimate, rule, thresholds, L and robot count, with `PREDICT_DRAWS`
+///   samples (Monte Carlo, seeded, so the same variant always gets the same figures).
+/// - Stochastic: exactly `shares`, since every decision takes task j with probability share j
+///   whatever came before.
+/// - Fixed: exactly the initial blocks of §7.1's split, ⌊(j + 1)·M/N⌋ − ⌊j·M/N⌋ robots on task
+///   j, which no robot ever leaves.
+/// - `None` for Ratio (it decides on the robots it sees, which independent puck draws do not
+///   describe) and for adaptive thresholds or the `deficit` stimulus (`predictable`).
+pub fn predict(variant: &Variant, shares: &[f64]) -> Option<Vec<f64>> {
+    let robots = variant.world.robots;
+    match variant.policy {
+        PolicySpec::Stochastic => Some(shares.to_vec()),
+        PolicySpec::Fixed => {
+            let n = shares.len();
+            let block = |j: usize| ((j + 1) * robots / n - j * robots / n) as f64 / robots.max(1) as f64;
+            Some((0..n).map(block).collect())
+        }
+        PolicySpec::Ratio { .. } => None,
+        PolicySpec::History1 { .. } | PolicySpec::History2 { .. } => {
+            let estimator = Estimator::of(variant.policy)?;
+            if !predictable(&variant.rule) {
+                return None;
+            }
+            let swarm = Swarm {
+                estimator,
+                rule: variant.rule,
+                thresholds: Thresholds::Drawn { scheme: variant.thresholds, robots },
+                history_length: variant.history_length,
             };
+            Some(history_allocation(&swarm, shares, PREDICT_DRAWS, 1).share)
         }
-        if round >= settings.warmup {
-            for &task in &tasks {
-                totals[task] += 1;
+    }
+}
+
+/// The number of tasks, once the shares and the rule are checked.
+fn check(rule: &Rule, shares: &[f64]) -> usize {
+    let n = shares.len();
+    // Invariant: a scenario has between one and MAX_TASKS tasks, with shares that sum to 1.
+    assert!((1..=MAX_TASKS).contains(&n), "{n} tasks");
+    assert!(shares.iter().all(|&s| s >= 0.0) && (shares.iter().sum::<f64>() - 1.0).abs() < 1e-9, "shares {shares:?}");
+    assert!(predictable(rule), "the predictions cover fixed thresholds with the demand stimulus, not {rule:?}");
+    n
+}
+
+/// The task a deterministic rule chooses on `estimate` for a robot on `current`.
+fn choose(rule: &Rule, estimate: &[f64], theta: &[f64], current: usize) -> usize {
+    match rule.choice {
+        Choice::Argmax => response::argmax(estimate, theta, current),
+        Choice::Cumulative => {
+            let order = rule.task_order.map(usize::from);
+            response::cumulative(estimate, threshold::cumulative_point(theta, rule), &order[..estimate.len()], current)
+        }
+    }
+}
+
+/// The task `estimate` decides whatever task the robot holds, if it decides one.
+fn decisive(rule: &Rule, estimate: &[f64], theta: &[f64]) -> Option<usize> {
+    let first = choose(rule, estimate, theta, 0);
+    (1..estimate.len()).all(|current| choose(rule, estimate, theta, current) == first).then_some(first)
+}
+
+/// The sigmoid's probability of each task, T_j / Σ_k T_k, into `out`.
+fn sigmoid_probabilities(estimate: &[f64], theta: &[f64], steepness: f64, out: &mut [f64]) {
+    response::sigmoid_responses(estimate, theta, steepness, out);
+    let total: f64 = out.iter().sum();
+    // Invariant: an estimate sums to 1, so some S_j > 0, whose T_j > 0.
+    assert!(total > 0.0, "no response to {estimate:?}");
+    out.iter_mut().for_each(|t| *t /= total);
+}
+
+/// The task a robot holds after deciding on its newest history under a deterministic rule,
+/// walking back through earlier histories while they tie (see `history_allocation`).
+fn stationary_task(rule: &Rule, theta: &[f64], observations: &mut Observations, rng: &mut Rng) -> usize {
+    let n = theta.len();
+    let limit = 20 * observations.length;
+    let mut lag = 0;
+    let mut task = loop {
+        let estimate = observations.estimate(lag, rng);
+        if let Some(task) = decisive(rule, &estimate[..n], theta) {
+            break task;
+        }
+        if lag == limit {
+            break choose(rule, &estimate[..n], theta, 0);
+        }
+        lag += 1;
+    };
+    for back in (0..lag).rev() {
+        let estimate = observations.estimate(back, rng);
+        task = choose(rule, &estimate[..n], theta, task);
+    }
+    task
+}
+
+/// One robot's observations, newest first, each an independent colour draw with the true
+/// shares, drawn as far back as its estimates need them.
+struct Observations {
+    /// The cumulative shares, and the last task with a share, which takes a draw past them.
+    cumulative: [f64; MAX_TASKS],
+    n_tasks: usize,
+    last: usize,
+    estimator: Estimator,
+    length: usize,
+    /// History2's weight of the colour a observations before the one it decides on: the sum,
+    /// over its L History1 estimates, of the estimate's weight times the colour's weight in it.
+    kernel: Vec<f64>,
+    /// colours[a] is the colour observed a observations before the newest.
+    colours: Vec<u8>,
+}
+
+impl Observations {
+    fn new(shares: &[f64], estimator: Estimator, length: usize) -> Observations {
+        let mut cumulative = [0.0; MAX_TASKS];
+        let mut sum = 0.0;
+        for (c, &share) in cumulative.iter_mut().zip(shares) {
+            sum += share;
+            *c = sum;
+        }
+        let last = shares.iter().rposition(|&s| s > 0.0).unwrap_or(0);
+        let mut kernel = Vec::new();
+        if let Estimator::History2 { weights, estimate_weights } = estimator {
+            let normalised = |weights: Weights| {
+                let w: Vec<f64> = (0..length).map(|age| entry_weight(weights, age, length)).collect();
+                let total: f64 = w.iter().sum();
+                w.into_iter().map(move |w| w / total)
+            };
+            kernel = vec![0.0; 2 * length - 1];
+            for (age, outer) in normalised(estimate_weights).enumerate() {
+                for (within, inner) in normalised(weights).enumerate() {
+                    kernel[age + within] += outer * inner;
+                }
+            }
+        }
+        Observations { cumulative, n_tasks: shares.len(), last, estimator, length, kernel, colours: Vec::new() }
+    }
+
+    fn clear(&mut self) {
+        self.colours.clear();
+    }
+
+    /// The colour observed `age` observations before the newest.
+    fn colour(&mut self, age: usize, rng: &mut Rng) -> usize {
+        while self.colours.len() <= age {
+            let draw = rng::uniform(rng);
+            let colour = self.cumulative[..self.n_tasks].iter().position(|&c| draw < c).unwrap_or(self.last);
+            self.colours.push(colour as u8);
+        }
+        usize::from(self.colours[age])
+    }
+
+    /// The estimate the robot decided on `lag` observations before the newest.
+    ///
+    /// History1's sums are of whole numbers, exact in floating point, so it is the simulator's
+    /// estimate of the same history to the last bit. History2's, through the kernel, may differ
+    /// from the simulator's mean of estimates in the last bits; that changes no decision, since
+    /// scores within 10⁻¹² tie, and two of these rational estimates and fixed thresholds that
+    /// do not tie differ by far more.
+    fn estimate(&mut self, lag: usize, rng: &mut Rng) -> [f64; MAX_TASKS] {
+        let mut weighted = [0.0; MAX_TASKS];
+        match self.estimator {
+            Estimator::History1 { weights } => {
+                let mut total = 0.0;
+                for age in 0..self.length {
+                    let w = entry_weight(weights, age, self.length);
+                    weighted[self.colour(lag + age, rng)] += w;
+                    total += w;
+                }
+                weighted.map(|w| w / total)
+            }
+            Estimator::History2 { .. } => {
+                for age in 0..self.kernel.len() {
+                    let colour = self.colour(lag + age, rng);
+                    weighted[colour] += self.kernel[age];
+                }
+                weighted
             }
         }
     }
-    let samples = (settings.rounds.max(1) * m as u64) as f64;
-    totals.iter().map(|&t| t as f64 / samples).collect()
+}
+
+/// Per-task sums of the samples' probabilities, for their mean and its standard error.
+struct Tally {
+    n_tasks: usize,
+    samples: u64,
+    sum: [f64; MAX_TASKS],
+    sum_sq: [f64; MAX_TASKS],
+}
+
+impl Tally {
+    fn new(n_tasks: usize) -> Tally {
+        Tally { n_tasks, samples: 0, sum: [0.0; MAX_TASKS], sum_sq: [0.0; MAX_TASKS] }
+    }
+
+    fn add(&mut self, probabilities: &[f64]) {
+        for (task, &p) in probabilities.iter().enumerate() {
+            self.sum[task] += p;
+            self.sum_sq[task] += p * p;
+        }
+        self.samples += 1;
+    }
+
+    /// The mean, and its standard error unless the samples are every case once (`exact`).
+    fn finish(&self, exact: bool) -> Allocation {
+        let s = self.samples.max(1) as f64;
+        let share: Vec<f64> = self.sum[..self.n_tasks].iter().map(|sum| sum / s).collect();
+        let se =
+            share
+                .iter()
+                .zip(&self.sum_sq)
+                .map(|(mean, sum_sq)| {
+                    if exact || self.samples < 2 {
+                        0.0
+                    } else {
+                        ((sum_sq / s - mean * mean).max(0.0) / (s - 1.0)).sqrt()
+                    }
+                })
+                .collect();
+        Allocation { share, se }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::experiment::meanfield::history1_red_share;
+    use crate::model::scenario::IDENTITY_ORDER;
 
-    fn close(got: &[f64], want: &[f64], tolerance: f64, what: &str) {
-        for (g, w) in got.iter().zip(want) {
-            assert!((g - w).abs() <= tolerance, "{what}: {got:?} vs {want:?} (± {tolerance})");
+    /// The rules the tests name, with the schemes they are drawn with.
+    fn argmax() -> Rule {
+        Rule::default()
+    }
+
+    fn cumulative() -> Rule {
+        Rule { choice: Choice::Cumulative, ..Rule::default() }
+    }
+
+    fn sigmoid(steepness: f64) -> Rule {
+        Rule { response: Response::Sigmoid { steepness }, ..Rule::default() }
+    }
+
+    const RANDOM: Thresholds<'static> = Thresholds::Drawn { scheme: ThresholdScheme::Random, robots: 1 };
+    const H1: Estimator = Estimator::History1 { weights: Weights::Uniform };
+    const H2: Estimator = Estimator::History2 { weights: Weights::Uniform, estimate_weights: Weights::Uniform };
+
+    fn even(robots: usize) -> Thresholds<'static> {
+        Thresholds::Drawn { scheme: ThresholdScheme::Even, robots }
+    }
+
+    /// Every task's share within `tolerance(task)` of `want`.
+    fn close(got: &Allocation, want: &[f64], tolerance: impl Fn(usize) -> f64, what: &str) {
+        for (task, (g, w)) in got.share.iter().zip(want).enumerate() {
+            let t = tolerance(task);
+            assert!((g - w).abs() <= t, "{what}: task {task}: {:?} vs {want:?} (± {t}; se {:?})", got.share, got.se);
         }
     }
 
-    /// The Monte Carlo figures of the N-task model's definition, at shares (0.5, 0.3, 0.2):
-    /// `argmax` with random thresholds gives (0.620, 0.260, 0.120), the sigmoid with n = 2
-    /// (0.432, 0.323, 0.245). 400,000 robots: a share's se is at most 0.0008, so 0.004 is
-    /// five of them (the quoted figures carry their own Monte Carlo error of up to 0.0008).
+    /// `argmax` with random thresholds at (0.5, 0.3, 0.2) allocates (0.62, 0.26, 0.12), exactly:
+    /// a task wins on a polygon of the simplex. The smallest task k wins where θ_j ≥ θ_k +
+    /// s_j − s_k for every j, a simplex of relative volume (N·s_k)^(N−1)/N (0.12 here); task 0
+    /// loses where θ0 − θ1 > 0.2 or θ0 − θ2 > 0.3, of probability 0.8²/2 + 0.7²/2 − 0.185 (the
+    /// quadrilateral where both hold) = 0.38. At (0.2, 0.2, 0.6) the two small tasks get 0.12
+    /// each; at five tasks (0.3, 0.25, 0.2, 0.15, 0.1) the smallest gets 0.5⁴/5 = 0.0125. The
+    /// sigmoid with n = 2 at (0.5, 0.3, 0.2) is the model definition's Monte Carlo figure
+    /// (0.432, 0.323, 0.245) from 4×10⁵ draws, whose own se is at most 0.0008 and whose rounding
+    /// adds 0.0005. The tolerance is four of our standard errors, plus those.
     #[test]
-    fn random_rules_give_the_reference_allocations_at_three_tasks() {
-        let shares = [0.5, 0.3, 0.2];
-        close(&perfect_allocation(Rule::ArgmaxRandom, &shares, 400_000, 1), &[0.620, 0.260, 0.120], 0.004, "argmax");
-        let sigmoid = perfect_allocation(Rule::SigmoidRandom { steepness: 2.0 }, &shares, 400_000, 2);
-        close(&sigmoid, &[0.432, 0.323, 0.245], 0.004, "sigmoid n = 2");
+    fn perfect_estimates_give_the_reference_allocations() {
+        let got = perfect_allocation(&argmax(), RANDOM, &[0.5, 0.3, 0.2], 1_000_000, 1);
+        close(&got, &[0.62, 0.26, 0.12], |j| 4.0 * got.se[j], "argmax at (0.5, 0.3, 0.2)");
+        let got = perfect_allocation(&argmax(), RANDOM, &[0.2, 0.2, 0.6], 1_000_000, 2);
+        close(&got, &[0.12, 0.12, 0.76], |j| 4.0 * got.se[j], "argmax at (0.2, 0.2, 0.6)");
+        let got = perfect_allocation(&argmax(), RANDOM, &[0.3, 0.25, 0.2, 0.15, 0.1], 1_000_000, 3);
+        assert!((got.share[4] - 0.0125).abs() <= 4.0 * got.se[4], "argmax at five tasks: {got:?}");
+        let got = perfect_allocation(&sigmoid(2.0), RANDOM, &[0.5, 0.3, 0.2], 1_000_000, 4);
+        close(&got, &[0.432, 0.323, 0.245], |j| 4.0 * got.se[j] + 0.0008 + 0.0005, "sigmoid n = 2");
     }
 
     /// With two tasks, `argmax` with random thresholds is proportional: θ_red is uniform, so a
-    /// robot is red with probability S_red.
+    /// robot is red with probability S_red exactly; the Monte Carlo leaves four se.
     #[test]
-    fn argmax_is_proportional_for_two_tasks() {
-        close(&perfect_allocation(Rule::ArgmaxRandom, &[0.3, 0.7], 400_000, 3), &[0.3, 0.7], 0.004, "two tasks");
+    fn perfect_argmax_is_proportional_for_two_tasks() {
+        for shares in [[0.3, 0.7], [0.5, 0.5], [0.9, 0.1]] {
+            let got = perfect_allocation(&argmax(), RANDOM, &shares, 400_000, 3);
+            close(&got, &shares, |j| 4.0 * got.se[j], "two tasks");
+        }
     }
 
-    /// `cumulative` with even numbers puts robot i on the task whose interval holds (i−1)/(M−1),
-    /// so each task gets its share of the M robots to within two robots: one for the grid of
-    /// numbers, one for a number exactly on a boundary, which the current task keeps.
+    /// `cumulative` with even numbers puts robot i on the task whose interval holds i/(M − 1):
+    /// an interval of width s holds between s·(M − 1) − 1 and s·(M − 1) + 1 of the M numbers,
+    /// so each task gets its share to within 2/M (a number on a boundary goes to one side).
+    /// Exact, with no Monte Carlo.
     #[test]
-    fn cumulative_even_is_proportional_for_any_number_of_tasks() {
+    fn perfect_cumulative_even_is_proportional_for_any_number_of_tasks() {
         for shares in [&[0.5, 0.3, 0.2][..], &[0.1, 0.2, 0.3, 0.4], &[0.125; 8], &[0.05, 0.15, 0.2, 0.25, 0.35]] {
-            let robots = 1001;
-            close(
-                &perfect_allocation(Rule::CumulativeEven, shares, robots, 0),
-                shares,
-                2.0 / robots as f64 + 1e-12,
-                "cumulative",
-            );
-        }
-    }
-
-    const HISTORIES: WithHistories = WithHistories { robots: 200, history_length: 20, warmup: 40, rounds: 2000 };
-
-    /// With histories, `cumulative`/`even` still allocates in proportion: a robot's number is
-    /// uniform over the swarm and a full history's expected estimate is the true share, so each
-    /// task's expected allocation is its share, up to the grid of 200 numbers (2/M = 0.01).
-    #[test]
-    fn cumulative_even_with_histories_allocates_in_proportion() {
-        for shares in [&[0.5, 0.3, 0.2][..], &[0.3, 0.7], &[0.1, 0.2, 0.3, 0.4]] {
-            let got = allocation_with_histories(Rule::CumulativeEven, shares, &HISTORIES, 1);
-            close(&got, shares, 0.01, "cumulative with histories");
-        }
-    }
-
-    /// The other rules keep, with noisy estimates, the bias their exact-estimate allocation
-    /// predicts (far larger than the Monte Carlo error here, about 0.01): `argmax` with random
-    /// thresholds over-allocates the majority task and starves the minority one at three tasks;
-    /// the sigmoid pulls every task toward 1/N, at two tasks and at three.
-    #[test]
-    fn argmax_and_sigmoid_keep_their_predicted_bias_with_histories() {
-        let demand = [0.5, 0.3, 0.2];
-        let argmax = allocation_with_histories(Rule::ArgmaxRandom, &demand, &HISTORIES, 1);
-        assert!(argmax[0] > demand[0] + 0.05 && argmax[2] < demand[2] - 0.03, "argmax {argmax:?}");
-        for shares in [&demand[..], &[0.3, 0.7]] {
-            let sigmoid = allocation_with_histories(Rule::SigmoidRandom { steepness: 2.0 }, shares, &HISTORIES, 2);
-            let even = 1.0 / shares.len() as f64;
-            for (got, share) in sigmoid.iter().zip(shares) {
-                assert!((got - even).abs() < (share - even).abs(), "sigmoid {sigmoid:?} at {shares:?}");
+            for robots in [60, 1001] {
+                let got = perfect_allocation(&cumulative(), even(robots), shares, 0, 0);
+                assert!(got.se.iter().all(|&se| se == 0.0));
+                close(&got, shares, |_| 2.0 / robots as f64 + 1e-12, "cumulative");
             }
         }
+    }
+
+    /// For two tasks with `even` thresholds the prediction is the mean field's (an exact sum
+    /// over the binomial, its tie-bound robots included: the walk back ends them on red and
+    /// green), to within four standard errors of the Monte Carlo. `cumulative` is the same
+    /// rule for two tasks: the same draws give the same allocation.
+    #[test]
+    fn history_allocation_is_the_mean_field_for_two_tasks() {
+        for p in [0.1, 0.3, 0.5, 0.8] {
+            let shares = [p, 1.0 - p];
+            let swarm = Swarm { estimator: H1, rule: argmax(), thresholds: even(20), history_length: 20 };
+            let got = history_allocation(&swarm, &shares, 400_000, 4);
+            let want = history1_red_share(p, 20, 20);
+            close(&got, &[want, 1.0 - want], |j| 4.0 * got.se[j], "argmax/even");
+            let same = history_allocation(&Swarm { rule: cumulative(), ..swarm }, &shares, 400_000, 4);
+            assert_eq!(same, got, "cumulative is argmax for two tasks");
+        }
+    }
+
+    /// With histories `cumulative`/`even` stays proportional: for each history, the grid of
+    /// numbers gives task j within 2/M of its interval's width (as with perfect estimates), and
+    /// the expected width is the expected estimate, the true share (History1 and History2 are
+    /// unbiased). So the bound is 2/M and four standard errors, for any order of the tasks.
+    #[test]
+    fn history_cumulative_even_is_proportional() {
+        let middle = [1, 0, 2, 3, 4, 5, 6, 7];
+        for (shares, order) in [
+            (&[0.5, 0.3, 0.2][..], IDENTITY_ORDER),
+            (&[0.5, 0.3, 0.2], middle),
+            (&[0.3, 0.7], IDENTITY_ORDER),
+            (&[0.3, 0.25, 0.2, 0.15, 0.1], IDENTITY_ORDER),
+        ] {
+            for (estimator, draws) in [(H1, 400_000), (H2, 100_000)] {
+                let rule = Rule { task_order: order, ..cumulative() };
+                let swarm = Swarm { estimator, rule, thresholds: even(200), history_length: 20 };
+                let got = history_allocation(&swarm, shares, draws, 5);
+                close(&got, shares, |j| 2.0 / 200.0 + 4.0 * got.se[j], "cumulative with histories");
+            }
+        }
+    }
+
+    /// The biases the perfect-estimate allocation shows survive noisy estimates: `argmax` with
+    /// random thresholds over-allocates the majority task and starves the minority one at
+    /// three tasks, and the sigmoid pulls every task toward 1/N, at two tasks and at three;
+    /// each by more than four standard errors.
+    #[test]
+    fn argmax_and_sigmoid_keep_their_bias_with_histories() {
+        let demand = [0.5, 0.3, 0.2];
+        let swarm = Swarm { estimator: H1, rule: argmax(), thresholds: RANDOM, history_length: 20 };
+        let got = history_allocation(&swarm, &demand, 400_000, 6);
+        assert!(got.share[0] - demand[0] > 4.0 * got.se[0], "argmax {got:?}");
+        assert!(demand[2] - got.share[2] > 4.0 * got.se[2], "argmax {got:?}");
+        for shares in [&demand[..], &[0.3, 0.7]] {
+            let got = history_allocation(&Swarm { rule: sigmoid(2.0), ..swarm }, shares, 400_000, 7);
+            let even = 1.0 / shares.len() as f64;
+            for (task, share) in shares.iter().enumerate() {
+                let pull = (share - even).abs() - (got.share[task] - even).abs();
+                assert!(pull > 4.0 * got.se[task], "sigmoid {got:?} at {shares:?}");
+            }
+        }
+    }
+
+    /// Variants the report asks about: the policies without a model of their own are `None`,
+    /// Stochastic is the shares and Fixed its initial blocks, exactly; a threshold variant is
+    /// `history_allocation` of its own settings.
+    #[test]
+    fn predict_covers_the_threshold_policies_and_states_the_exact_cases() {
+        let text = "[world]\nrobots = 20\n[[phase]]\nsteps = 10\nred_fraction = 0.3\n\
+                    [[variant]]\npolicy = \"history1\"\nhistory_length = 20\n";
+        let scenario = crate::config::parse(text, "test").unwrap_or_else(|e| panic!("{e}"));
+        let base = scenario.variants[0].clone();
+        let shares = [0.5, 0.3, 0.2];
+        let with = |policy: PolicySpec, rule: Rule| Variant { policy, rule, ..base.clone() };
+        let h1 = PolicySpec::History1 { weights: Weights::Uniform };
+        assert_eq!(predict(&with(PolicySpec::Stochastic, Rule::default()), &shares), Some(shares.to_vec()));
+        let fixed = predict(&with(PolicySpec::Fixed, Rule::default()), &shares);
+        assert_eq!(fixed, Some(vec![6.0 / 20.0, 7.0 / 20.0, 7.0 / 20.0]));
+        let ratio = PolicySpec::Ratio {
+            switch: crate::model::scenario::RatioSwitch::Proportional,
+            history: crate::model::scenario::RatioHistory::Separate,
+        };
+        assert_eq!(predict(&with(ratio, Rule::default()), &shares), None);
+        let adaptive = Rule { adapt: Some(crate::model::scenario::Adapt { learn: 0.01, forget: 0.001 }), ..argmax() };
+        assert_eq!(predict(&with(h1, adaptive), &shares), None);
+        let deficit = Rule { stimulus: Stimulus::Deficit { gain: 0.1, max: 2.0 }, ..argmax() };
+        assert_eq!(predict(&with(h1, deficit), &shares), None);
+        let variant = Variant { thresholds: ThresholdScheme::Random, ..with(h1, argmax()) };
+        let swarm = Swarm {
+            estimator: H1,
+            rule: argmax(),
+            thresholds: Thresholds::Drawn { scheme: ThresholdScheme::Random, robots: 20 },
+            history_length: 20,
+        };
+        assert_eq!(predict(&variant, &shares), Some(history_allocation(&swarm, &shares, PREDICT_DRAWS, 1).share));
     }
 }

@@ -4,7 +4,8 @@
 //! transition rates α_jk of Eq. 7 then hold the swarm at the mean of these probabilities, the
 //! steady state of Eq. 1. The arena departs from it because a robot sees the same pucks again
 //! and approaches pucks of its own colour; the difference between this prediction and the
-//! simulated share measures those spatial correlations.
+//! simulated share measures those spatial correlations. The same prediction for any number of
+//! tasks, every fixed-threshold rule and History2 is `allocation::history_allocation`.
 
 use crate::model::scenario::{Rule, ThresholdScheme};
 use crate::policy::threshold;

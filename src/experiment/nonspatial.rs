@@ -1,7 +1,9 @@
 //! The decision logic alone: a swarm with no arena, in which every observation is one puck
-//! colour drawn independently with the true shares. This is the idealised setting of the
-//! reference values in docs/model.md §7.2; comparing the arena's figures with it shows what repeated
-//! sightings of the same pucks and the robots' own foraging do to the estimates.
+//! colour drawn independently with the true shares, for any number of tasks. This is the
+//! idealised setting of the reference values in docs/model.md §7.2; comparing the arena's
+//! figures with it shows what repeated sightings of the same pucks and the robots' own foraging
+//! do to the estimates. Its stationary allocation is predicted, robot by robot and without
+//! rounds, by `allocation::history_allocation`, which the tests hold the simulator's policies to.
 
 #[cfg(test)]
 use crate::experiment::meanfield::history1_red_share;
@@ -49,15 +51,23 @@ impl NonSpatialStats {
     }
 }
 
+/// The thresholds a run with `seed` gives its robots, in robot order: the set-up stream's
+/// first draws, as the simulator draws them.
+pub fn thresholds(settings: &NonSpatial, seed: RunSeed) -> Vec<[f64; MAX_TASKS]> {
+    let n = settings.n_robots;
+    let n_tasks = settings.shares.len();
+    let mut setup = seed.setup();
+    (0..n)
+        .map(|robot_idx| threshold::thresholds(settings.thresholds, &settings.rule, robot_idx, n, n_tasks, &mut setup))
+        .collect()
+}
+
 /// Runs `policy` in the non-spatial setting: in each round every robot observes one colour and
 /// decides, in robot order. Robots start on task `robot_idx mod N`.
 pub fn run<P: Policy>(settings: &NonSpatial, policy: &P, seed: RunSeed) -> NonSpatialStats {
     let n = settings.n_robots;
     let n_tasks = settings.shares.len();
-    let mut setup = seed.setup();
-    let thresholds: Vec<[f64; MAX_TASKS]> = (0..n)
-        .map(|robot_idx| threshold::thresholds(settings.thresholds, &settings.rule, robot_idx, n, n_tasks, &mut setup))
-        .collect();
+    let thresholds = thresholds(settings, seed);
     let mut tasks: Vec<TaskIdx> = (0..n).map(|robot_idx| TaskIdx((robot_idx % n_tasks) as u8)).collect();
     let mut histories: Vec<PuckHistory> = (0..n).map(|_| PuckHistory::new(settings.history_length)).collect();
     let mut memories: Vec<P::Memory> = (0..n).map(|_| policy.memory(settings.history_length)).collect();
@@ -126,8 +136,9 @@ fn draw_colour(shares: &[f64], draw: f64) -> TaskIdx {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::scenario::Weights;
-    use crate::policy::{History1, History2, Stochastic};
+    use crate::experiment::allocation::{Estimator, Swarm, Thresholds, history_allocation};
+    use crate::model::scenario::{Choice, PolicySpec, Response, Weights};
+    use crate::policy::{BuiltinPolicy, History1, History2, Stochastic};
 
     fn settings(red_fraction: f64) -> NonSpatial {
         NonSpatial {
@@ -202,5 +213,98 @@ mod tests {
             let want = 2.0 * p * (1.0 - p);
             assert!((stats.switches_per_observation - want).abs() < 0.006, "p {p}: {}", stats.switches_per_observation);
         }
+    }
+
+    /// Runs the simulator's History1 or History2 with `rule` and `scheme` at `shares` (200
+    /// robots, L = 20) and holds each task's mean share over the rounds to `history_allocation`
+    /// for the run's own thresholds, so that the draw of the swarm's thresholds is no part of
+    /// the error. The run's error: a robot's task in a round is a function of its last L colours
+    /// (History2: 2L − 1) and of that round's draws, so rounds m = L − 1 (2L − 2) or more apart
+    /// are independent, and the variance of the mean of R rounds is at most (2m + 1)/R times the
+    /// variance of one round's share, which the run measures (`share_sd`). The prediction's is
+    /// its Monte Carlo se. The bound is `sigmas` combined standard errors.
+    fn matches_prediction(estimator: Estimator, rule: Rule, scheme: ThresholdScheme, shares: &[f64], sigmas: f64) {
+        let length = 20;
+        let settings = NonSpatial {
+            n_robots: 200,
+            history_length: length,
+            thresholds: scheme,
+            rule,
+            shares: shares.to_vec(),
+            warmup: 200,
+            observations: 10_000,
+        };
+        let (spec, span, draws) = match estimator {
+            Estimator::History1 { weights } => (PolicySpec::History1 { weights }, length, 400_000),
+            Estimator::History2 { weights, estimate_weights } => {
+                (PolicySpec::History2 { weights, estimate_weights }, 2 * length - 1, 100_000)
+            }
+        };
+        let seed = RunSeed(11);
+        let stats = run(&settings, &BuiltinPolicy::with_rule(spec, rule), seed);
+        let thresholds = thresholds(&settings, seed);
+        let swarm = Swarm { estimator, rule, thresholds: Thresholds::Given(&thresholds), history_length: length };
+        let predicted = history_allocation(&swarm, shares, draws, 12);
+        let window = (2 * span - 1) as f64 / settings.observations as f64;
+        for task in 0..shares.len() {
+            let run_se = stats.share_sd[task] * window.sqrt();
+            let bound = sigmas * (run_se * run_se + predicted.se[task] * predicted.se[task]).sqrt();
+            let (got, want) = (stats.share_mean[task], predicted.share[task]);
+            assert!(
+                (got - want).abs() <= bound,
+                "{estimator:?} {rule:?} {scheme:?} at {shares:?}: task {task} runs {got}, predicted {want} (± {bound}); \
+                 run {:?}, predicted {:?}",
+                &stats.share_mean[..shares.len()],
+                predicted.share
+            );
+        }
+    }
+
+    const UNIFORM: Estimator = Estimator::History1 { weights: Weights::Uniform };
+
+    /// `argmax` with random thresholds, `cumulative` with even numbers (in the task list's
+    /// order and with the first task in the middle), and the sigmoid with n = 2 and n = 8, at
+    /// three and five tasks: the simulator's History1 in the non-spatial run allocates what
+    /// the independent-observation prediction says, within four standard errors.
+    #[test]
+    fn history1_in_the_nonspatial_run_matches_the_prediction() {
+        let argmax = Rule::default();
+        let cumulative = Rule { choice: Choice::Cumulative, ..argmax };
+        // A function rather than a closure: a closure capturing a `Rule` for struct update
+        // crashes rustc's borrow checker (an internal compiler error on `task_order`'s length).
+        fn sigmoid(steepness: f64) -> Rule {
+            Rule { response: Response::Sigmoid { steepness }, ..Rule::default() }
+        }
+        let middle = Rule { task_order: [1, 0, 2, 3, 4, 5, 6, 7], ..cumulative };
+        let three = [0.5, 0.3, 0.2];
+        let five = [0.3, 0.25, 0.2, 0.15, 0.1];
+        for shares in [&three[..], &five] {
+            matches_prediction(UNIFORM, argmax, ThresholdScheme::Random, shares, 4.0);
+            matches_prediction(UNIFORM, cumulative, ThresholdScheme::Even, shares, 4.0);
+            matches_prediction(UNIFORM, sigmoid(2.0), ThresholdScheme::Random, shares, 4.0);
+            matches_prediction(UNIFORM, sigmoid(8.0), ThresholdScheme::Random, shares, 4.0);
+        }
+        matches_prediction(UNIFORM, middle, ThresholdScheme::Even, &three, 4.0);
+    }
+
+    /// `equal` thresholds make `argmax` a plurality vote, which ties often (at (0.4, 0.4, 0.2)
+    /// and L = 20 the top count is shared in 12 % of histories) and then keeps the robot's task:
+    /// the prediction's walk back through earlier histories is what the run does. A run of
+    /// tied histories carries the kept task further than L rounds, so the rounds' dependence
+    /// reaches a little past the window; five standard errors leave room for it.
+    #[test]
+    fn plurality_with_kept_ties_matches_the_prediction() {
+        matches_prediction(UNIFORM, Rule::default(), ThresholdScheme::Equal, &[0.4, 0.4, 0.2], 5.0);
+        matches_prediction(UNIFORM, Rule::default(), ThresholdScheme::Equal, &[0.3, 0.3, 0.2, 0.1, 0.1], 5.0);
+    }
+
+    /// History2 decides on the mean of its last L estimates, 2L − 1 colours: the prediction
+    /// draws them and matches the run for `cumulative`/`even` and `argmax`/`random`.
+    #[test]
+    fn history2_in_the_nonspatial_run_matches_the_prediction() {
+        let h2 = Estimator::History2 { weights: Weights::Uniform, estimate_weights: Weights::Uniform };
+        let cumulative = Rule { choice: Choice::Cumulative, ..Rule::default() };
+        matches_prediction(h2, cumulative, ThresholdScheme::Even, &[0.5, 0.3, 0.2], 4.0);
+        matches_prediction(h2, Rule::default(), ThresholdScheme::Random, &[0.5, 0.3, 0.2], 4.0);
     }
 }

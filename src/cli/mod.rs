@@ -3,6 +3,7 @@
 
 mod args;
 mod bench;
+mod beyond;
 mod job;
 mod merge;
 mod output;

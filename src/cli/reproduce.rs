@@ -1,6 +1,6 @@
 //! `forage reproduce`: runs the paper's experiments, draws their figures, and writes
 //! `REPRODUCTION.md` with each claim, the numbers behind it and a computed verdict, plus the
-//! table of interpretation ablations. Each experiment is a job of the common runtime, with its
+//! table of interpretation ablations and the experiments beyond the paper (`cli::beyond`). Each experiment is a job of the common runtime, with its
 //! own unit store in `OUT/<id>/units/`, so Ctrl-C loses no finished run and `--resume` goes on.
 
 use std::fmt::Write as _;
@@ -16,6 +16,7 @@ use forage::experiment::summary::{Stat, Summary};
 use forage::{RunResult, Scenario};
 
 use crate::cli::args::ReproduceArgs;
+use crate::cli::beyond::{self, BEYOND};
 use crate::cli::job::interrupt::{self, Interrupted};
 use crate::cli::job::{self as runtime, guard, store};
 use crate::cli::{UsageError, output};
@@ -31,7 +32,8 @@ struct Done {
 }
 
 pub fn execute_reproduce(args: &ReproduceArgs) -> Result<()> {
-    let known: Vec<&str> = EXPERIMENTS.iter().map(|e| e.id).chain([ABLATION]).collect();
+    let known: Vec<&str> =
+        EXPERIMENTS.iter().map(|e| e.id).chain([ABLATION]).chain(BEYOND.iter().map(|(id, _)| *id)).collect();
     for id in &args.ids {
         if !known.contains(&id.as_str()) {
             return Err(UsageError(format!(
@@ -185,7 +187,7 @@ fn outcome(d: &Done) -> Outcome<'_> {
 fn assessments(done: &[Done]) -> Result<Vec<(&Done, Assessment)>, ClaimError> {
     let reference = done.iter().find(|d| d.id == "fig3").map(outcome);
     done.iter()
-        .filter(|d| d.id != ABLATION)
+        .filter(|d| d.id != ABLATION && !beyond::is_beyond(&d.id))
         .map(|d| Ok((d, claims::assess(&d.id, &outcome(d), reference.as_ref())?)))
         .collect()
 }
@@ -199,7 +201,7 @@ fn verdict_lines(done: &[Done]) -> Result<String, ClaimError> {
 }
 
 /// Embeds figure `name` of experiment `id`, by a path relative to the report.
-fn figure(out: &mut String, id: &str, name: &str, caption: &str) {
+pub(crate) fn figure(out: &mut String, id: &str, name: &str, caption: &str) {
     let _ = writeln!(out, "![{caption}]({id}/{name}.png)\n");
 }
 
@@ -299,8 +301,13 @@ fn header(provenance: &Provenance, rows: &[Row<'_>]) -> String {
     );
     let _ = writeln!(out, "| experiment | runs | seed | verdict |\n|---|---|---|---|");
     for r in rows {
-        let verdict = r.verdict.map_or_else(|| "(no claim)".to_string(), |v| format!("**{v}**"));
-        let _ = writeln!(out, "| [{}](#{}) {} | {} | {} | {verdict} |", r.id, r.id, r.title, r.runs, r.seed);
+        let (anchor, no_claim) = if beyond::is_beyond(r.id) {
+            (format!("{}-beyond-the-paper", r.id), "(beyond the paper)")
+        } else {
+            (r.id.to_string(), "(no claim)")
+        };
+        let verdict = r.verdict.map_or_else(|| no_claim.to_string(), |v| format!("**{v}**"));
+        let _ = writeln!(out, "| [{}](#{anchor}) {} | {} | {} | {verdict} |", r.id, r.title, r.runs, r.seed);
     }
     let _ = writeln!(out);
     out
@@ -323,6 +330,11 @@ fn report(done: &[Done], provenance: &Provenance) -> Result<String, ClaimError> 
     if let Some(d) = ablation {
         let title = "Interpretation ablations";
         table.push(Row { id: ABLATION, title, runs: d.scenario.runs, seed: d.scenario.seed, verdict: None });
+    }
+    let beyond: Vec<&Done> = done.iter().filter(|d| beyond::is_beyond(&d.id)).collect();
+    for d in &beyond {
+        let title = BEYOND.iter().find(|(id, _)| *id == d.id).map_or("", |(_, t)| t);
+        table.push(Row { id: &d.id, title, runs: d.scenario.runs, seed: d.scenario.seed, verdict: None });
     }
     let mut out = header(provenance, &table);
     for (d, a) in &rows {
@@ -353,6 +365,9 @@ fn report(done: &[Done], provenance: &Provenance) -> Result<String, ClaimError> 
     }
     if let Some(d) = ablation {
         ablation_section(&mut out, d);
+    }
+    for d in beyond {
+        beyond::section(&mut out, &d.id, &d.scenario, &d.summary, &d.results);
     }
     Ok(out)
 }

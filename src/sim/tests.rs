@@ -191,7 +191,10 @@ fn with_tasks(
     let names = ["red", "green", "blue", "amber", "violet", "teal", "grey", "pink"];
     s.tasks = names[..n_tasks]
         .iter()
-        .map(|name| crate::model::scenario::Task { name: name.to_string(), colour: crate::model::scenario::Rgb(0, 0, 0) })
+        .map(|name| crate::model::scenario::Task {
+            name: name.to_string(),
+            colour: crate::model::scenario::Rgb(0, 0, 0),
+        })
         .collect();
     for phases in std::iter::once(&mut s.phases).chain(s.variants.iter_mut().map(|v| &mut v.phases)) {
         for (idx, phase) in phases.iter_mut().enumerate() {
@@ -303,12 +306,17 @@ fn every_policy_and_rule_runs_for_two_to_eight_tasks() {
 fn initial_tasks_are_dealt_in_equal_blocks() {
     for (robots, n_tasks) in [(20usize, 2usize), (20, 3), (7, 5), (60, 8)] {
         let base = scenario(&format!("[world]\nrobots = {robots}\n[[variant]]\npolicy = \"fixed\"\n"));
-        let s = with_tasks(base, n_tasks, |_| vec![1.0 / n_tasks as f64; n_tasks], Rule::default(), ThresholdScheme::Even);
+        let s =
+            with_tasks(base, n_tasks, |_| vec![1.0 / n_tasks as f64; n_tasks], Rule::default(), ThresholdScheme::Even);
         let p = BuiltinPolicy::for_variant(&s.variants[0]);
         let sim = Sim::new(&s, &s.variants[0], &p, RunSeed(4));
         for task in 0..n_tasks {
             let want = (task + 1) * robots / n_tasks - task * robots / n_tasks;
-            assert_eq!(sim.measures().task_robots[task] as usize, want, "{robots} robots, {n_tasks} tasks, task {task}");
+            assert_eq!(
+                sim.measures().task_robots[task] as usize,
+                want,
+                "{robots} robots, {n_tasks} tasks, task {task}"
+            );
         }
     }
 }

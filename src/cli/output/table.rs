@@ -105,7 +105,11 @@ fn tasks_table(scenario: &Scenario, summary: &Summary, interval: Interval) -> St
         for (phase, spec) in variant.phases.iter().zip(&scenario.variants[variant_idx].phases) {
             let mut row = vec![variant.name.clone(), format!("{}-{}", phase.start, phase.end)];
             row.extend(
-                phase.robot_fraction.iter().zip(&spec.shares).map(|(&robots, share)| format!("{} ({share:.2})", pm(robots, 3))),
+                phase
+                    .robot_fraction
+                    .iter()
+                    .zip(&spec.shares)
+                    .map(|(&robots, share)| format!("{} ({share:.2})", pm(robots, 3))),
             );
             let foraged: f64 = phase.foraged.iter().map(|s| s.mean).sum();
             row.extend([format!("{foraged:.1}"), pm(phase.switches, 1), pm(phase.allocation_error, 3)]);

@@ -49,7 +49,11 @@ impl TaskData {
         TaskData {
             scenario: scenario.name.clone(),
             runs: results.first().map_or(0, Vec::len),
-            tasks: scenario.tasks.iter().map(|t| (t.name.clone(), RGBColor(t.colour.0, t.colour.1, t.colour.2))).collect(),
+            tasks: scenario
+                .tasks
+                .iter()
+                .map(|t| (t.name.clone(), RGBColor(t.colour.0, t.colour.1, t.colour.2)))
+                .collect(),
             variants,
             phase_starts,
             total_steps: total_steps as f64,
@@ -61,9 +65,16 @@ fn entries(data: &TaskData) -> Vec<LegendEntry> {
     let mut entries: Vec<LegendEntry> = data
         .tasks
         .iter()
-        .map(|(name, colour)| LegendEntry::line(format!("robots on {name}"), VariantStyle { colour: *colour, dash: Dash::Solid }))
+        .map(|(name, colour)| {
+            LegendEntry::line(format!("robots on {name}"), VariantStyle { colour: *colour, dash: Dash::Solid })
+        })
         .collect();
-    entries.push(LegendEntry::reference("dashed, in the task's colour: its puck share (the demand)", RGBColor(90, 90, 90), 1, DEMAND_DASH));
+    entries.push(LegendEntry::reference(
+        "dashed, in the task's colour: its puck share (the demand)",
+        RGBColor(90, 90, 90),
+        1,
+        DEMAND_DASH,
+    ));
     entries.push(LegendEntry::swatch("± 1 sd over runs", RGBColor(150, 150, 150)));
     entries
 }

@@ -15,3 +15,5 @@ mod replay;
 mod runs;
 mod scenario_props;
 mod shards;
+mod tasks;
+mod two_tasks;

@@ -29,7 +29,8 @@ pub struct History2 {
 pub struct HistoryMemory {
     /// History2's last L History1 estimates (`None` under History1).
     pub estimates: Option<Ring<Estimate>>,
-    pub deficit: Option<DeficitMemory>,
+    /// Boxed, so that a robot without the `deficit` stimulus carries one pointer for it.
+    pub deficit: Option<Box<DeficitMemory>>,
 }
 
 /// The `deficit` stimulus's per-robot state (docs/model.md §4): one stimulus per task, 1/N each
@@ -44,7 +45,9 @@ pub struct DeficitMemory {
 fn memory(rule: &Rule, history_length: usize, estimates: Option<Ring<Estimate>>) -> HistoryMemory {
     let deficit = match rule.stimulus {
         Stimulus::Demand => None,
-        Stimulus::Deficit { .. } => Some(DeficitMemory { stimuli: None, robots_seen: Ring::new(history_length) }),
+        Stimulus::Deficit { .. } => {
+            Some(Box::new(DeficitMemory { stimuli: None, robots_seen: Ring::new(history_length) }))
+        }
     };
     HistoryMemory { estimates, deficit }
 }
@@ -58,7 +61,7 @@ impl Policy for History1 {
 
     fn decide(&self, memory: &mut HistoryMemory, seen: &Observation<'_>, rng: &mut Rng) -> TaskIdx {
         let estimate = history::history_estimate(seen.history, self.weights);
-        respond(&self.rule, estimate, memory.deficit.as_mut(), seen, rng)
+        respond(&self.rule, estimate, memory.deficit.as_deref_mut(), seen, rng)
     }
 
     fn sees_robots(&self) -> bool {
@@ -88,7 +91,7 @@ impl Policy for History2 {
             estimates.push(estimate);
             history::estimate_mean(estimates, self.estimate_weights)
         });
-        respond(&self.rule, estimate, memory.deficit.as_mut(), seen, rng)
+        respond(&self.rule, estimate, memory.deficit.as_deref_mut(), seen, rng)
     }
 
     fn sees_robots(&self) -> bool {

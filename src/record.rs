@@ -1,13 +1,14 @@
 //! A run's trajectory for the replay viewer: robots' poses, tasks and behaviours at sampled
-//! steps, the pucks as events (they appear, move, change colour and are gripped), the puck
-//! histories at each observation, and the measures of every step.
+//! steps, with their thresholds when they adapt and their stimuli when the policy keeps them;
+//! the pucks as events (they appear, move, change colour and are gripped), the puck histories
+//! at each observation with History1's estimate from them, and the measures of every step.
 //!
 //! `Recording::record` reads a `Sim` after set-up and after every step (see
 //! the `on_step` observer of `sim::run`); it only reads, so a recorded run is the same run. Encoding the
 //! recording into a file is the binary's business.
 
 use crate::model::measure::StepMeasures;
-use crate::model::scenario::{PolicySpec, TaskIdx, Weights};
+use crate::model::scenario::{MAX_TASKS, PolicySpec, TaskIdx, Weights};
 use crate::policy::Policy;
 use crate::policy::history::history_estimate;
 use crate::sim::{Action, Sim};
@@ -61,11 +62,18 @@ pub struct RobotPose {
     pub behaviour: Behaviour,
 }
 
-/// The robots after step `step`.
+/// The robots after step `step`. Per-task values are arrays of `MAX_TASKS` whose slots past
+/// the run's tasks are 0, as the simulator keeps them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Frame {
     pub step: u64,
     pub robots: Vec<RobotPose>,
+    /// Each robot's thresholds after the step, by robot index, when the variant's thresholds
+    /// adapt; empty when they are fixed (they are then `Recording::thresholds` throughout).
+    pub thresholds: Vec<[f64; MAX_TASKS]>,
+    /// Each robot's own stimuli after the step (`None` before its first decision), when the
+    /// policy keeps them (the `deficit` stimulus); empty when no robot has any.
+    pub stimuli: Vec<Option<[f64; MAX_TASKS]>>,
 }
 
 /// Puck `puck_idx` is in this state after step `step` (step 0: the initial placement).
@@ -78,13 +86,14 @@ pub struct PuckEvent {
 }
 
 /// Robot `robot_idx` observed in step `step`; its puck history is now `history` (oldest
-/// first), and History1's estimate of the red demand from it is `red_estimate`.
+/// first), and History1's estimate of each task's demand from it is `estimate` (`None` for an
+/// empty history; slots past the run's tasks are 0).
 #[derive(Clone, Debug, PartialEq)]
 pub struct HistoryEvent {
     pub step: u64,
     pub robot_idx: usize,
     pub history: Vec<TaskIdx>,
-    pub red_estimate: Option<f64>,
+    pub estimate: Option<[f64; MAX_TASKS]>,
 }
 
 /// The geometry the viewer draws, fixed for a run.
@@ -106,8 +115,10 @@ pub struct Recording {
     pub geometry: Geometry,
     pub history_length: usize,
     pub n_pucks: usize,
-    /// θ_red of each robot (θ_green = 1 − θ_red).
-    pub thresholds_red: Vec<f64>,
+    /// The number of tasks of the run.
+    pub n_tasks: usize,
+    /// Each robot's thresholds by task after set-up, by robot index.
+    pub thresholds: Vec<[f64; MAX_TASKS]>,
     pub frames: Vec<Frame>,
     pub puck_events: Vec<PuckEvent>,
     pub histories: Vec<HistoryEvent>,
@@ -128,7 +139,8 @@ impl Recording {
             geometry: Geometry::default(),
             history_length: 0,
             n_pucks: 0,
-            thresholds_red: Vec::new(),
+            n_tasks: 0,
+            thresholds: Vec::new(),
             frames: Vec::new(),
             puck_events: Vec::new(),
             histories: Vec::new(),
@@ -158,7 +170,12 @@ impl Recording {
                     behaviour: actions.get(robot_idx).map_or(Behaviour::Start, Behaviour::of),
                 })
                 .collect();
-            self.frames.push(Frame { step, robots });
+            // Thresholds change only under adaptation, as the step changes them.
+            let thresholds = if sim.variant().rule.adapt.is_some() { sim.thresholds().to_vec() } else { Vec::new() };
+            let stimuli: Vec<Option<[f64; MAX_TASKS]>> =
+                (0..sim.robots().len()).map(|r| sim.stimuli(r).copied()).collect();
+            let stimuli = if stimuli.iter().any(Option::is_some) { stimuli } else { Vec::new() };
+            self.frames.push(Frame { step, robots, thresholds, stimuli });
         }
         for (puck_idx, (puck, last)) in sim.pucks().iter().zip(&mut self.last_pucks).enumerate() {
             if step == 0 || puck != last {
@@ -177,7 +194,7 @@ impl Recording {
                     step,
                     robot_idx,
                     history: history.iter().collect(),
-                    red_estimate: history_estimate(history, weights).map(|e| e[0]),
+                    estimate: history_estimate(history, weights),
                 });
             }
         }
@@ -195,7 +212,8 @@ impl Recording {
         };
         self.history_length = variant.history_length;
         self.n_pucks = sim.pucks().len();
-        self.thresholds_red = sim.thresholds().iter().map(|t| t[0]).collect();
+        self.n_tasks = sim.n_tasks();
+        self.thresholds = sim.thresholds().to_vec();
         self.last_pucks = sim.pucks().to_vec();
     }
 }
@@ -285,7 +303,86 @@ mod tests {
             let last = recording.histories.iter().rev().find(|e| e.robot_idx == robot_idx);
             assert_eq!(last.map_or(&Vec::new(), |e| &e.history), history, "robot {robot_idx}");
         }
-        assert_eq!(recording.thresholds_red.len(), 12);
-        assert_eq!(recording.thresholds_red[11], 1.0);
+        assert_eq!(recording.thresholds.len(), 12);
+        assert_eq!(recording.thresholds[11][..2], [1.0, 0.0]);
+        assert_eq!(recording.n_tasks, 2);
+        // History1 with fixed thresholds and the demand stimulus: neither is kept per frame.
+        assert!(recording.frames.iter().all(|f| f.thresholds.is_empty() && f.stimuli.is_empty()));
+    }
+
+    /// `s` with `n` tasks (2 to 8), every phase's shares `shares(phase)`, and its variants'
+    /// rule `rule`; the scenario file cannot list tasks yet, so the tests build them.
+    pub(crate) fn with_tasks(
+        mut s: crate::Scenario,
+        n: usize,
+        shares: impl Fn(usize) -> Vec<f64>,
+        rule: crate::model::scenario::Rule,
+    ) -> crate::Scenario {
+        use crate::model::scenario::{Rgb, Task};
+        let tasks = [
+            ("red", Rgb(200, 50, 50)),
+            ("green", Rgb(40, 150, 60)),
+            ("blue", Rgb(40, 90, 200)),
+            ("amber", Rgb(230, 160, 20)),
+            ("violet", Rgb(140, 60, 170)),
+            ("teal", Rgb(20, 150, 150)),
+            ("grey", Rgb(110, 110, 110)),
+            ("pink", Rgb(230, 110, 170)),
+        ];
+        s.tasks = tasks[..n].iter().map(|&(name, colour)| Task { name: name.into(), colour }).collect();
+        for phases in std::iter::once(&mut s.phases).chain(s.variants.iter_mut().map(|v| &mut v.phases)) {
+            for (idx, phase) in phases.iter_mut().enumerate() {
+                phase.shares = shares(idx);
+            }
+        }
+        for v in &mut s.variants {
+            v.rule = rule;
+        }
+        s
+    }
+
+    /// Under adaptive thresholds and the `deficit` stimulus, each frame holds every robot's
+    /// thresholds and stimuli as the simulator had them at that step.
+    #[test]
+    fn frames_keep_adapting_thresholds_and_stimuli_for_n_tasks() {
+        use crate::model::scenario::{Adapt, Rule, Stimulus};
+        let rule = Rule {
+            adapt: Some(Adapt { learn: 0.05, forget: 0.01 }),
+            stimulus: Stimulus::Deficit { gain: 0.1, max: 2.0 },
+            ..Rule::default()
+        };
+        let shares = |phase: usize| if phase == 0 { vec![0.5, 0.3, 0.2] } else { vec![0.1, 0.2, 0.7] };
+        let s = with_tasks(config::parse(TEXT, "test").unwrap(), 3, shares, rule);
+        let variant = &s.variants[0];
+        let policy = BuiltinPolicy::for_variant(variant);
+        let mut recording = Recording::new(7, s.total_steps());
+        let mut seen = Vec::new();
+        let mut on_step = |sim: &Sim<'_, BuiltinPolicy>| {
+            recording.record(sim);
+            let step = sim.step_count();
+            if step % 7 == 0 || step == 105 {
+                let stimuli: Vec<_> = (0..sim.robots().len()).map(|r| sim.stimuli(r).copied()).collect();
+                seen.push((step, sim.thresholds().to_vec(), stimuli));
+            }
+        };
+        run(&s, variant, &policy, RunSeed(4), RunOptions { on_step: Some(&mut on_step), ..RunOptions::default() });
+        assert_eq!(recording.n_tasks, 3);
+        assert_eq!(recording.thresholds, seen[0].1);
+        assert_eq!(recording.frames.len(), seen.len());
+        for (frame, (step, thresholds, stimuli)) in recording.frames.iter().zip(&seen) {
+            assert_eq!(frame.step, *step);
+            assert_eq!(&frame.thresholds, thresholds, "step {step}");
+            if stimuli.iter().all(Option::is_none) {
+                assert!(frame.stimuli.is_empty(), "step {step}");
+            } else {
+                assert_eq!(&frame.stimuli, stimuli, "step {step}");
+            }
+        }
+        let last = recording.frames.last().unwrap();
+        assert_ne!(last.thresholds, recording.thresholds, "the thresholds adapted");
+        assert!(last.stimuli.iter().any(Option::is_some), "the robots decided on their stimuli");
+        assert!(last.robots.iter().all(|r| r.task.index() < 3));
+        let estimate = recording.histories.iter().find_map(|e| e.estimate).unwrap();
+        assert!((estimate[..3].iter().sum::<f64>() - 1.0).abs() < 1e-9 && estimate[3..].iter().all(|&e| e == 0.0));
     }
 }

@@ -1,6 +1,14 @@
 //! `forage run --record` and `forage view` run for real: the recording changes no other
-//! output, holds the run it names, and turns into a self-contained page, a GIF and PNG frames.
-//! (The page itself is tested in a real browser by `tests/browser/run.sh`.)
+//! output, holds the run it names, reads back as docs/recording.md describes it, and turns into
+//! a self-contained page, a GIF and PNG frames, for two tasks, for five (a recording written
+//! here by the documented format, since scenario files cannot list tasks yet) and from a
+//! version 1 file. (The page itself is tested in a real browser by `tests/browser/run.sh`.)
+
+use forage::experiment::job::Unit;
+use forage::model::scenario::{Adapt, MAX_TASKS, Rgb, Rule, Stimulus, Task};
+use forage::policy::BuiltinPolicy;
+use forage::record::Recording;
+use forage::sim::{RunOptions, Sim, run};
 
 use super::cli::{SHORT, check_error, forage, read, write};
 
@@ -39,6 +47,11 @@ fn recording_changes_no_other_output_byte() {
     // The recording holds the run asked for, and its measures are that run's rows.
     let rec: serde_json::Value = serde_json::from_str(&read(tmp.path().join("rec/recording.json"))).unwrap();
     assert_eq!(rec["format"], "forage-recording");
+    assert_eq!(rec["version"], 2);
+    assert_eq!(
+        rec["tasks"],
+        serde_json::json!([{"name": "red", "colour": "#c83232"}, {"name": "green", "colour": "#28963c"}])
+    );
     assert_eq!(rec["variant"], "Ratio, always");
     assert_eq!(rec["run"], 2);
     assert_eq!(rec["robots"], 20);
@@ -116,4 +129,242 @@ fn bad_recording_requests_exit_2() {
     check_error(&forage(tmp.path(), &["view", "empty"]), 2, &["empty", "recording.json", "--record"]);
     write(tmp.path(), "empty/recording.json", "{\"format\": \"something else\"}");
     check_error(&forage(tmp.path(), &["view", "empty"]), 2, &["not a forage recording"]);
+}
+
+/// Standard padded base64, as docs/recording.md specifies the streams (written here apart
+/// from forage's own).
+fn base64(bytes: &[u8]) -> String {
+    const ALPHABET: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::new();
+    for chunk in bytes.chunks(3) {
+        let n = (0..3).fold(0u32, |n, i| n << 8 | u32::from(*chunk.get(i).unwrap_or(&0)));
+        for i in 0..4 {
+            out.push(if i <= chunk.len() { ALPHABET[(n >> (18 - 6 * i) & 63) as usize] as char } else { '=' });
+        }
+    }
+    out
+}
+
+fn unbase64(text: &str) -> Vec<u8> {
+    const ALPHABET: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = Vec::new();
+    for chunk in text.as_bytes().chunks(4) {
+        let pad = chunk.iter().filter(|&&c| c == b'=').count();
+        let n = chunk.iter().fold(0u32, |n, &c| n << 6 | ALPHABET.iter().position(|&a| a == c).unwrap_or(0) as u32);
+        out.extend(&[(n >> 16) as u8, (n >> 8) as u8, n as u8][..3 - pad]);
+    }
+    out
+}
+
+fn u16_at(bytes: &[u8], o: usize) -> u16 {
+    u16::from_le_bytes([bytes[o], bytes[o + 1]])
+}
+
+fn u32_at(bytes: &[u8], o: usize) -> u32 {
+    u32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]])
+}
+
+/// `s`'s run `run_idx` of its first variant, recorded through the library as `forage run
+/// --record` records it.
+fn library_recording(s: &forage::Scenario, run_idx: u64, every: u64) -> Recording {
+    let variant = &s.variants[0];
+    let policy = BuiltinPolicy::for_variant(variant);
+    let mut recording = Recording::new(every, variant.total_steps());
+    let mut on_step = |sim: &Sim<'_, BuiltinPolicy>| recording.record(sim);
+    let seed = Unit { variant_idx: 0, run_idx }.seed(s);
+    run(s, variant, &policy, seed, RunOptions { on_step: Some(&mut on_step), ..RunOptions::default() }).unwrap();
+    recording
+}
+
+/// What `forage run --record` writes, decoded by docs/recording.md alone, is the run the
+/// library records: every robot's position, task and behaviour, the pucks, the histories
+/// with their estimates, and the thresholds.
+#[test]
+fn the_recording_reads_back_as_documented() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "short.toml", SHORT);
+    let args =
+        ["run", "short.toml", "--out", "out", "--quiet", "--runs", "1", "--record", "History1", "--record-every", "3"];
+    let recorded = forage(tmp.path(), &args);
+    assert_eq!(recorded.code(), 0, "{}", recorded.stderr());
+    let rec: serde_json::Value = serde_json::from_str(&read(tmp.path().join("out/recording.json"))).unwrap();
+    let s = forage::config::parse(SHORT, "short.toml").unwrap();
+    let want = library_recording(&s, 0, 3);
+
+    let n_tasks = rec["tasks"].as_array().unwrap().len();
+    let n_robots = rec["robots"].as_u64().unwrap() as usize;
+    assert_eq!((n_tasks, n_robots), (2, 20));
+    assert_eq!((&rec["threshold_data"], &rec["stimulus_data"]), (&serde_json::Value::Null, &serde_json::Value::Null));
+    for (theta, want) in rec["thresholds"].as_array().unwrap().iter().zip(&want.thresholds) {
+        let theta: Vec<f64> = theta.as_array().unwrap().iter().map(|t| t.as_f64().unwrap()).collect();
+        assert!(theta.len() == 2 && theta.iter().zip(want).all(|(t, w)| (t - w).abs() < 1e-15), "{theta:?}");
+    }
+    let scale = rec["position_scale_m"].as_f64().unwrap();
+    let frames = unbase64(rec["frames"].as_str().unwrap());
+    assert_eq!(frames.len(), want.frames.len() * n_robots * 6);
+    for (f, frame) in want.frames.iter().enumerate() {
+        for (r, pose) in frame.robots.iter().enumerate() {
+            let o = (f * n_robots + r) * 6;
+            let x = f64::from(i16::from_le_bytes([frames[o], frames[o + 1]])) * scale;
+            assert!((x - pose.position.x).abs() <= scale, "frame {f}, robot {r}");
+            // The state byte: the task in bits 0–2, the behaviour above.
+            assert_eq!((frames[o + 5] & 7, frames[o + 5] >> 3), (pose.task.0, pose.behaviour as u8));
+        }
+    }
+    let pucks = unbase64(rec["puck_data"].as_str().unwrap());
+    assert_eq!(pucks.len(), want.puck_events.len() * 13);
+    for (p, event) in pucks.chunks_exact(13).zip(&want.puck_events) {
+        assert_eq!((u32_at(p, 0) as u64, u32_at(p, 4) as usize), (event.step, event.puck_idx));
+        assert_eq!((p[12] & 7, p[12] >> 3 & 1 == 1), (event.puck.colour.0, event.puck.present));
+    }
+    let length = rec["history_length"].as_u64().unwrap() as usize;
+    let width = 10 + 2 * n_tasks + length.div_ceil(2);
+    let histories = unbase64(rec["history_data"].as_str().unwrap());
+    assert_eq!(histories.len(), want.histories.len() * width);
+    for (h, event) in histories.chunks_exact(width).zip(&want.histories) {
+        assert_eq!((u32_at(h, 0) as u64, u32_at(h, 4) as usize), (event.step, event.robot_idx));
+        let entries: Vec<u8> =
+            (0..u16_at(h, 8) as usize).map(|i| h[10 + 2 * n_tasks + i / 2] >> (4 * (i % 2)) & 15).collect();
+        assert_eq!(entries, event.history.iter().map(|t| t.0).collect::<Vec<_>>());
+        for task in 0..n_tasks {
+            let got = u16_at(h, 10 + 2 * task);
+            let want = event.estimate.map_or(65535, |e| (e[task] * 10000.0).round() as u16);
+            assert_eq!(got, want, "estimate of task {task}");
+        }
+    }
+}
+
+/// A five-task recording in the documented format (written here from the library's record of
+/// a run with adaptive thresholds and the `deficit` stimulus) opens in `forage view`: the page,
+/// and a GIF and PNG frames whose palette has each task's colour.
+#[test]
+fn a_five_task_recording_exports_to_a_gif() {
+    let tasks = [
+        ("red", Rgb(200, 50, 50)),
+        ("green", Rgb(40, 150, 60)),
+        ("blue", Rgb(40, 90, 200)),
+        ("amber", Rgb(230, 160, 20)),
+        ("violet", Rgb(140, 60, 170)),
+    ];
+    let mut s = forage::config::parse(SHORT, "short.toml").unwrap();
+    s.tasks = tasks.iter().map(|&(name, colour)| Task { name: name.into(), colour }).collect();
+    for phases in std::iter::once(&mut s.phases).chain(s.variants.iter_mut().map(|v| &mut v.phases)) {
+        for (idx, phase) in phases.iter_mut().enumerate() {
+            phase.shares = (0..5).map(|t| if t == idx { 0.6 } else { 0.1 }).collect();
+        }
+    }
+    s.variants[0].rule = Rule {
+        adapt: Some(Adapt { learn: 0.05, forget: 0.01 }),
+        stimulus: Stimulus::Deficit { gain: 0.1, max: 2.0 },
+        ..Rule::default()
+    };
+    let recording = library_recording(&s, 0, 2);
+    let n = 5;
+    let arena = recording.geometry.arena_radius_m;
+    let scale = arena / 32000.0;
+    let q = |v: f64| ((v / scale).round() as i16).to_le_bytes();
+    let mut frames = Vec::new();
+    let (mut thresholds, mut stimuli) = (Vec::new(), Vec::new());
+    for frame in &recording.frames {
+        for (r, pose) in frame.robots.iter().enumerate() {
+            frames.extend(q(pose.position.x));
+            frames.extend(q(pose.position.y));
+            frames.push((pose.heading_rad.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU * 256.0) as u8);
+            frames.push(pose.task.0 | (pose.behaviour as u8) << 3);
+            for &t in &frame.thresholds[r][..n] {
+                thresholds.extend(((t * 65535.0).round() as u16).to_le_bytes());
+            }
+            let own: Option<[f64; MAX_TASKS]> = frame.stimuli.get(r).copied().flatten();
+            for task in 0..n {
+                stimuli.extend(own.map_or(65535, |s| (s[task] / 2.0 * 65534.0).round() as u16).to_le_bytes());
+            }
+        }
+    }
+    let mut pucks = Vec::new();
+    for e in &recording.puck_events {
+        pucks.extend((e.step as u32).to_le_bytes());
+        pucks.extend((e.puck_idx as u32).to_le_bytes());
+        pucks.extend(q(e.puck.position.x));
+        pucks.extend(q(e.puck.position.y));
+        pucks.push(e.puck.colour.0 | u8::from(e.puck.present) << 3);
+    }
+    let mut histories = Vec::new();
+    for e in &recording.histories {
+        histories.extend((e.step as u32).to_le_bytes());
+        histories.extend((e.robot_idx as u32).to_le_bytes());
+        histories.extend((e.history.len() as u16).to_le_bytes());
+        for task in 0..n {
+            histories.extend(e.estimate.map_or(65535, |est| (est[task] * 10000.0).round() as u16).to_le_bytes());
+        }
+        let mut entries = vec![0u8; recording.history_length.div_ceil(2)];
+        for (i, t) in e.history.iter().enumerate() {
+            entries[i / 2] |= t.0 << (4 * (i % 2));
+        }
+        histories.extend(entries);
+    }
+    let names: Vec<&str> = tasks.iter().map(|t| t.0).collect();
+    let mut measures = serde_json::Map::new();
+    for field in forage::model::measure::step_fields(&names) {
+        let values: Vec<serde_json::Value> =
+            recording.measures.iter().map(|m| field.kind.json(field.read(m))).collect();
+        measures.insert(field.name.clone(), values.into());
+    }
+    let steps = recording.total_steps;
+    let file = serde_json::json!({
+        "format": "forage-recording", "version": 2, "scenario": "five", "variant": "History1", "policy": "history1",
+        "run": 0, "seed": s.seed, "total_steps": steps, "record_every": 2, "robots": recording.thresholds.len(),
+        "pucks": recording.n_pucks, "history_length": recording.history_length, "arena_radius_m": arena,
+        "robot_radius_m": recording.geometry.robot_radius_m, "camera_half_angle_rad": 0.5, "camera_range_m": 5.0,
+        "ir_range_m": 0.5, "ir_angles_rad": [-1.0, 1.0], "position_scale_m": scale,
+        "tasks": tasks.iter().map(|(name, c)| serde_json::json!({"name": name, "colour": c.to_string()})).collect::<Vec<_>>(),
+        "phases": [[0, 40, [0.6, 0.1, 0.1, 0.1, 0.1]], [40, 80, [0.1, 0.6, 0.1, 0.1, 0.1]]],
+        "thresholds": recording.thresholds.iter().map(|t| t[..n].to_vec()).collect::<Vec<_>>(),
+        "measures": measures,
+        "frame_steps": recording.frames.iter().map(|f| f.step).collect::<Vec<_>>(), "frames": base64(&frames),
+        "threshold_data": base64(&thresholds), "stimulus_scale": 2.0 / 65534.0, "stimulus_data": base64(&stimuli),
+        "puck_events": recording.puck_events.len(), "puck_data": base64(&pucks),
+        "history_events": recording.histories.len(), "history_data": base64(&histories),
+    });
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::create_dir(tmp.path().join("five")).unwrap();
+    write(tmp.path(), "five/recording.json", &file.to_string());
+    let view = forage(tmp.path(), &["view", "five", "--gif", "five.gif", "--frames", "frames", "--stride", "10"]);
+    assert_eq!(view.code(), 0, "{}", view.stderr());
+    let html = read(tmp.path().join("five/replay.html"));
+    assert!(html.contains("{\"name\":\"violet\",\"colour\":\"#8c3caa\"}"));
+    assert_eq!(std::fs::read_dir(tmp.path().join("frames")).unwrap().count(), 5, "frames 0, 10, 20, 30, 40 of 41");
+
+    let gif = std::fs::read(tmp.path().join("five.gif")).unwrap();
+    assert!(gif.starts_with(b"GIF89a"));
+    // The global colour table follows the 13-byte header; its size is 2^(1 + bits 0–2 of byte 10).
+    assert!(gif[10] & 0x80 != 0, "a global palette");
+    let entries = 2usize << (gif[10] & 7);
+    let palette: Vec<[u8; 3]> = gif[13..13 + 3 * entries].chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+    for (name, Rgb(r, g, b)) in &tasks[2..] {
+        assert!(palette.contains(&[*r, *g, *b]), "{name}'s robots in the palette");
+        let puck = [*r, *g, *b].map(|c| (u16::from(c) + 255).div_ceil(2) as u8);
+        assert!(palette.contains(&puck), "{name}'s lighter pucks in the palette");
+    }
+    // Red and green keep the replay's own colours.
+    assert!(palette.contains(&[214, 39, 40]) && palette.contains(&[44, 160, 44]));
+}
+
+/// A version 1 recording (two tasks, written before forage had more) still opens: `forage view`
+/// upgrades it, and the page it writes holds version 2.
+#[test]
+fn a_version_1_recording_opens() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::create_dir(tmp.path().join("old")).unwrap();
+    let fixture = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/recording-v1.json");
+    write(tmp.path(), "old/recording.json", &read(fixture));
+    let view = forage(tmp.path(), &["view", "old", "--gif", "old.gif"]);
+    assert_eq!(view.code(), 0, "{}", view.stderr());
+    let html = read(tmp.path().join("old/replay.html"));
+    assert!(html.contains("\"version\":2") && html.contains("\"tasks\":[{\"name\":\"red\",\"colour\":\"#c83232\"}"));
+    assert!(html.contains("\"thresholds\":[[") && !html.contains("thresholds_red"));
+    assert!(std::fs::read(tmp.path().join("old.gif")).unwrap().starts_with(b"GIF89a"));
+    // The recording itself is left as it was.
+    assert_eq!(read(tmp.path().join("old/recording.json")), read(fixture));
+    write(tmp.path(), "old/recording.json", &read(fixture).replace("\"version\":1", "\"version\":7"));
+    check_error(&forage(tmp.path(), &["view", "old"]), 2, &["version 7", "versions 1 and 2"]);
 }

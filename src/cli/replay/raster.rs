@@ -1,33 +1,73 @@
 //! A small indexed-colour rasteriser for the GIF and PNG export of a replay: discs, rings,
-//! lines, rectangles and a 3×5 digit font, so that no font or system library is needed.
+//! lines, rectangles and a 3×5 digit font, so that no font or system library is needed. The
+//! palette holds a robot colour and a lighter puck colour for each task (up to 8).
 
-/// The palette, by index; the `C_*` constants name its entries.
+use forage::model::scenario::Rgb;
+
+/// The fixed part of the palette, by index; the `C_*` constants name its entries. Entries 3 to
+/// 6 are the first two tasks' robot and puck colours (here the paper's red and green, which
+/// `palette_rgb` replaces with the tasks' own); the third task's and later follow the fixed
+/// entries, see [`robot_colour`] and [`puck_colour`].
 pub const PALETTE: [[u8; 3]; 12] = [
     [250, 250, 250], // background
     [252, 252, 247], // arena floor
     [68, 68, 68],    // wall, text
-    [214, 39, 40],   // red robot
-    [44, 160, 44],   // green robot
-    [240, 128, 128], // red puck
-    [127, 208, 127], // green puck
+    [214, 39, 40],   // red robot (task 0)
+    [44, 160, 44],   // green robot (task 1)
+    [240, 128, 128], // red puck (task 0)
+    [127, 208, 127], // green puck (task 1)
     [255, 255, 255], // heading mark, chart floor
     [224, 160, 0],   // avoiding
-    [136, 136, 136], // pausing, dashed puck line
+    [136, 136, 136], // pausing, the two-task chart's puck line
     [31, 119, 180],  // approaching
     [225, 225, 225], // grid lines
 ];
 pub const C_BACKGROUND: u8 = 0;
 pub const C_FLOOR: u8 = 1;
 pub const C_INK: u8 = 2;
-pub const C_RED: u8 = 3;
-pub const C_GREEN: u8 = 4;
-pub const C_PUCK_RED: u8 = 5;
-pub const C_PUCK_GREEN: u8 = 6;
 pub const C_WHITE: u8 = 7;
 pub const C_AVOID: u8 = 8;
 pub const C_GREY: u8 = 9;
 pub const C_APPROACH: u8 = 10;
 pub const C_GRID: u8 = 11;
+
+/// The palette index of task `task`'s robots.
+pub fn robot_colour(task: usize) -> u8 {
+    if task < 2 { 3 + task as u8 } else { PALETTE.len() as u8 + 2 * (task as u8 - 2) }
+}
+
+/// The palette index of task `task`'s pucks.
+pub fn puck_colour(task: usize) -> u8 {
+    if task < 2 { 5 + task as u8 } else { PALETTE.len() as u8 + 2 * (task as u8 - 2) + 1 }
+}
+
+/// The colours a task of colour `colour` is drawn in: its robots' and its pucks'. The two
+/// colours of two-task scenarios (`#c83232`, `#28963c`) keep the replay's own red and green
+/// (and their puck shades, as the browser viewer draws them); any other colour is used as it
+/// is, its pucks half-way to white.
+pub fn task_rgb(colour: Rgb) -> ([u8; 3], [u8; 3]) {
+    match colour {
+        Rgb(200, 50, 50) => (PALETTE[3], PALETTE[5]),
+        Rgb(40, 150, 60) => (PALETTE[4], PALETTE[6]),
+        Rgb(r, g, b) => ([r, g, b], [r, g, b].map(|c| (u16::from(c) + 255).div_ceil(2) as u8)),
+    }
+}
+
+/// The palette for tasks of colours `tasks` (at most 8), as flat RGB bytes as the GIF and
+/// PNG encoders take it: the fixed entries, then two for each task past the second.
+pub fn palette_rgb(tasks: &[Rgb]) -> Vec<u8> {
+    let mut palette = PALETTE.to_vec();
+    for (task, &colour) in tasks.iter().enumerate() {
+        let (robot, puck) = task_rgb(colour);
+        if task < 2 {
+            palette[robot_colour(task) as usize] = robot;
+            palette[puck_colour(task) as usize] = puck;
+        } else {
+            palette.extend([robot, puck]);
+        }
+    }
+    palette.into_iter().flatten().collect()
+}
 
 /// An image of palette indices, row-major.
 pub struct Canvas {
@@ -39,11 +79,6 @@ pub struct Canvas {
 impl Canvas {
     pub fn new(width: usize, height: usize, colour: u8) -> Canvas {
         Canvas { width, height, pixels: vec![colour; width * height] }
-    }
-
-    /// The palette as flat RGB bytes, as the GIF and PNG encoders take it.
-    pub fn palette_rgb() -> Vec<u8> {
-        PALETTE.iter().flatten().copied().collect()
     }
 
     pub fn set(&mut self, x: i64, y: i64, colour: u8) {
@@ -83,6 +118,26 @@ impl Canvas {
         let n = ((x1 - x0).hypot(y1 - y0) * 2.0).ceil().max(1.0) as usize;
         for i in 0..=n {
             let t = i as f64 / n as f64;
+            let (x, y) = (x0 + (x1 - x0) * t, y0 + (y1 - y0) * t);
+            if width <= 1.0 {
+                self.set(x.floor() as i64, y.floor() as i64, colour);
+            } else {
+                self.fill_disc(x, y, width / 2.0, colour);
+            }
+        }
+    }
+
+    /// A line as `line` draws it, in dashes `dash` pixels long with gaps as long, counted
+    /// from `phase` pixels before its start (so that consecutive segments continue the pattern).
+    #[allow(clippy::too_many_arguments)]
+    pub fn dashed_line(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, width: f64, dash: f64, phase: f64, colour: u8) {
+        let length = (x1 - x0).hypot(y1 - y0);
+        let n = (length * 2.0).ceil().max(1.0) as usize;
+        for i in 0..=n {
+            let t = i as f64 / n as f64;
+            if ((phase + t * length) / dash).floor() as i64 % 2 != 0 {
+                continue;
+            }
             let (x, y) = (x0 + (x1 - x0) * t, y0 + (y1 - y0) * t);
             if width <= 1.0 {
                 self.set(x.floor() as i64, y.floor() as i64, colour);
@@ -143,6 +198,39 @@ mod tests {
         c.fill_disc(-5.0, 45.0, 8.0, 2);
         c.line(-10.0, -10.0, 50.0, 50.0, 3.0, 2);
         c.text(35.0, 35.0, 2.0, "123", 2);
+    }
+
+    #[test]
+    fn the_palette_has_a_robot_and_a_puck_colour_per_task() {
+        let two = [Rgb(200, 50, 50), Rgb(40, 150, 60)];
+        // The two tasks of two-task scenarios keep the fixed palette exactly.
+        assert_eq!(palette_rgb(&two), PALETTE.iter().flatten().copied().collect::<Vec<_>>());
+        let eight: Vec<Rgb> = (0..8).map(|t| Rgb(10 * t, 200 - 10 * t, 30)).collect();
+        let palette = palette_rgb(&eight);
+        assert_eq!(palette.len(), 3 * (PALETTE.len() + 12));
+        let mut indices: Vec<u8> = (0..8).flat_map(|t| [robot_colour(t), puck_colour(t)]).collect();
+        for (t, colour) in eight.iter().enumerate() {
+            let at = |idx: u8| &palette[3 * idx as usize..3 * idx as usize + 3];
+            assert_eq!(at(robot_colour(t)), [colour.0, colour.1, colour.2], "task {t}");
+            assert!(at(puck_colour(t)).iter().zip(at(robot_colour(t))).all(|(p, r)| p >= r), "task {t}: pucks lighter");
+        }
+        indices.sort_unstable();
+        indices.dedup();
+        assert_eq!(indices.len(), 16, "every task has its own two entries");
+        assert!(
+            indices
+                .iter()
+                .all(|&i| ![C_BACKGROUND, C_FLOOR, C_INK, C_WHITE, C_AVOID, C_GREY, C_APPROACH, C_GRID].contains(&i))
+        );
+    }
+
+    #[test]
+    fn a_dashed_line_leaves_gaps() {
+        let mut c = Canvas::new(40, 3, 0);
+        c.dashed_line(0.0, 1.0, 40.0, 1.0, 1.0, 4.0, 0.0, 1);
+        let row: Vec<u8> = c.pixels[40..80].to_vec();
+        assert_eq!(&row[..8], [1, 1, 1, 1, 0, 0, 0, 0]);
+        assert_eq!(row.iter().filter(|&&p| p == 1).count(), 20);
     }
 
     #[test]

@@ -11,7 +11,7 @@ use anyhow::{Context, Result};
 use forage::TaskIdx;
 use forage::record::Behaviour;
 
-use super::raster::{self, Canvas};
+use super::raster::{self, Canvas, puck_colour, robot_colour};
 use super::record::{Decoded, RecordingFile};
 use crate::cli::UsageError;
 use crate::cli::args::ViewArgs;
@@ -53,7 +53,7 @@ pub fn execute_view(args: &ViewArgs) -> Result<()> {
                 let mut encoder = png::Encoder::new(w, canvas.width as u32, canvas.height as u32);
                 encoder.set_color(png::ColorType::Indexed);
                 encoder.set_depth(png::BitDepth::Eight);
-                encoder.set_palette(Canvas::palette_rgb());
+                encoder.set_palette(raster::palette_rgb(&file.task_colours()));
                 let mut writer = encoder.write_header()?;
                 writer.write_image_data(&canvas.pixels)?;
                 writer.finish()?;
@@ -83,7 +83,8 @@ fn write_gif(path: &Path, file: &RecordingFile, decoded: &Decoded, picked: &[usi
     let result = (|| -> Result<()> {
         let out = File::create(&temp).map_err(|e| UsageError(format!("cannot create {}: {e}", temp.display())))?;
         let mut renderer = Renderer::new(file, decoded)?;
-        let mut encoder = gif::Encoder::new(BufWriter::new(out), WIDTH as u16, HEIGHT as u16, &Canvas::palette_rgb())?;
+        let palette = raster::palette_rgb(&file.task_colours());
+        let mut encoder = gif::Encoder::new(BufWriter::new(out), WIDTH as u16, HEIGHT as u16, &palette)?;
         encoder.set_repeat(gif::Repeat::Infinite)?;
         for &frame_idx in picked {
             let canvas = renderer.render(frame_idx);
@@ -110,8 +111,9 @@ const HEIGHT: usize = ARENA_PX;
 /// Draws frames in order, keeping the pucks' state between them.
 struct Renderer<'a> {
     file: &'a RecordingFile,
-    /// Cumulative foraged pucks and switches by colour, per step: the counters under the chart.
-    counters: [[Vec<f64>; 2]; 2],
+    /// Each task's cumulative foraged pucks and switches to it, per step: the counters under
+    /// the chart.
+    counters: Vec<(Vec<f64>, Vec<f64>)>,
     decoded: &'a Decoded,
     pucks: Vec<Option<(f64, f64, TaskIdx)>>,
     next_event: usize,
@@ -122,6 +124,9 @@ const CHART_X: f64 = ARENA_PX as f64 + 16.0;
 const CHART_Y: f64 = 16.0;
 const CHART_W: f64 = SIDE_PX as f64 - 32.0;
 const CHART_H: f64 = 200.0;
+/// The counters' first row, and the height they share below it.
+const COUNTERS_Y: f64 = CHART_Y + CHART_H + 60.0;
+const COUNTERS_H: f64 = HEIGHT as f64 - COUNTERS_Y - 20.0;
 
 impl<'a> Renderer<'a> {
     fn new(file: &'a RecordingFile, decoded: &'a Decoded) -> Result<Renderer<'a>, UsageError> {
@@ -132,22 +137,38 @@ impl<'a> Renderer<'a> {
             chart.line(CHART_X, y, CHART_X + CHART_W, y, 1.0, raster::C_GRID);
         }
         let m = &file.measures;
-        let red_puck_fraction = m.column("red_puck_fraction")?;
-        let red_robots = m.column("red_robots")?;
-        let counters = [
-            [m.column("foraged_red")?, m.column("switches_to_red")?],
-            [m.column("foraged_green")?, m.column("switches_to_green")?],
-        ];
+        let names: Vec<&str> = file.tasks.iter().map(|t| t.name.as_str()).collect();
+        let counters = names
+            .iter()
+            .map(|name| Ok((m.column(&format!("foraged_{name}"))?, m.column(&format!("switches_to_{name}"))?)))
+            .collect::<Result<Vec<_>, UsageError>>()?;
         let total = file.total_steps.max(1) as f64;
         let n_robots = file.robots.max(1) as f64;
         let point = |step: usize, v: f64| (CHART_X + step as f64 / total * CHART_W, CHART_Y + (1.0 - v) * CHART_H);
-        for step in 1..red_puck_fraction.len() {
-            let (x0, y0) = point(step - 1, red_puck_fraction[step - 1]);
-            let (x1, y1) = point(step, red_puck_fraction[step]);
-            chart.line(x0, y0, x1, y1, 1.0, raster::C_GREY);
-            let (x0, y0) = point(step - 1, red_robots[step - 1] / n_robots);
-            let (x1, y1) = point(step, red_robots[step] / n_robots);
-            chart.line(x0, y0, x1, y1, 2.0, raster::C_RED);
+        // Two tasks: the first task's robot share against its puck share (the second's are
+        // their mirror images). More: each task's robot share, and its puck share dashed.
+        let shown = if names.len() == 2 { &names[..1] } else { &names[..] };
+        let dashed = names.len() > 2;
+        let mut lines = Vec::new(); // (values, divisor, width, colour, dashed), drawn in order
+        for (task, name) in shown.iter().enumerate() {
+            let colour = if dashed { robot_colour(task) } else { raster::C_GREY };
+            lines.push((m.column(&format!("{name}_puck_fraction"))?, 1.0, 1.0, colour, dashed));
+        }
+        for (task, name) in shown.iter().enumerate() {
+            lines.push((m.column(&format!("{name}_robots"))?, n_robots, 2.0, robot_colour(task), false));
+        }
+        for (values, divisor, width, colour, dashed) in lines {
+            let mut travelled = 0.0;
+            for step in 1..values.len() {
+                let (x0, y0) = point(step - 1, values[step - 1] / divisor);
+                let (x1, y1) = point(step, values[step] / divisor);
+                if dashed {
+                    chart.dashed_line(x0, y0, x1, y1, width, 4.0, travelled, colour);
+                    travelled += (x1 - x0).hypot(y1 - y0);
+                } else {
+                    chart.line(x0, y0, x1, y1, width, colour);
+                }
+            }
         }
         Ok(Renderer { file, counters, decoded, pucks: vec![None; file.pucks], next_event: 0, chart })
     }
@@ -171,14 +192,13 @@ impl<'a> Renderer<'a> {
         let puck_px = (0.08 * px).max(3.0);
         for &(x, y, colour) in self.pucks.iter().flatten() {
             let (sx, sy) = screen(x, y);
-            let fill = if colour == TaskIdx::RED { raster::C_PUCK_RED } else { raster::C_PUCK_GREEN };
+            let fill = puck_colour(colour.index());
             c.fill_rect(sx - puck_px / 2.0, sy - puck_px / 2.0, sx + puck_px / 2.0, sy + puck_px / 2.0, fill);
         }
         let radius = (file.robot_radius_m * px).max(1.5);
         for robot in &self.decoded.frames[frame_idx] {
             let (sx, sy) = screen(robot.x_m, robot.y_m);
-            let fill = if robot.task == TaskIdx::RED { raster::C_RED } else { raster::C_GREEN };
-            c.fill_disc(sx, sy, radius, fill);
+            c.fill_disc(sx, sy, radius, robot_colour(robot.task.index()));
             if radius >= 3.0 {
                 let ring = match robot.behaviour {
                     Behaviour::Pause => Some(raster::C_GREY),
@@ -197,20 +217,77 @@ impl<'a> Renderer<'a> {
 
         let cursor = CHART_X + step as f64 / file.total_steps.max(1) as f64 * CHART_W;
         c.line(cursor, CHART_Y, cursor, CHART_Y + CHART_H, 1.0, raster::C_INK);
-        // Counters below the chart: step, then foraged and switches by colour.
+        // Counters below the chart: step, then foraged and switches by task, one row each.
         let s = step as usize;
         let x = CHART_X;
         c.text(x, CHART_Y + CHART_H + 16.0, 4.0, &format!("{step}/{}", file.total_steps), raster::C_INK);
-        let rows = [
-            (raster::C_RED, self.counters[0][0][s], self.counters[0][1][s]),
-            (raster::C_GREEN, self.counters[1][0][s], self.counters[1][1][s]),
-        ];
-        for (i, (colour, foraged, switches)) in rows.into_iter().enumerate() {
-            let y = CHART_Y + CHART_H + 60.0 + i as f64 * 40.0;
-            c.fill_disc(x + 8.0, y + 8.0, 8.0, colour);
-            c.text(x + 28.0, y, 3.0, &format!("{foraged}"), raster::C_INK);
-            c.text(x + 150.0, y, 3.0, &format!("{switches}"), raster::C_INK);
+        let row_h = (COUNTERS_H / self.counters.len() as f64).min(40.0);
+        for (task, (foraged, switches)) in self.counters.iter().enumerate() {
+            let y = COUNTERS_Y + task as f64 * row_h;
+            c.fill_disc(x + 8.0, y + 8.0, 8.0, robot_colour(task));
+            c.text(x + 28.0, y, 3.0, &format!("{}", foraged[s]), raster::C_INK);
+            c.text(x + 150.0, y, 3.0, &format!("{}", switches[s]), raster::C_INK);
         }
         c
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cli::replay::record::{self, tests::n_task_recording};
+
+    /// An 8-task recording exports to a GIF whose palette holds each task's robot and puck
+    /// colour, and whose first frame shows a puck of every task and a counter row per task.
+    #[test]
+    fn an_eight_task_replay_exports_to_a_gif() {
+        let (s, unit, recording) = n_task_recording(8, 5);
+        let file = record::encode(&s, unit, &recording);
+        let decoded = file.decode().unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("replay.gif");
+        let picked: Vec<usize> = (0..file.frame_steps.len()).step_by(4).collect();
+        write_gif(&path, &file, &decoded, &picked, 4).unwrap();
+
+        let mut options = gif::DecodeOptions::new();
+        options.set_color_output(gif::ColorOutput::Indexed);
+        let mut gif = options.read_info(File::open(&path).unwrap()).unwrap();
+        assert_eq!((gif.width() as usize, gif.height() as usize), (WIDTH, HEIGHT));
+        let palette = gif.global_palette().unwrap().to_vec();
+        let rgb = |idx: u8| palette[3 * idx as usize..3 * idx as usize + 3].to_vec();
+        for (task, t) in s.tasks.iter().enumerate() {
+            let (robot, puck) = raster::task_rgb(t.colour);
+            assert_eq!(
+                (rgb(robot_colour(task)), rgb(puck_colour(task))),
+                (robot.to_vec(), puck.to_vec()),
+                "{}",
+                t.name
+            );
+        }
+        let first = gif.read_next_frame().unwrap().unwrap().buffer.to_vec();
+        for task in 0..8 {
+            assert!(first.contains(&puck_colour(task)), "a puck of task {task}");
+            assert!(first.contains(&robot_colour(task)), "task {task}'s counter row");
+        }
+        let mut frames = 1;
+        while gif.read_next_frame().unwrap().is_some() {
+            frames += 1;
+        }
+        assert_eq!(frames, picked.len());
+    }
+
+    /// Writes a 3-task replay (adaptive thresholds, the `deficit` stimulus) into the folder
+    /// `FORAGE_N_TASK_REPLAY` names, for the browser test (`tests/browser/run.sh`): the scenario
+    /// file cannot list tasks yet, so no CLI run can make one.
+    #[test]
+    #[ignore = "run by tests/browser/run.sh"]
+    fn n_task_replay_for_the_browser_test() {
+        let dir =
+            PathBuf::from(std::env::var_os("FORAGE_N_TASK_REPLAY").expect("set FORAGE_N_TASK_REPLAY to a folder"));
+        fs::create_dir_all(&dir).unwrap();
+        let (s, unit, recording) = n_task_recording(3, 1);
+        let file = record::encode(&s, unit, &recording);
+        record::write(&dir, &file).unwrap();
+        write_html(&dir, &file).unwrap();
     }
 }

@@ -2,9 +2,8 @@
 # End-to-end test of the replay page (`forage view`) in headless Chromium with playwright-core.
 # Installs what it needs itself: Debian's chromium if /usr/bin/chromium is missing, and the
 # pinned playwright-core from package-lock.json (never a browser download). Then it builds
-# forage, makes a replay of fig3 with the CLI in a temporary folder, and a 3-task replay with
-# forage's own encoder (an ignored unit test: scenario files cannot list tasks yet), and runs
-# the node test. The screenshots are left in $ARTEFACT_DIR (default target/browser/).
+# forage, makes a replay of fig3 and one of a 3-task scenario (three-tasks.toml) with the CLI in
+# a temporary folder, and runs the node test. The screenshots are left in $ARTEFACT_DIR (default target/browser/).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -19,8 +18,7 @@ cd "$root"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 cargo run --quiet --locked -- run fig3 --runs 1 --record History1:0 --view --out "$tmp/fig3" --quiet
-FORAGE_N_TASK_REPLAY="$tmp/three-tasks" cargo test --quiet --locked --bin forage n_task_replay_for_the_browser_test \
-  -- --ignored >/dev/null
+cargo run --quiet --locked -- run "$here/three-tasks.toml" --record deficit:0 --view --out "$tmp/three-tasks" --quiet
 export REPLAY_DIR="$tmp/fig3"
 export REPLAY_N_DIR="$tmp/three-tasks"
 export ARTEFACT_DIR="${ARTEFACT_DIR:-$root/target/browser}"

@@ -275,19 +275,4 @@ mod tests {
         }
         assert_eq!(frames, picked.len());
     }
-
-    /// Writes a 3-task replay (adaptive thresholds, the `deficit` stimulus) into the folder
-    /// `FORAGE_N_TASK_REPLAY` names, for the browser test (`tests/browser/run.sh`): the scenario
-    /// file cannot list tasks yet, so no CLI run can make one.
-    #[test]
-    #[ignore = "run by tests/browser/run.sh"]
-    fn n_task_replay_for_the_browser_test() {
-        let dir =
-            PathBuf::from(std::env::var_os("FORAGE_N_TASK_REPLAY").expect("set FORAGE_N_TASK_REPLAY to a folder"));
-        fs::create_dir_all(&dir).unwrap();
-        let (s, unit, recording) = n_task_recording(3, 1);
-        let file = record::encode(&s, unit, &recording);
-        record::write(&dir, &file).unwrap();
-        write_html(&dir, &file).unwrap();
-    }
 }

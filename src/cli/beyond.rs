@@ -10,7 +10,7 @@ use forage::experiment::specialisation::{self, Window};
 use forage::experiment::summary::{Stat, Summary, VariantSummary};
 use forage::{RunResult, Scenario};
 
-use crate::cli::reproduce::figure;
+use crate::cli::output::figure;
 
 /// The experiments beyond the paper, in the order `forage reproduce` runs them (after the
 /// paper's), with their titles.

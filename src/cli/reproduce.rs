@@ -19,6 +19,7 @@ use crate::cli::args::ReproduceArgs;
 use crate::cli::beyond::{self, BEYOND};
 use crate::cli::job::interrupt::{self, Interrupted};
 use crate::cli::job::{self as runtime, guard, store};
+use crate::cli::output::figure;
 use crate::cli::{UsageError, output};
 
 /// The ablation is not a claim of the paper; it is run and tabulated after the experiments.
@@ -198,11 +199,6 @@ fn verdict_lines(done: &[Done]) -> Result<String, ClaimError> {
         let _ = writeln!(out, "{:<12} {}", d.id, assessment.verdict.label());
     }
     Ok(out)
-}
-
-/// Embeds figure `name` of experiment `id`, by a path relative to the report.
-pub(crate) fn figure(out: &mut String, id: &str, name: &str, caption: &str) {
-    let _ = writeln!(out, "![{caption}]({id}/{name}.png)\n");
 }
 
 /// Where the report came from: the command that made it, as rebuilt from its arguments, and

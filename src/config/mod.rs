@@ -6,15 +6,18 @@
 //!
 //! The text is parsed once, into the TOML parser's spanned document. The schema (`file`) is
 //! deserialized from that document, with the key path of a failure tracked as it goes; the
-//! resolution (`resolve`, `sweep`) reports a problem by key path, and the document's spans
+//! resolution (`resolve`, with `tasks`, `rule`, `range` and `sweep`) reports a problem by key path, and the document's spans
 //! (`locate`) place it in the text.
 
 mod defaults;
 mod file;
 mod locate;
+mod range;
 mod resolve;
+mod rule;
 mod suggest;
 mod sweep;
+mod tasks;
 mod write;
 
 pub use file::{
@@ -51,5 +54,7 @@ pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
     })
 }
 
+#[cfg(test)]
+mod task_tests;
 #[cfg(test)]
 mod tests;

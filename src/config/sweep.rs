@@ -10,8 +10,8 @@ use super::file::{
     VariantFile, WorldFile, policies_with,
 };
 use super::locate::{Path, Problem, Seg, path_string, problem, with};
-use super::resolve::{red_green, task_list};
 use super::suggest::{did_you_mean, suggest_in_message};
+use super::tasks::{red_green, task_list};
 use crate::model::scenario::{
     Choice, PolicySpec, RatioHistory, RatioSwitch, Sweep, SweepCoord, SweepPoint, SweepValue, Task, ThresholdScheme,
     Variant, Weights,

@@ -11,8 +11,8 @@ use super::file::{
     EnergyFile, PhaseFile, ResponseName, RobotFile, ScenarioFile, StimulusName, SweepFile, SweepsFile, TaskFile,
     VariantFile, WorldFile,
 };
-use super::resolve::red_green;
 use super::sweep::sweep_value_to_toml;
+use super::tasks::red_green;
 use crate::model::scenario::{Adapt, Choice, PolicySpec, Response, Rule, Scenario, Stimulus, Sweep, Task, Variant};
 
 /// Keeps only the keys of `full` that `overridden` lists under `table`.

@@ -259,3 +259,8 @@ pub fn write_job(
     })?);
     Ok(Ok((summary, written)))
 }
+
+/// Embeds figure `name` of experiment `id`, by a path relative to the report.
+pub fn figure(out: &mut String, id: &str, name: &str, caption: &str) {
+    out.push_str(&format!("![{caption}]({id}/{name}.png)\n\n"));
+}

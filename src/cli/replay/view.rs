@@ -11,8 +11,9 @@ use anyhow::{Context, Result};
 use forage::TaskIdx;
 use forage::record::Behaviour;
 
+use super::decode::Decoded;
 use super::raster::{self, Canvas, puck_colour, robot_colour};
-use super::record::{Decoded, RecordingFile};
+use super::record::RecordingFile;
 use crate::cli::UsageError;
 use crate::cli::args::ViewArgs;
 use crate::cli::output::{self, REPLAY_FILE};

@@ -124,6 +124,11 @@ pub struct Field<T> {
 }
 
 impl<T> Field<T> {
+    /// The task slot this field reads (0 for a measure that is not per task).
+    pub fn task(&self) -> usize {
+        self.task
+    }
+
     pub fn read(&self, record: &T) -> u64 {
         (self.get)(record, self.task)
     }

@@ -8,12 +8,15 @@
 //! - `<variant_idx>-<run_idx>.bin`: one finished run, written under a temporary name and
 //!   renamed into place, so a file under its final name is always complete.
 //!
-//! A unit file is little-endian: the magic `FRGUNIT1`, the variant and run indices, the number
-//! of steps and of robots (u64 each), every step's measures and every robot's tallies in the
-//! order of the measure tables (`forage::model::measure::{STEP_FIELDS, ROBOT_FIELDS}`, each
-//! value as wide as its kind: counts of robots 4 bytes, other counts and reals' IEEE bits 8),
-//! and last the FNV-1a hash of all the bytes before it. Reals are stored as bits, so a round
-//! trip is bit-exact.
+//! A unit file is little-endian: the magic `FRGUNIT3`, the variant and run indices, the number
+//! of steps, of robots and of task slots stored (u64 each), every step's measures and every
+//! robot's tallies in the order of the measure tables (`forage::model::measure::{step_fields,
+//! robot_fields}` for that many slots; each value as wide as its kind: counts of robots 4 bytes,
+//! other counts and reals' IEEE bits 8), and last the FNV-1a hash of all the bytes before it.
+//! Reals are stored as bits, so a round trip is bit-exact. The slots stored are those up to the
+//! last that holds a value other than zero bits (at least two), so a two-task run costs what it
+//! did before there could be more tasks; the slots left out read back as zero, which is what
+//! they held. A unit of an older format fails its magic and is simply run again.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -32,18 +35,22 @@ use crate::cli::output::write_atomic;
 pub const UNITS_DIR: &str = "units";
 pub const HASH_FILE: &str = "hash";
 pub const SCENARIO_FILE: &str = "scenario.toml";
-const MAGIC: &[u8; 8] = b"FRGUNIT2";
+const MAGIC: &[u8; 8] = b"FRGUNIT3";
 
-/// A unit stores every task slot of the measures, whatever the scenario's tasks, so that its
-/// bytes do not depend on the scenario; the slots are named only for the field lists.
+/// The task slots of the measures; they are named only for the field lists.
 const SLOTS: [&str; MAX_TASKS] = ["t0", "t1", "t2", "t3", "t4", "t5", "t6", "t7"];
 
-fn step_fields() -> Vec<Field<StepMeasures>> {
-    measure::step_fields(&SLOTS)
+/// The field lists of `n_slots` task slots.
+fn fields(n_slots: usize) -> (Vec<Field<StepMeasures>>, Vec<Field<RobotTally>>) {
+    (measure::step_fields(&SLOTS[..n_slots]), measure::robot_fields(&SLOTS[..n_slots]))
 }
 
-fn robot_fields() -> Vec<Field<RobotTally>> {
-    measure::robot_fields(&SLOTS)
+/// The fewest task slots (at least two) that hold every value of `result` other than zero bits.
+fn slots_used(result: &RunResult) -> usize {
+    let (step_fields, robot_fields) = fields(MAX_TASKS);
+    let step_last = result.steps.iter().flat_map(|m| step_fields.iter().filter(|f| f.read(m) != 0).map(Field::task));
+    let robot_last = result.robots.iter().flat_map(|r| robot_fields.iter().filter(|f| f.read(r) != 0).map(Field::task));
+    step_last.chain(robot_last).max().map_or(2, |t| (t + 1).max(2))
 }
 const UNIT_EXT: &str = "bin";
 
@@ -150,12 +157,14 @@ pub fn clear(dir: &Path) -> Result<()> {
 
 /// A unit's bytes (see the module documentation for the layout).
 pub fn encode(unit: Unit, result: &RunResult) -> Vec<u8> {
-    let (step_fields, robot_fields) = (step_fields(), robot_fields());
+    let n_slots = slots_used(result);
+    let (step_fields, robot_fields) = fields(n_slots);
     let step_width = measure::record_width(&step_fields);
     let robot_width = measure::record_width(&robot_fields);
-    let mut out = Vec::with_capacity(40 + result.steps.len() * step_width + result.robots.len() * robot_width + 8);
+    let mut out = Vec::with_capacity(48 + result.steps.len() * step_width + result.robots.len() * robot_width + 8);
     out.extend_from_slice(MAGIC);
-    for v in [unit.variant_idx as u64, unit.run_idx, result.steps.len() as u64, result.robots.len() as u64] {
+    let header = [unit.variant_idx as u64, unit.run_idx, result.steps.len() as u64, result.robots.len() as u64, n_slots as u64];
+    for v in header {
         out.extend_from_slice(&v.to_le_bytes());
     }
     for m in &result.steps {
@@ -190,8 +199,9 @@ pub fn decode(bytes: &[u8]) -> Option<(Unit, RunResult)> {
     let unit = Unit { variant_idx: usize::try_from(r.u64()?).ok()?, run_idx: r.u64()? };
     let n_steps = usize::try_from(r.u64()?).ok()?;
     let n_robots = usize::try_from(r.u64()?).ok()?;
+    let n_slots = usize::try_from(r.u64()?).ok().filter(|n| (2..=MAX_TASKS).contains(n))?;
     // The counts must match the bytes there are, so a corrupt count cannot make a huge vector.
-    let (step_fields, robot_fields) = (step_fields(), robot_fields());
+    let (step_fields, robot_fields) = fields(n_slots);
     let expected = n_steps
         .checked_mul(measure::record_width(&step_fields))?
         .checked_add(n_robots.checked_mul(measure::record_width(&robot_fields))?)?;
@@ -280,11 +290,41 @@ mod tests {
     fn a_unit_round_trips_bit_for_bit() {
         let unit = Unit { variant_idx: 3, run_idx: 17 };
         let bytes = encode(unit, &sample());
-        // Every task slot is stored: a step is 8 + 8 × (4 + 8 + 8 + 8) + 4 × 8 bytes, a robot 4 × 8 × 8.
-        assert_eq!(bytes.len(), 8 + 32 + 5 * 264 + 2 * 256 + 8);
+        // The sample's thresholds fill every slot, so all eight are stored: a step is
+        // 8 + 8 × (4 + 8 + 8 + 8) + 4 × 8 bytes, a robot 4 × 8 × 8.
+        assert_eq!(bytes.len(), 8 + 40 + 5 * 264 + 2 * 256 + 8);
         let (back_unit, back) = decode(&bytes).unwrap();
         assert_eq!(back_unit, unit);
         assert_eq!(back, sample());
+    }
+
+    #[test]
+    fn a_unit_stores_only_the_slots_in_use() {
+        let unit = Unit { variant_idx: 0, run_idx: 1 };
+        let check = |last_slot: usize, want_slots: usize| {
+            // The sample with every slot from the third on emptied, then one value in `last_slot`.
+            let mut result = sample();
+            for m in &mut result.steps {
+                m.task_robots[2..].fill(0);
+                m.foraged[2..].fill(0);
+                m.switches_to[2..].fill(0);
+                m.puck_share[2..].fill(0.0);
+            }
+            for r in &mut result.robots {
+                r.theta[2..].fill(0.0);
+                r.theta_end[2..].fill(0.0);
+                r.foraged[2..].fill(0);
+                r.switches_to[2..].fill(0);
+            }
+            result.steps[1].puck_share[last_slot] = 0.25;
+            let bytes = encode(unit, &result);
+            assert_eq!(bytes.len(), 8 + 40 + 5 * (40 + 28 * want_slots) + 2 * 32 * want_slots + 8, "slot {last_slot}");
+            assert_eq!(decode(&bytes).unwrap(), (unit, result), "slot {last_slot}");
+        };
+        check(0, 2);
+        check(1, 2);
+        check(2, 3);
+        check(7, 8);
     }
 
     #[test]

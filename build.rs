@@ -12,11 +12,11 @@ const SOURCES: [&str; 4] = ["src", "scenarios", "Cargo.toml", "Cargo.lock"];
 
 fn main() {
     println!("cargo:rerun-if-env-changed=FORAGE_COMMIT");
-    if let Ok(given) = std::env::var("FORAGE_COMMIT") {
-        if !given.trim().is_empty() {
-            println!("cargo:rustc-env=FORAGE_COMMIT={}", given.trim());
-            return;
-        }
+    if let Ok(given) = std::env::var("FORAGE_COMMIT")
+        && !given.trim().is_empty()
+    {
+        println!("cargo:rustc-env=FORAGE_COMMIT={}", given.trim());
+        return;
     }
     let commit = git(&["rev-parse", "--short=12", "HEAD"]).filter(|c| !c.is_empty());
     let commit = match commit {

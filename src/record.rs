@@ -156,7 +156,7 @@ impl Recording {
             self.start(sim);
         }
         self.measures.push(*sim.measures());
-        if step % self.every == 0 || step == self.total_steps {
+        if step.is_multiple_of(self.every) || step == self.total_steps {
             let actions = sim.actions();
             let robots = sim
                 .robot_positions()
@@ -360,7 +360,7 @@ mod tests {
         let mut on_step = |sim: &Sim<'_, BuiltinPolicy>| {
             recording.record(sim);
             let step = sim.step_count();
-            if step % 7 == 0 || step == 105 {
+            if step.is_multiple_of(7) || step == 105 {
                 let stimuli: Vec<_> = (0..sim.robots().len()).map(|r| sim.stimuli(r).copied()).collect();
                 seen.push((step, sim.thresholds().to_vec(), stimuli));
             }

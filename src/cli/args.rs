@@ -127,6 +127,10 @@ pub struct RunArgs {
     /// runs already finished (kept in OUT/units/) are not run again.
     #[arg(long)]
     pub resume: bool,
+    /// The format of timeseries and robots: csv, parquet (timeseries.parquet and robots.parquet
+    /// instead of the CSV files; needs a build with the `parquet` feature), or csv,parquet.
+    #[arg(long, value_name = "FORMATS", default_value = "csv", value_parser = crate::cli::output::Formats::parse)]
+    pub format: crate::cli::output::Formats,
     #[command(flatten)]
     pub guards: GuardArgs,
 }
@@ -207,6 +211,9 @@ pub struct MergeArgs {
     /// Write into an output folder that holds files forage did not write.
     #[arg(long)]
     pub force: bool,
+    /// The format of timeseries and robots, as for `forage run`.
+    #[arg(long, value_name = "FORMATS", default_value = "csv", value_parser = crate::cli::output::Formats::parse)]
+    pub format: crate::cli::output::Formats,
 }
 
 /// A parser of a whole number in `min..=max` whose message says so in plain words. Hyphenated

@@ -15,7 +15,7 @@ use crate::cli::job::store;
 use crate::cli::{UsageError, output};
 
 /// Checks the shards and writes the job's outputs into `out`.
-pub fn merge(out: &Path, shard_dirs: &[PathBuf], quiet: bool, force: bool) -> Result<()> {
+pub fn merge(out: &Path, shard_dirs: &[PathBuf], quiet: bool, force: bool, format: output::Formats) -> Result<()> {
     if shard_dirs.is_empty() {
         return Err(UsageError("forage merge needs at least one shard folder".into()).into());
     }
@@ -122,7 +122,7 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf], quiet: bool, force: bool) -> Re
         results[v].push(result);
     }
     output::prepare_dir(out, force)?;
-    let Ok((_, written)) = output::write_job(out, &scenario, &results, &[], &interrupt::keep_going)? else {
+    let Ok((_, written)) = output::write_job(out, &scenario, &results, format, &[], &interrupt::keep_going)? else {
         return Err(Interrupted(format!(
             "interrupted while writing the merged outputs; no summary.json was written in {}; the shard folders \
              are untouched: run the same command again",

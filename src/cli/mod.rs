@@ -30,7 +30,7 @@ pub fn execute(args: Args) -> anyhow::Result<()> {
         Command::Run(run_args) => run::execute_run(&run_args),
         Command::Reproduce(reproduce_args) => reproduce::execute_reproduce(&reproduce_args),
         Command::Merge(merge_args) => {
-            merge::merge(&merge_args.out, &merge_args.shards, merge_args.quiet, merge_args.force)
+            merge::merge(&merge_args.out, &merge_args.shards, merge_args.quiet, merge_args.force, merge_args.format)
         }
         Command::Slurm(slurm_args) => slurm::execute_slurm(&slurm_args),
         Command::Scenarios => {

@@ -150,13 +150,12 @@ fn run_experiment(
     pool: &rayon::ThreadPool,
     progress: &indicatif::ProgressBar,
 ) -> Result<(Summary, Vec<Vec<RunResult>>)> {
-    if args.resume {
-        if let Ok((stored, results)) = output::load::load_job(dir) {
-            if store::scenario_hash(&stored) == store::scenario_hash(scenario) {
-                progress.inc(results.iter().map(|r| r.len() as u64).sum());
-                return Ok((forage::experiment::summary::summarise(scenario, &results), results));
-            }
-        }
+    if args.resume
+        && let Ok((stored, results)) = output::load::load_job(dir)
+        && store::scenario_hash(&stored) == store::scenario_hash(scenario)
+    {
+        progress.inc(results.iter().map(|r| r.len() as u64).sum());
+        return Ok((forage::experiment::summary::summarise(scenario, &results), results));
     }
     output::prepare_dir(dir, args.guards.force)?;
     let store = store::store_dir(dir);
@@ -167,7 +166,9 @@ fn run_experiment(
         if e.is::<Interrupted>() { anyhow::Error::new(Interrupted(format!("{e} (experiment {id})"))) } else { e }
     })?;
     let results = job::by_variant(scenario, results);
-    let Ok((summary, _)) = output::write_job(dir, scenario, &results, &[], &interrupt::keep_going)? else {
+    let Ok((summary, _)) =
+        output::write_job(dir, scenario, &results, output::Formats::CSV, &[], &interrupt::keep_going)?
+    else {
         return Err(Interrupted(format!(
             "interrupted while writing the outputs of {id}: its runs are kept in {}; no REPRODUCTION.md was \
              written; run the same command with --resume to go on",

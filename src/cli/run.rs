@@ -94,7 +94,8 @@ fn run_whole(args: &RunArgs, scenario: &Scenario, threads: usize, default_out: P
             replay = Some(path);
         }
     }
-    let Ok((summary, job_files)) = output::write_job(&out_dir, scenario, &results, &written, &interrupt::keep_going)?
+    let Ok((summary, job_files)) =
+        output::write_job(&out_dir, scenario, &results, args.format, &written, &interrupt::keep_going)?
     else {
         return Err(Interrupted(format!(
             "interrupted while writing the outputs: all {} runs are finished and kept in {}; no output was put in \

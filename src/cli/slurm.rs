@@ -37,10 +37,10 @@ pub fn execute_slurm(args: &SlurmArgs) -> Result<()> {
         std::fs::remove_dir_all(&shards).with_context(|| format!("cannot clear {}", shards.display()))?;
     }
     for (flag, value) in [("--partition", &args.partition), ("--time", &args.time)] {
-        if let Some(v) = value {
-            if v.is_empty() || !v.chars().all(|c| c.is_ascii_alphanumeric() || "-_:.,".contains(c)) {
-                return Err(UsageError(format!("{flag} `{v}` is not a Slurm value (letters, digits and -_:.,)")).into());
-            }
+        if let Some(v) = value
+            && (v.is_empty() || !v.chars().all(|c| c.is_ascii_alphanumeric() || "-_:.,".contains(c)))
+        {
+            return Err(UsageError(format!("{flag} `{v}` is not a Slurm value (letters, digits and -_:.,)")).into());
         }
     }
     std::fs::create_dir_all(dir.join("logs"))

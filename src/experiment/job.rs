@@ -7,7 +7,7 @@ use rayon::prelude::*;
 
 use crate::model::measure::RunResult;
 use crate::model::scenario::Scenario;
-use crate::policy::BuiltinPolicy;
+use crate::policy::{BuiltinPolicy, Policy};
 use crate::record::Recording;
 use crate::rng::RunSeed;
 use crate::sim::{self, Parallelism, RunOptions};
@@ -115,6 +115,21 @@ pub fn run_units<H: JobHooks>(
     record: Option<RecordUnit>,
     hooks: &H,
 ) -> Result<JobOutcome, H::Error> {
+    run_units_with(scenario, units, pool, record, hooks, &|variant_idx| {
+        BuiltinPolicy::for_variant(&scenario.variants[variant_idx])
+    })
+}
+
+/// [`run_units`] with the policy of each variant given by `policy_of(variant_idx)`, for a
+/// caller that brings policies of its own (the Python package's policies written in Python).
+pub fn run_units_with<H: JobHooks, P: Policy>(
+    scenario: &Scenario,
+    units: &[Unit],
+    pool: &rayon::ThreadPool,
+    record: Option<RecordUnit>,
+    hooks: &H,
+    policy_of: &(dyn Fn(usize) -> P + Sync),
+) -> Result<JobOutcome, H::Error> {
     let parallelism = step_parallelism(scenario, units.len(), pool);
     let keep_going = || hooks.keep_going();
     let slots: Vec<Option<(RunResult, Option<Recording>)>> = pool.install(|| {
@@ -125,7 +140,7 @@ pub fn run_units<H: JobHooks>(
                     return Ok(None);
                 }
                 let variant = &scenario.variants[unit.variant_idx];
-                let policy = BuiltinPolicy::for_variant(variant);
+                let policy = policy_of(unit.variant_idx);
                 let recorded = record.filter(|r| r.unit == unit);
                 let stored = if recorded.is_some() { None } else { hooks.stored(unit) };
                 let was_stored = stored.is_some();
@@ -133,13 +148,13 @@ pub fn run_units<H: JobHooks>(
                     Some(result) => Some((result, None)),
                     None => {
                         let mut recording = recorded.map(|r| Recording::new(r.every, variant.total_steps()));
-                        let mut record = |sim: &sim::Sim<'_, BuiltinPolicy>| {
+                        let mut record = |sim: &sim::Sim<'_, P>| {
                             if let Some(recording) = recording.as_mut() {
                                 recording.record(sim);
                             }
                         };
                         // Only a recorded run is observed, so that every other runs without the hook.
-                        let on_step: Option<&mut sim::StepObserver<'_, BuiltinPolicy>> =
+                        let on_step: Option<&mut sim::StepObserver<'_, P>> =
                             if recorded.is_some() { Some(&mut record) } else { None };
                         let options = RunOptions { parallelism, on_step, keep_going: Some(&keep_going) };
                         sim::run(scenario, variant, &policy, unit.seed(scenario), options)

@@ -1,7 +1,8 @@
 //! Jobs and what is made of them: the units of a job and their runner, the built-in
 //! scenarios, the statistics over runs, the paper's claims with their verdict rule, and the
 //! references a spatial run is compared with (the mean field and the non-spatial model), and
-//! the per-robot specialisation over time that the beyond-the-paper experiments report.
+//! the per-robot specialisation over time that the beyond-the-paper experiments report; and the
+//! layout of the result tables.
 
 pub mod allocation;
 pub mod builtin;
@@ -11,3 +12,4 @@ pub mod meanfield;
 pub mod nonspatial;
 pub mod specialisation;
 pub mod summary;
+pub mod table;

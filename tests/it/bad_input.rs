@@ -220,6 +220,7 @@ const ARGS: &[(&[&str], i32, &[&str])] = &[
     (&["run", "ok.toml", "--threads", "100000"], 2, &["whole number from 1 to 1024, found `100000`"]),
     (&["run", "ok.toml", "--threads", "99999999999999999999999"], 2, &["--threads", "whole number from 1 to 1024"]),
     (&["run", "ok.toml", "--threads", "two"], 2, &["invalid value 'two'"]),
+    (&["run", "ok.toml", "--format", "xml"], 2, &["unknown format `xml`", "expected csv, parquet or csv,parquet"]),
     (&["run", "ok.toml", "--runs", "0"], 2, &["--runs", "whole number from 1 to 1000000, found `0`"]),
     (
         &["run", "ok.toml", "--seed", "9223372036854775808"],

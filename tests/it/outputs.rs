@@ -178,3 +178,39 @@ fn show_writes_a_sweep_as_a_sweep_and_a_variant_as_written() {
     assert_eq!(run.code(), 0, "{}", run.stderr());
     assert!(read(tmp.path().join("c/scenario.toml")).contains("history_length = 20"));
 }
+
+#[test]
+fn format_parquet_writes_the_tables_as_parquet_or_says_how_to_build_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    write(dir, "s.toml", "runs = 2\n[world]\nrobots = 6\npucks = 9\n[[phase]]\nsteps = 20\nred_fraction = 0.4\n");
+    let run = forage(dir, &["run", "s.toml", "--format", "parquet", "--out", "pq", "--quiet"]);
+    if cfg!(feature = "parquet") {
+        assert_eq!(run.code(), 0, "{}", run.stderr());
+        let files = names(&dir.join("pq"));
+        for name in ["timeseries.parquet", "robots.parquet", "summary.json", "runs.csv"] {
+            assert!(files.contains(&name.to_string()), "{name} in {files:?}");
+        }
+        assert!(!files.contains(&"timeseries.csv".to_string()), "parquet alone replaces the CSV tables");
+        // A parquet file starts and ends with its magic.
+        let bytes = std::fs::read(dir.join("pq").join("timeseries.parquet")).unwrap();
+        assert!(bytes.starts_with(b"PAR1") && bytes.ends_with(b"PAR1"));
+        let plot = forage(dir, &["plot", "pq"]);
+        assert_eq!(plot.code(), 2);
+        assert!(plot.stderr().contains("--format csv,parquet"), "{}", plot.stderr());
+        let both = forage(dir, &["run", "s.toml", "--format", "csv,parquet", "--out", "both", "--quiet"]);
+        assert_eq!(both.code(), 0, "{}", both.stderr());
+        let csv = forage(dir, &["run", "s.toml", "--out", "csv", "--quiet"]);
+        assert_eq!(csv.code(), 0);
+        for name in ["timeseries.csv", "robots.csv", "summary.json"] {
+            assert_eq!(
+                std::fs::read(dir.join("both").join(name)).unwrap(),
+                std::fs::read(dir.join("csv").join(name)).unwrap()
+            );
+        }
+    } else {
+        assert_eq!(run.code(), 2);
+        assert!(run.stderr().contains("built without Parquet output"), "{}", run.stderr());
+        assert!(run.stderr().contains("--features parquet"), "{}", run.stderr());
+    }
+}

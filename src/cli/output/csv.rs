@@ -1,49 +1,14 @@
 //! `timeseries.csv` and `robots.csv`: one row per (variant, run, step) and per (variant, run,
-//! robot), with the columns of the measure tables (`forage::model::measure`) after the keys,
-//! and, for a swept scenario, `base_variant,sweep_value` at the end (and, for a grid of
-//! sweeps, `sweep_value_1`, `sweep_value_2`, … for the further sweeps).
+//! robot), in the layout of `forage::experiment::table` (the keys, the measures, and for a
+//! swept scenario the sweep columns at the end); `runs.csv`, each run's seed.
 
 use std::io::Write;
 
 use anyhow::Result;
 
-use forage::model::measure::{self, Field};
-use forage::{RunResult, Scenario, Variant};
-
-/// The key columns of each file, before the measures.
-pub const TIMESERIES_KEYS: [&str; 2] = ["variant", "run"];
-pub const ROBOTS_KEYS: [&str; 3] = ["variant", "run", "robot"];
-
-/// The columns a swept scenario adds at the end of both CSV files: the base variant and the
-/// value of the first sweep; a grid adds `sweep_value_I` for sweep I (from 1) after them.
-pub const SWEEP_COLUMNS: [&str; 2] = ["base_variant", "sweep_value"];
-
-/// Every column of a file: its keys, its measures, and the sweep columns when there is a sweep.
-pub fn columns<T>(keys: &[&'static str], fields: &[Field<T>], scenario: &Scenario) -> Vec<String> {
-    let mut columns: Vec<String> = keys.iter().map(|k| k.to_string()).collect();
-    columns.extend(fields.iter().map(|f| f.name.to_string()));
-    if !scenario.sweeps.is_empty() {
-        columns.extend(SWEEP_COLUMNS.map(String::from));
-        columns.extend((1..scenario.sweeps.len()).map(|i| format!("sweep_value_{i}")));
-    }
-    columns
-}
-
-/// A variant's values for the sweep columns, or nothing when the scenario has no sweep. A
-/// variant that a sweep leaves out (its policy lacks the key) has an empty cell for it, and
-/// one that no sweep applies to is its own base.
-fn sweep_cells(scenario: &Scenario, variant: &Variant) -> Vec<String> {
-    if scenario.sweeps.is_empty() {
-        return Vec::new();
-    }
-    let point = variant.sweep.as_ref();
-    let mut cells = vec![point.map_or_else(|| variant.name.clone(), |p| p.base.clone())];
-    cells.extend(
-        (0..scenario.sweeps.len())
-            .map(|i| point.and_then(|p| p.value_of(i)).map_or_else(String::new, |v| v.to_string())),
-    );
-    cells
-}
+use forage::experiment::table::{self, ROBOTS_KEYS, TIMESERIES_KEYS};
+use forage::model::measure::Field;
+use forage::{RunResult, Scenario};
 
 /// Writes the rows of every run of every variant: `rows(run)` gives each row's extra keys
 /// after `variant,run` and its record.
@@ -53,18 +18,20 @@ fn write_rows<T, W: Write>(
     results: &[Vec<RunResult>],
     keys: &[&'static str],
     fields: &[Field<T>],
-    rows: impl Fn(&RunResult) -> Vec<(Option<usize>, &T)>,
+    rows: impl for<'r> Fn(&'r RunResult) -> Box<dyn Iterator<Item = (Option<usize>, &'r T)> + 'r>,
 ) -> Result<()> {
     let mut csv = ::csv::Writer::from_writer(w);
-    csv.write_record(columns(keys, fields, scenario))?;
+    csv.write_record(table::columns(keys, fields, scenario))?;
     let mut cells: Vec<String> = Vec::new();
     for (variant, runs) in scenario.variants.iter().zip(results) {
-        let sweep = sweep_cells(scenario, variant);
+        // A sweep that leaves a variant out has an empty cell.
+        let sweep: Vec<String> =
+            table::sweep_cells(scenario, variant).into_iter().map(Option::unwrap_or_default).collect();
         for (run_idx, run) in runs.iter().enumerate() {
             for (key, record) in rows(run) {
                 cells.clear();
                 cells.push(variant.name.clone());
-                cells.push((scenario.first_run + run_idx as u64).to_string());
+                cells.push(table::run_number(scenario, run_idx).to_string());
                 cells.extend(key.map(|k| k.to_string()));
                 cells.extend(fields.iter().map(|f| f.kind.text(f.read(record))));
                 cells.extend(sweep.iter().cloned());
@@ -77,15 +44,13 @@ fn write_rows<T, W: Write>(
 }
 
 pub fn write_timeseries(w: &mut impl Write, scenario: &Scenario, results: &[Vec<RunResult>]) -> Result<()> {
-    let fields = measure::step_fields(&scenario.task_names());
-    write_rows(w, scenario, results, &TIMESERIES_KEYS, &fields, |run| run.steps.iter().map(|m| (None, m)).collect())
+    let fields = table::step_fields(scenario);
+    write_rows(w, scenario, results, &TIMESERIES_KEYS, &fields, |run| Box::new(table::timeseries_rows(run)))
 }
 
 pub fn write_robots(w: &mut impl Write, scenario: &Scenario, results: &[Vec<RunResult>]) -> Result<()> {
-    let fields = measure::robot_fields(&scenario.task_names());
-    write_rows(w, scenario, results, &ROBOTS_KEYS, &fields, |run| {
-        run.robots.iter().enumerate().map(|(robot_idx, t)| (Some(robot_idx), t)).collect()
-    })
+    let fields = table::robot_fields(scenario);
+    write_rows(w, scenario, results, &ROBOTS_KEYS, &fields, |run| Box::new(table::robots_rows(run)))
 }
 
 /// `runs.csv`: one row per run of every variant with the seed its random streams derive from

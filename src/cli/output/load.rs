@@ -24,6 +24,14 @@ pub fn load_job(dir: &Path) -> Result<(Scenario, Vec<Vec<RunResult>>)> {
         ))
         .into());
     }
+    if !dir.join(TIMESERIES_FILE).is_file() && dir.join(super::TIMESERIES_PARQUET_FILE).is_file() {
+        return Err(UsageError(format!(
+            "{} holds its tables as Parquet only (`--format parquet`); forage reads a job back from \
+             its CSV files, so rerun it with `--format csv,parquet`",
+            dir.display()
+        ))
+        .into());
+    }
     let scenario_path = dir.join(SCENARIO_FILE);
     let text =
         std::fs::read_to_string(&scenario_path).with_context(|| format!("cannot read {}", scenario_path.display()))?;
@@ -152,7 +160,9 @@ mod tests {
             let scenario = config::parse(text, "t").unwrap();
             let results = forage::experiment::job::run_all(&scenario, &pool);
             let tmp = tempfile::tempdir().unwrap();
-            write_job(tmp.path(), &scenario, &results, &[], &|| true).unwrap().unwrap();
+            write_job(tmp.path(), &scenario, &results, crate::cli::output::Formats::CSV, &[], &|| true)
+                .unwrap()
+                .unwrap();
             let (loaded_scenario, loaded) = load_job(tmp.path()).unwrap();
             assert_eq!(loaded, results);
             let summary = forage::experiment::summary::summarise(&loaded_scenario, &loaded);

@@ -7,6 +7,8 @@
 
 pub mod csv;
 pub mod load;
+#[cfg(feature = "parquet")]
+pub mod parquet;
 pub mod plot;
 pub mod table;
 
@@ -28,6 +30,9 @@ pub const SUMMARY_FILE: &str = "summary.json";
 pub const RECORDING_FILE: &str = "recording.json";
 pub const REPLAY_FILE: &str = "replay.html";
 pub const RUNS_FILE: &str = "runs.csv";
+pub const TIMESERIES_PARQUET_FILE: &str = "timeseries.parquet";
+#[cfg(feature = "parquet")]
+pub const ROBOTS_PARQUET_FILE: &str = "robots.parquet";
 /// The list of the files the last job wrote into a folder; its presence marks the folder as
 /// forage's. One name a line after a header line; a name ending in `/` is a subfolder of
 /// forage's own (an experiment of `forage reproduce`), cleaned by its own job.
@@ -226,14 +231,22 @@ pub fn write_job(
     dir: &Path,
     scenario: &Scenario,
     results: &[Vec<RunResult>],
+    formats: Formats,
     also_written: &[PathBuf],
     keep_going: &dyn Fn() -> bool,
 ) -> Result<std::result::Result<(Summary, Vec<PathBuf>), NotWritten>> {
     let summary = summary::summarise(scenario, results);
     let mut staged = Staged::new(dir);
     staged.file(SCENARIO_FILE, |w| Ok(w.write_all(config::to_toml(scenario).as_bytes())?))?;
-    staged.file(TIMESERIES_FILE, |w| csv::write_timeseries(w, scenario, results))?;
-    staged.file(ROBOTS_FILE, |w| csv::write_robots(w, scenario, results))?;
+    if formats.csv {
+        staged.file(TIMESERIES_FILE, |w| csv::write_timeseries(w, scenario, results))?;
+        staged.file(ROBOTS_FILE, |w| csv::write_robots(w, scenario, results))?;
+    }
+    #[cfg(feature = "parquet")]
+    if formats.parquet {
+        staged.file(TIMESERIES_PARQUET_FILE, |w| parquet::write_timeseries(w, scenario, results))?;
+        staged.file(ROBOTS_PARQUET_FILE, |w| parquet::write_robots(w, scenario, results))?;
+    }
     staged.file(RUNS_FILE, |w| csv::write_runs(w, scenario, results))?;
     if !keep_going() {
         staged.discard();
@@ -258,6 +271,36 @@ pub fn write_job(
         Ok(w.write_all(b"\n")?)
     })?);
     Ok(Ok((summary, written)))
+}
+
+/// The formats of a job's two tables: CSV (the default), Parquet (with the cargo feature
+/// `parquet`), or both.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Formats {
+    pub csv: bool,
+    pub parquet: bool,
+}
+
+impl Formats {
+    pub const CSV: Formats = Formats { csv: true, parquet: false };
+
+    /// `--format`'s value: `csv`, `parquet`, or both, comma-separated.
+    pub fn parse(text: &str) -> std::result::Result<Formats, String> {
+        let mut formats = Formats { csv: false, parquet: false };
+        for word in text.split(',').map(str::trim) {
+            match word {
+                "csv" => formats.csv = true,
+                "parquet" if cfg!(feature = "parquet") => formats.parquet = true,
+                "parquet" => {
+                    return Err("this forage was built without Parquet output; build it with \
+                                `cargo build --release --features parquet`"
+                        .into());
+                }
+                other => return Err(format!("unknown format `{other}`; expected csv, parquet or csv,parquet")),
+            }
+        }
+        Ok(formats)
+    }
 }
 
 /// Embeds figure `name` of experiment `id`, by a path relative to the report.

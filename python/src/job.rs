@@ -1,0 +1,219 @@
+//! `forage.run`: a job on the library's runner, the one the CLI uses, so a job run from
+//! Python gives the CLI's numbers bit for bit. The interpreter is released while the job
+//! runs (so Python policies can be called from the workers); the calling thread meanwhile
+//! checks for Ctrl-C, which stops the job and raises `KeyboardInterrupt`.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::time::Duration;
+
+use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use forage::experiment::job::{self, JobHooks, JobOutcome};
+use forage::experiment::summary;
+use forage::experiment::table::arrow;
+use forage::policy::BuiltinPolicy;
+
+use crate::policy::{JobPolicy, PyPolicy};
+use crate::scenario::{self, Scenario};
+use crate::table::Table;
+
+/// A finished job: its resolved scenario, the two tables, and the summary.
+#[pyclass(module = "forage", name = "Result", frozen)]
+pub struct JobResult {
+    #[pyo3(get)]
+    scenario: Py<Scenario>,
+    #[pyo3(get)]
+    timeseries: Py<Table>,
+    #[pyo3(get)]
+    robots: Py<Table>,
+    /// `summary.json`'s structure, as Python dicts and lists.
+    #[pyo3(get)]
+    summary: Py<PyAny>,
+    /// The text of `summary.json`, byte for byte what the CLI writes.
+    #[pyo3(get)]
+    summary_json: String,
+}
+
+#[pymethods]
+impl JobResult {
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let scenario = &self.scenario.borrow(py).inner;
+        format!(
+            "<forage.Result {:?}: {} variants × {} runs, seed {}>",
+            scenario.name,
+            scenario.variants.len(),
+            scenario.runs,
+            scenario.seed
+        )
+    }
+}
+
+/// Stops the job on Ctrl-C or when a Python policy raised.
+struct Hooks<'a> {
+    interrupted: &'a AtomicBool,
+    policies: &'a [Option<PyPolicy>],
+}
+
+impl JobHooks for Hooks<'_> {
+    type Error = std::convert::Infallible;
+
+    fn keep_going(&self) -> bool {
+        !self.interrupted.load(Ordering::Relaxed) && !self.policies.iter().flatten().any(PyPolicy::failed)
+    }
+}
+
+/// Runs a scenario's job: `runs` and `seed` override the scenario's, `threads` sets the
+/// workers (default: one per core; the results do not depend on it), and `policies` maps
+/// variant names to Python policy objects that replace those variants' built-ins.
+#[pyfunction]
+#[pyo3(signature = (scenario, runs = None, seed = None, threads = None, policies = None))]
+pub fn run(
+    py: Python<'_>,
+    scenario: &Bound<'_, PyAny>,
+    runs: Option<u64>,
+    seed: Option<u64>,
+    threads: Option<usize>,
+    policies: Option<&Bound<'_, PyDict>>,
+) -> PyResult<JobResult> {
+    let mut scenario = scenario::resolve(scenario)?;
+    if let Some(runs) = runs {
+        // Invariant of a Scenario: at least one run, and its last run index fits an i64.
+        if runs == 0 || scenario.first_run.checked_add(runs).is_none_or(|end| end > i64::MAX as u64) {
+            return Err(PyValueError::new_err(format!(
+                "runs = {runs}: expected at least 1 run, within the run indices"
+            )));
+        }
+        scenario.runs = runs;
+    }
+    if let Some(seed) = seed {
+        scenario.seed = seed;
+    }
+    let threads = match threads {
+        Some(0) => return Err(PyValueError::new_err("threads = 0: expected at least 1 thread")),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let py_policies = python_policies(&scenario, policies)?;
+    let mut pool = rayon::ThreadPoolBuilder::new().num_threads(threads);
+    if py_policies.iter().any(Option::is_some) {
+        pool = pool.start_handler(|_| thread_state::keep()).exit_handler(|_| thread_state::drop());
+    }
+    let pool =
+        pool.build().map_err(|e| PyValueError::new_err(format!("cannot start {threads} worker threads: {e}")))?;
+
+    let interrupted = AtomicBool::new(false);
+    let hooks = Hooks { interrupted: &interrupted, policies: &py_policies };
+    let units = job::units(&scenario);
+    let outcome: JobOutcome = py.detach(|| {
+        std::thread::scope(|scope| {
+            let (done, finished) = mpsc::channel();
+            let worker = scope.spawn(|| {
+                // The sender is moved in, the rest borrowed.
+                let done = done;
+                let policy_of = |variant_idx: usize| match &py_policies[variant_idx] {
+                    Some(policy) => JobPolicy::Python(policy),
+                    None => JobPolicy::Builtin(BuiltinPolicy::for_variant(&scenario.variants[variant_idx])),
+                };
+                let Ok(outcome) = job::run_units_with(&scenario, &units, &pool, None, &hooks, &policy_of);
+                let _ = done.send(());
+                outcome
+            });
+            // Signals reach Python on this thread only: look for Ctrl-C while the job runs.
+            while let Err(mpsc::RecvTimeoutError::Timeout) = finished.recv_timeout(Duration::from_millis(100)) {
+                if Python::attach(|py| py.check_signals()).is_err() {
+                    interrupted.store(true, Ordering::Relaxed);
+                }
+            }
+            worker.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+        })
+    });
+
+    if let Some(err) = py_policies.iter().flatten().find_map(PyPolicy::take_error) {
+        return Err(err);
+    }
+    if interrupted.load(Ordering::Relaxed) {
+        return Err(PyKeyboardInterrupt::new_err(format!(
+            "the job was stopped after {} of {} runs; nothing was kept",
+            outcome.finished(),
+            units.len()
+        )));
+    }
+    // Invariant: a job that nothing stopped finished every unit.
+    let results = outcome.complete().expect("a job that was not stopped finished every run");
+    let results = job::by_variant(&scenario, results);
+    let summary = summary::summarise(&scenario, &results);
+    let summary_json = serde_json::to_string_pretty(&summary).expect("a summary is plain data") + "\n";
+    let summary_object = py.import("json")?.call_method1("loads", (&summary_json,))?.unbind();
+    let timeseries = Table { table: arrow::timeseries(&scenario, &results), name: "timeseries" };
+    let robots = Table { table: arrow::robots(&scenario, &results), name: "robots" };
+    Ok(JobResult {
+        scenario: Py::new(py, Scenario { inner: scenario })?,
+        timeseries: Py::new(py, timeseries)?,
+        robots: Py::new(py, robots)?,
+        summary: summary_object,
+        summary_json,
+    })
+}
+
+/// Each variant's Python policy, if `policies` names it; a name that is no variant is an error.
+fn python_policies(
+    scenario: &forage::Scenario,
+    policies: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Vec<Option<PyPolicy>>> {
+    let mut out: Vec<Option<PyPolicy>> = scenario.variants.iter().map(|_| None).collect();
+    let Some(policies) = policies else { return Ok(out) };
+    let n_tasks = scenario.tasks.len();
+    for (name, object) in policies.iter() {
+        let name: String = name.extract().map_err(|_| PyValueError::new_err("policies: the keys are variant names"))?;
+        let Some(variant_idx) = scenario.variants.iter().position(|v| v.name == name) else {
+            let names: Vec<&str> = scenario.variants.iter().map(|v| v.name.as_str()).collect();
+            return Err(PyValueError::new_err(format!(
+                "policies: the scenario has no variant `{name}`; its variants are: {}",
+                names.join(", ")
+            )));
+        };
+        out[variant_idx] = Some(PyPolicy::new(&object, &name, n_tasks)?);
+    }
+    Ok(out)
+}
+
+/// A Python thread state for each worker of a job with Python policies, made when the worker
+/// starts and dropped when it exits. Without it every decision would create and destroy one
+/// (attaching a thread Python does not know makes a thread state, detaching it again frees
+/// it), which costs several times the decision itself.
+mod thread_state {
+    use std::cell::Cell;
+
+    use pyo3::ffi;
+
+    thread_local! {
+        static KEPT: Cell<Option<(ffi::PyGILState_STATE, *mut ffi::PyThreadState)>> = const { Cell::new(None) };
+    }
+
+    /// Makes this thread's thread state and releases the interpreter, keeping the state.
+    pub fn keep() {
+        // SAFETY: the interpreter is initialised (a job runs from Python), and this pairs with
+        // `drop` on the same thread: Ensure makes the state and takes the interpreter,
+        // SaveThread gives the interpreter back and keeps the state.
+        let kept = unsafe {
+            let gil = ffi::PyGILState_Ensure();
+            (gil, ffi::PyEval_SaveThread())
+        };
+        KEPT.with(|k| k.set(Some(kept)));
+    }
+
+    /// Takes the interpreter back on this thread and frees its thread state.
+    pub fn drop() {
+        if let Some((gil, state)) = KEPT.with(Cell::take) {
+            // SAFETY: `state` is this thread's, saved by `keep`; RestoreThread takes the
+            // interpreter with it and Release frees the state Ensure made.
+            unsafe {
+                ffi::PyEval_RestoreThread(state);
+                ffi::PyGILState_Release(gil);
+            }
+        }
+    }
+}

@@ -1,0 +1,287 @@
+"""The Python package against the command line: same numbers, same columns, same errors.
+
+The CLI is the release binary the CI builds (``FORAGE_BIN``, default ``target/release/forage``
+at the repository's root), built with the ``parquet`` feature.
+"""
+
+import json
+import os
+import pathlib
+import subprocess
+import sys
+import traceback
+
+import pandas as pd
+import polars as pl
+import pytest
+
+import forage
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+FORAGE = os.environ.get("FORAGE_BIN", str(ROOT / "target" / "release" / "forage"))
+sys.path.insert(0, str(ROOT / "python" / "examples"))
+
+from history1 import History1  # noqa: E402
+
+
+def cli(*args, cwd=None):
+    done = subprocess.run([FORAGE, *args], capture_output=True, text=True, cwd=cwd)
+    return done
+
+
+def cli_job(tmp_path, scenario, *args):
+    out = tmp_path / "cli"
+    done = cli("run", scenario, *args, "--out", str(out), "--quiet")
+    assert done.returncode == 0, done.stderr
+    return out
+
+
+def read_csv_as(path, table):
+    """A CSV file of the CLI read with the Arrow table's own types, so values compare exactly."""
+    frame = pl.DataFrame(table)
+    return pl.read_csv(path, schema=frame.schema), frame
+
+
+@pytest.fixture(scope="module")
+def fig3():
+    return forage.run("fig3", runs=2, seed=1)
+
+
+def test_fig3_equals_the_cli_byte_for_byte(tmp_path, fig3):
+    out = cli_job(tmp_path, "fig3", "--runs", "2", "--seed", "1")
+    assert fig3.summary_json == (out / "summary.json").read_text()
+    for name, table in [("timeseries", fig3.timeseries), ("robots", fig3.robots)]:
+        from_csv, from_arrow = read_csv_as(out / f"{name}.csv", table)
+        assert from_csv.columns == from_arrow.columns
+        assert from_csv.equals(from_arrow), name
+    assert fig3.scenario.to_toml() == (out / "scenario.toml").read_text()
+
+
+def test_the_arrow_tables_have_the_csv_columns_and_types(tmp_path, fig3):
+    out = cli_job(tmp_path, "fig3", "--runs", "1")
+    header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
+    ts = pl.DataFrame(fig3.timeseries)
+    assert ts.columns == header
+    assert fig3.timeseries.column_names == header
+    assert ts.height == fig3.timeseries.num_rows == 3 * 2 * 3001
+    assert ts.schema["variant"] == pl.String
+    assert ts.schema["run"] == pl.UInt64
+    assert ts.schema["step"] == pl.UInt64
+    assert ts.schema["red_robots"] == pl.UInt32
+    assert ts.schema["foraged_red"] == pl.UInt64
+    assert ts.schema["red_puck_fraction"] == pl.Float64
+    robots = pl.DataFrame(fig3.robots)
+    assert robots.columns == (out / "robots.csv").read_text().splitlines()[0].split(",")
+    assert robots.schema["robot"] == pl.UInt64
+    assert robots.schema["theta_red"] == pl.Float64
+    assert robots.height == 3 * 2 * 20
+    # Every call exports a fresh stream: the table can be read again.
+    assert pl.DataFrame(fig3.timeseries).equals(ts)
+
+
+def test_to_pandas_needs_no_pyarrow_and_holds_the_same_values(fig3):
+    frame = fig3.timeseries.to_pandas()
+    assert isinstance(frame, pd.DataFrame)
+    ts = pl.DataFrame(fig3.timeseries)
+    assert list(frame.columns) == ts.columns
+    assert str(frame["red_robots"].dtype) == "uint32"
+    assert str(frame["red_puck_fraction"].dtype) == "float64"
+    for column in ["run", "step", "red_robots", "foraged_green", "red_puck_fraction"]:
+        assert frame[column].tolist() == ts[column].to_list(), column
+    assert frame["variant"].tolist() == ts["variant"].to_list()
+
+
+def test_the_summary_is_summary_json_as_dicts(fig3):
+    assert fig3.summary == json.loads(fig3.summary_json)
+    variant = fig3.summary["variants"][0]
+    assert variant["name"] == "History1"
+    assert variant["total"]["switches"]["mean"] > 0
+    assert len(variant["phases"]) == 3
+
+
+SWEEP = """
+name = "small-sweep"
+runs = 2
+[world]
+robots = 10
+pucks = 25
+arena_area_m2 = 157.5
+[[phase]]
+steps = 300
+red_fraction = 0.3
+[[variant]]
+policy = "history1"
+[[variant]]
+policy = "history2"
+[sweep]
+key = "history_length"
+label = "L"
+values = [2, 10, 20]
+"""
+
+
+def test_a_sweep_matches_the_cli_and_groups_in_polars(tmp_path):
+    path = tmp_path / "sweep.toml"
+    path.write_text(SWEEP)
+    result = forage.run(path)
+    out = cli_job(tmp_path, str(path))
+    assert result.summary_json == (out / "summary.json").read_text()
+    from_csv, from_arrow = read_csv_as(out / "timeseries.csv", result.timeseries)
+    assert from_csv.equals(from_arrow)
+    last = (
+        from_arrow.filter(pl.col("step") == 300)
+        .group_by("base_variant", "sweep_value")
+        .agg(pl.col("foraged_red").mean())
+        .sort("base_variant", "sweep_value")
+    )
+    assert last.height == 6
+    assert sorted(set(last["sweep_value"])) == ["10", "2", "20"]
+    # A sweep from a dict with the same structure runs the same job.
+    as_dict = forage.run(
+        {
+            "name": "small-sweep",
+            "runs": 2,
+            "world": {"robots": 10, "pucks": 25, "arena_area_m2": 157.5},
+            "phase": [{"steps": 300, "red_fraction": 0.3}],
+            "variant": [{"policy": "history1"}, {"policy": "history2"}],
+            "sweep": {"key": "history_length", "label": "L", "values": [2, 10, 20]},
+        }
+    )
+    assert as_dict.summary_json == result.summary_json
+
+
+def test_a_bad_scenario_raises_with_its_line_and_key_as_the_cli_says(tmp_path):
+    text = 'name = "bad"\n[world]\nrobots = 10\npukcs = 3\n'
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(forage.ScenarioError) as caught:
+        forage.Scenario.load(str(path))
+    error = caught.value
+    assert error.line == 4
+    assert error.key == "world.pukcs"
+    assert "did you mean `pucks`?" in str(error)
+    done = cli("run", str(path), "--quiet")
+    assert done.returncode == 2
+    assert str(error) in done.stderr
+    with pytest.raises(forage.ScenarioError) as from_text:
+        forage.run(text)
+    assert from_text.value.line == 4 and from_text.value.key == "world.pukcs"
+    with pytest.raises(forage.ScenarioError, match="`variant\\[0\\].history_length`"):
+        forage.run({"variant": [{"policy": "history1", "history_length": 0}]})
+    with pytest.raises(forage.ScenarioError, match="no built-in scenario is named `fig33`"):
+        forage.run("fig33")
+    assert isinstance(error, ValueError)
+
+
+def test_a_python_history1_gives_the_builtins_results_exactly():
+    builtin = forage.run("fig3", runs=2, seed=3)
+    python = forage.run("fig3", runs=2, seed=3, policies={"History1": History1()})
+    assert python.summary_json == builtin.summary_json
+    assert pl.DataFrame(python.timeseries).equals(pl.DataFrame(builtin.timeseries))
+    assert pl.DataFrame(python.robots).equals(pl.DataFrame(builtin.robots))
+
+
+def test_a_python_history1_matches_for_three_tasks_with_random_thresholds():
+    scenario = forage.Scenario(
+        """
+        runs = 2
+        [world]
+        robots = 30
+        pucks = 75
+        arena_area_m2 = 472.5
+        [[task]]
+        name = "a"
+        [[task]]
+        name = "b"
+        [[task]]
+        name = "c"
+        [[phase]]
+        steps = 400
+        shares = [0.5, 0.3, 0.2]
+        [[variant]]
+        name = "h1"
+        policy = "history1"
+        thresholds = "random"
+        """
+    )
+    builtin = forage.run(scenario)
+    python = forage.run(scenario, policies={"h1": History1()}, threads=1)
+    assert python.summary_json == builtin.summary_json
+
+
+class Raises:
+    def __init__(self, at_call):
+        self.calls = 0
+        self.at_call = at_call
+
+    def decide(self, observation):
+        self.calls += 1
+        if self.calls == self.at_call:
+            return observation.robot / 0
+        return observation.task
+
+
+def test_an_exception_in_a_python_policy_stops_the_run_and_is_raised_with_its_traceback():
+    with pytest.raises(ZeroDivisionError) as caught:
+        forage.run("fig3", runs=2, policies={"History2": Raises(at_call=50)})
+    frames = [frame.name for frame in traceback.extract_tb(caught.value.__traceback__)]
+    assert "decide" in frames
+
+
+class ReturnsNonsense:
+    def decide(self, observation):
+        return 7
+
+
+def test_a_policy_that_returns_no_task_index_is_an_error():
+    with pytest.raises(ValueError, match="decide returned 7; expected a task index in 0..2"):
+        forage.run("fig3", runs=1, policies={"Ratio": ReturnsNonsense()})
+    with pytest.raises(ValueError, match="no variant `Nope`"):
+        forage.run("fig3", runs=1, policies={"Nope": History1()})
+    with pytest.raises(TypeError, match="no `decide"):
+        forage.run("fig3", runs=1, policies={"Ratio": object()})
+
+
+class Counting:
+    """Per-robot state and the robot's random stream: decides at random, counts decisions."""
+
+    kept = []
+    counts = []
+
+    def decide(self, observation):
+        observation.state = (observation.state or 0) + 1
+        Counting.counts.append(observation.state)
+        Counting.kept.append(observation)
+        return 0 if observation.uniform() < 0.5 else 1
+
+
+def test_per_robot_state_and_random_draws_are_reproducible_and_thread_independent():
+    one = forage.run("fig3", runs=2, threads=1, policies={"Ratio": Counting()})
+    two = forage.run("fig3", runs=2, threads=2, policies={"Ratio": Counting()})
+    assert one.summary_json == two.summary_json
+    ratio = [v for v in one.summary["variants"] if v["name"] == "Ratio"][0]
+    assert ratio["total"]["decisions"]["mean"] > 0
+    # A robot's count goes up by one at each of its decisions, so the largest counts sum to
+    # the decisions: the state was kept per robot.
+    assert max(Counting.counts) > 1
+    with pytest.raises(RuntimeError, match="only inside the decide call"):
+        Counting.kept[0].uniform()
+
+
+def test_scenarios_and_show_match_the_cli():
+    names = [name for name, _ in forage.scenarios()]
+    assert names[:2] == ["fig3", "fig4"] and "tasks3" in names
+    assert forage.show("fig3") == cli("show", "fig3").stdout
+    assert forage.Scenario.load("tasks3").tasks == ["red", "green", "blue"]
+
+
+def test_parquet_from_the_cli_has_the_csv_columns_and_values(tmp_path):
+    out = tmp_path / "pq"
+    done = cli("run", "fig3", "--runs", "2", "--format", "csv,parquet", "--out", str(out), "--quiet")
+    assert done.returncode == 0, done.stderr
+    for name in ["timeseries", "robots"]:
+        from_parquet = pl.read_parquet(out / f"{name}.parquet")
+        from_csv = pl.read_csv(out / f"{name}.csv", schema=from_parquet.schema)
+        assert from_parquet.equals(from_csv), name
+    python = forage.run("fig3", runs=2)
+    assert pl.read_parquet(out / "timeseries.parquet").equals(pl.DataFrame(python.timeseries))

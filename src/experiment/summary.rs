@@ -2,6 +2,8 @@
 //! over the runs of a variant with its standard deviation (the paper's error bars), its
 //! standard error and a 95 % confidence interval from Student's t.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
 use serde::Serialize;
 
 use crate::model::measure::{RunResult, StepMeasures};
@@ -57,6 +59,27 @@ impl Stat {
 /// expansion around the normal quantile, whose error there is below 10⁻⁹.
 pub fn t_975(df: u64) -> f64 {
     assert!(df >= 1, "a t quantile needs at least one degree of freedom");
+    // The bisection costs about a million instructions and every `Stat` with n > 1 asks for
+    // one (a figure's mean curve asks once per step and measure), so the quantile of each df up
+    // to `T_CACHED` is computed once per process and kept: the same bits, since it is a pure
+    // function of df (0 bits mean "not yet computed": no quantile is +0.0).
+    let Some(slot) = T_975_CACHE.get(df as usize) else { return t_975_computed(df) };
+    let cached = slot.load(Ordering::Relaxed);
+    if cached != 0 {
+        return f64::from_bits(cached);
+    }
+    let t = t_975_computed(df);
+    slot.store(t.to_bits(), Ordering::Relaxed);
+    t
+}
+
+/// The degrees of freedom whose quantiles `t_975` keeps once computed.
+const T_CACHED: usize = 128;
+
+static T_975_CACHE: [AtomicU64; T_CACHED] = [const { AtomicU64::new(0) }; T_CACHED];
+
+/// `t_975` computed afresh.
+fn t_975_computed(df: u64) -> f64 {
     if df > 1000 {
         let z = 1.959_963_984_540_054_f64;
         let v = df as f64;
@@ -412,6 +435,15 @@ mod tests {
             (1_000_000, 1.9600),
         ] {
             assert!((t_975(df) - t).abs() < 5e-5, "df {df}: {} vs {t}", t_975(df));
+        }
+    }
+
+    #[test]
+    fn the_kept_quantiles_are_the_computed_ones() {
+        for df in [1, 2, 19, 127, 128, 129] {
+            // Twice: the first call may compute and keep it, the second reads it back.
+            assert_eq!(t_975(df).to_bits(), t_975_computed(df).to_bits(), "df {df}");
+            assert_eq!(t_975(df).to_bits(), t_975_computed(df).to_bits(), "df {df}");
         }
     }
 

@@ -85,10 +85,18 @@ impl FieldKind {
     /// The value as a CSV cell: counts in decimal, reals in the shortest text that reads back
     /// to the same bits.
     pub fn text(self, raw: u64) -> String {
-        match self {
-            FieldKind::Count32 | FieldKind::Count => raw.to_string(),
-            FieldKind::Real => f64::from_bits(raw).to_string(),
-        }
+        let mut out = String::new();
+        self.write_text(raw, &mut out);
+        out
+    }
+
+    /// `text`, appended to `out` (the CSV writer reuses one buffer for every cell).
+    pub fn write_text(self, raw: u64, out: &mut String) {
+        use std::fmt::Write as _;
+        let _ = match self {
+            FieldKind::Count32 | FieldKind::Count => write!(out, "{raw}"),
+            FieldKind::Real => write!(out, "{}", f64::from_bits(raw)),
+        };
     }
 
     /// A CSV cell read back into its raw value; `None` if it is not a value of this kind.

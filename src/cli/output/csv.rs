@@ -3,6 +3,7 @@
 //! and, for a swept scenario, `base_variant,sweep_value` at the end (and, for a grid of
 //! sweeps, `sweep_value_1`, `sweep_value_2`, … for the further sweeps).
 
+use std::fmt::Write as _;
 use std::io::Write;
 
 use anyhow::Result;
@@ -57,18 +58,30 @@ fn write_rows<T, W: Write>(
 ) -> Result<()> {
     let mut csv = ::csv::Writer::from_writer(w);
     csv.write_record(columns(keys, fields, scenario))?;
-    let mut cells: Vec<String> = Vec::new();
+    // One cell at a time through one reused buffer: a row allocates nothing (the text is
+    // what `FieldKind::text` gives, and the writer quotes a cell as `write_record` would).
+    let mut cell = String::new();
     for (variant, runs) in scenario.variants.iter().zip(results) {
         let sweep = sweep_cells(scenario, variant);
         for (run_idx, run) in runs.iter().enumerate() {
+            let run_text = (scenario.first_run + run_idx as u64).to_string();
             for (key, record) in rows(run) {
-                cells.clear();
-                cells.push(variant.name.clone());
-                cells.push((scenario.first_run + run_idx as u64).to_string());
-                cells.extend(key.map(|k| k.to_string()));
-                cells.extend(fields.iter().map(|f| f.kind.text(f.read(record))));
-                cells.extend(sweep.iter().cloned());
-                csv.write_record(&cells)?;
+                csv.write_field(&variant.name)?;
+                csv.write_field(&run_text)?;
+                if let Some(key) = key {
+                    cell.clear();
+                    let _ = write!(cell, "{key}");
+                    csv.write_field(&cell)?;
+                }
+                for field in fields {
+                    cell.clear();
+                    field.kind.write_text(field.read(record), &mut cell);
+                    csv.write_field(&cell)?;
+                }
+                for value in &sweep {
+                    csv.write_field(value)?;
+                }
+                csv.write_record(None::<&[u8]>)?;
             }
         }
     }

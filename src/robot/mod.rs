@@ -11,12 +11,31 @@ use crate::world::sensor::{self, WorldView};
 #[derive(Clone, Debug)]
 pub struct Robot {
     pub heading_rad: f64,
+    /// The unit vector of `heading_rad`, kept beside it so that a step's sensors do not compute
+    /// its sine and cosine again. Invariant: always `Vec2::from_angle(heading_rad)`, bit for
+    /// bit (set only through `Robot::set_heading` or together with the angle it came from).
+    pub heading_dir: Vec2,
     pub task: TaskIdx,
     /// Steps left standing still after a task switch.
     pub pause_left: u32,
     /// Ticks of the observation clock since the last observation.
     pub vision_clock: u32,
     pub history: PuckHistory,
+}
+
+impl Robot {
+    /// Turns the robot to `heading_rad` (and its unit vector with it).
+    pub fn set_heading(&mut self, heading_rad: f64) {
+        self.set_heading_dir(heading_rad, Vec2::from_angle(heading_rad));
+    }
+
+    /// Turns the robot to `heading_rad`, whose unit vector the caller has already computed.
+    pub fn set_heading_dir(&mut self, heading_rad: f64, heading_dir: Vec2) {
+        // Invariant: the cached direction is the angle's.
+        debug_assert_eq!(heading_dir, Vec2::from_angle(heading_rad), "a heading and its direction disagree");
+        self.heading_rad = heading_rad;
+        self.heading_dir = heading_dir;
+    }
 }
 
 /// What a robot does in a step, chosen in the sense phase.
@@ -28,11 +47,11 @@ pub enum Action {
     Turn { delta_rad: f64 },
     /// Gripping the puck with this index.
     Grip { puck_idx: usize },
-    /// Moving forward along `heading_rad` by `distance_m`: approaching a puck or wandering.
-    /// `delta` is the displacement, and `clear_t` the fraction of it the wall allows when no
+    /// Moving forward along `heading_rad` (whose unit vector is `heading_dir`) by `distance_m`:
+    /// approaching a puck or wandering. `delta` is the displacement, and `clear_t` the fraction of it the wall allows when no
     /// other robot can be in the way (`None` when one might be); both are worked out in the
     /// sense phase, which can run in parallel, so that act, which cannot, does less.
-    Move { heading_rad: f64, distance_m: f64, wandering: bool, delta: Vec2, clear_t: Option<f64> },
+    Move { heading_rad: f64, heading_dir: Vec2, distance_m: f64, wandering: bool, delta: Vec2, clear_t: Option<f64> },
 }
 
 /// The behaviour priorities (docs/model.md §2) for one robot: pause, avoid, grip, approach, wander.
@@ -46,7 +65,7 @@ pub fn choose_action(
     if robot.pause_left > 0 {
         return Action::Pause;
     }
-    let heading_dir = Vec2::from_angle(robot.heading_rad);
+    let heading_dir = robot.heading_dir;
     let (right, left) = sensor::ir_sides_dir(view, robot_idx, heading_dir, robot.task, rng);
     if right || left {
         let turn_deg = match (right, left) {
@@ -71,9 +90,10 @@ pub fn choose_action(
             }
             None => (wrap_angle_rad(robot.heading_rad + heading_noise_rad), speed, true),
         };
-    let delta = Vec2::from_angle(heading_rad) * distance_m;
+    let new_dir = Vec2::from_angle(heading_rad);
+    let delta = new_dir * distance_m;
     let clear_t = clear_move_fraction(view, robot_idx, delta);
-    Action::Move { heading_rad, distance_m, wandering, delta, clear_t }
+    Action::Move { heading_rad, heading_dir: new_dir, distance_m, wandering, delta, clear_t }
 }
 
 /// How much of `delta` robot `robot_idx` may move when no other robot can be in its way,

@@ -126,13 +126,16 @@ impl<'a, P: Policy> Sim<'a, P> {
         }
         let robots: Vec<Robot> = tasks
             .iter()
-            .map(|&task| Robot {
-                heading_rad: rng::uniform(&mut rng) * TAU - PI,
+            .map(|&task| {
+                let heading_rad = rng::uniform(&mut rng) * TAU - PI;
+                Robot {
+                heading_rad,
+                heading_dir: Vec2::from_angle(heading_rad),
                 task,
                 pause_left: 0,
                 vision_clock: 0,
                 history: PuckHistory::new(variant.history_length),
-            })
+            }})
             .collect();
         let thresholds: Vec<[f64; MAX_TASKS]> = (0..n_robots)
             .map(|robot_idx| {

@@ -178,11 +178,11 @@ impl<P: Policy> Sim<'_, P> {
                 }
                 Action::Turn { delta_rad } => {
                     let robot = &mut self.robots[robot_idx];
-                    robot.heading_rad = wrap_angle_rad(robot.heading_rad + delta_rad);
+                    robot.set_heading(wrap_angle_rad(robot.heading_rad + delta_rad));
                 }
                 Action::Grip { puck_idx } => self.grip(robot_idx, puck_idx),
-                Action::Move { heading_rad, wandering, delta, clear_t, .. } => {
-                    self.robots[robot_idx].heading_rad = heading_rad;
+                Action::Move { heading_rad, heading_dir, wandering, delta, clear_t, .. } => {
+                    self.robots[robot_idx].set_heading_dir(heading_rad, heading_dir);
                     moved = self.try_move(robot_idx, delta, clear_t);
                     self.measures.wandering_steps += u64::from(wandering);
                 }
@@ -312,7 +312,7 @@ impl<P: Policy> Sim<'_, P> {
                     sensor::camera_view(
                         &view,
                         robot_idx,
-                        robot.heading_rad,
+                        robot.heading_dir,
                         with_robots,
                         &mut camera.pucks_seen,
                         &mut camera.robots_seen,

@@ -289,7 +289,7 @@ fn is_nearer(d2: f64, idx: usize, best: Option<(usize, f64)>) -> bool {
 pub fn camera_view(
     view: &WorldView<'_>,
     robot_idx: usize,
-    heading_rad: f64,
+    heading_dir: Vec2,
     with_robots: bool,
     pucks_out: &mut Vec<(f64, usize)>,
     robots_out: &mut Vec<(f64, usize)>,
@@ -297,7 +297,6 @@ pub fn camera_view(
     pucks_out.clear();
     robots_out.clear();
     let position = view.robot_positions[robot_idx];
-    let heading_dir = Vec2::from_angle(heading_rad);
     let body = view.body;
     let (min, max) = camera_box(body, position, heading_dir, 0.0);
     view.puck_grid.for_each_in_box(min, max, |puck_idx| {
@@ -427,7 +426,7 @@ mod tests {
         let (r, g) = (TaskIdx::RED, TaskIdx::GREEN);
         let s = scene(&[(0.0, 0.0), (3.0, 0.2)], &[(1.0, 0.0, r), (4.0, 0.5, g), (2.0, 0.1, g), (-1.0, 0.0, r)]);
         let (mut pucks, mut robots) = (Vec::new(), Vec::new());
-        camera_view(&view(&s), 0, 0.0, true, &mut pucks, &mut robots);
+        camera_view(&view(&s), 0, Vec2::from_angle(0.0), true, &mut pucks, &mut robots);
         let order: Vec<usize> = pucks.iter().map(|p| p.1).collect();
         assert_eq!(order, vec![1, 2, 0]);
         assert_eq!(robots.iter().map(|r| r.1).collect::<Vec<_>>(), vec![1]);

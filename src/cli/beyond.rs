@@ -6,11 +6,11 @@
 use std::fmt::Write as _;
 
 use forage::experiment::allocation;
-use forage::experiment::specialisation::{self, Window};
+use forage::experiment::specialisation::Window;
 use forage::experiment::summary::{Stat, Summary, VariantSummary};
 use forage::{RunResult, Scenario};
 
-use crate::cli::output::figure;
+use crate::cli::output::{figure, plot};
 
 /// The experiments beyond the paper, in the order `forage reproduce` runs them (after the
 /// paper's), with their titles.
@@ -141,7 +141,7 @@ fn specialisation_section(out: &mut String, scenario: &Scenario, summary: &Summa
     );
     for &idx in &fixed {
         let variant = &scenario.variants[idx];
-        let windows = specialisation::mean_windows(scenario, variant, WINDOW_STEPS);
+        let windows = plot::mean_windows(scenario, variant, WINDOW_STEPS);
         let last: Vec<&Window> = windows.iter().rev().take(2).collect();
         let mean = |f: fn(&Window) -> f64| last.iter().map(|w| f(w)).sum::<f64>() / last.len().max(1) as f64;
         let half = windows.iter().find(|w| w.saturated >= 0.5).map_or("never".to_string(), |w| w.end.to_string());

@@ -107,7 +107,9 @@ pub fn execute_reproduce(args: &ReproduceArgs) -> Result<()> {
     // A claim that cannot be checked means a built-in and its checks disagree: a bug of forage,
     // not a verdict, so the command fails rather than print a report with a gap. The runs are
     // kept in each experiment's folder, so `--resume` after the fix reruns nothing.
-    let report = report(&done, &Provenance::of(args))
+    // On the job's pool: the specialisation section runs its experiment's runs again, spread over it.
+    let report = pool
+        .install(|| report(&done, &Provenance::of(args)))
         .with_context(|| format!("no {REPORT_FILE} was written; the runs are kept in {}", out_dir.display()))?;
     owned.push(REPORT_FILE.to_string());
     output::write_manifest(&out_dir, &owned)?;
@@ -167,7 +169,9 @@ fn run_experiment(
         if e.is::<Interrupted>() { anyhow::Error::new(Interrupted(format!("{e} (experiment {id})"))) } else { e }
     })?;
     let results = job::by_variant(scenario, results);
-    let Ok((summary, _)) = output::write_job(dir, scenario, &results, &[], &interrupt::keep_going)? else {
+    // On the job's pool, which draws the figures at once.
+    let written = pool.install(|| output::write_job(dir, scenario, &results, &[], &interrupt::keep_going))?;
+    let Ok((summary, _)) = written else {
         return Err(Interrupted(format!(
             "interrupted while writing the outputs of {id}: its runs are kept in {}; no REPRODUCTION.md was \
              written; run the same command with --resume to go on",

@@ -87,13 +87,21 @@ pub fn mean_windows(scenario: &Scenario, variant: &Variant, window_steps: u64) -
     let runs: Vec<Vec<Window>> = (scenario.first_run..scenario.first_run + scenario.runs)
         .map(|run_idx| windows(scenario, variant, RunSeed::for_run(scenario.seed, run_idx), window_steps))
         .collect();
+    mean_of(&runs)
+}
+
+/// The windows of several runs (each from `windows`, with the same window length), each field
+/// averaged over the runs, in run order: what `mean_windows` returns for the job's runs, for a
+/// caller that computes the runs' windows on its own threads.
+pub fn mean_of(runs: &[Vec<Window>]) -> Vec<Window> {
     let n = runs.len() as f64;
-    (0..runs[0].len())
+    let Some(first) = runs.first() else { return Vec::new() };
+    (0..first.len())
         .map(|w| {
             let mean = |f: fn(&Window) -> f64| runs.iter().map(|r| f(&r[w])).sum::<f64>() / n;
             Window {
-                start: runs[0][w].start,
-                end: runs[0][w].end,
+                start: first[w].start,
+                end: first[w].end,
                 specialists: mean(|x| x.specialists),
                 spread: mean(|x| x.spread),
                 red_share: mean(|x| x.red_share),

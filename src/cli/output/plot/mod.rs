@@ -17,11 +17,13 @@
 //! The tasks' colours belong to the tasks only; each variant's colour and dash pattern come
 //! from `style::assign_styles`, once per job, so a variant looks the same in every figure.
 
-use std::rc::Rc;
+use std::path::PathBuf;
+use std::sync::Arc;
 
 use anyhow::{Result, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use rayon::prelude::*;
 
 use forage::experiment::meanfield;
 use forage::experiment::summary::{Stat, Summary};
@@ -33,6 +35,7 @@ use super::Staged;
 mod layout;
 mod robots;
 mod specialisation;
+pub use specialisation::mean_windows;
 mod style;
 mod sweep;
 mod tasks;
@@ -51,12 +54,35 @@ const FONT_NAME: &str = "sans-serif";
 const MAX_POINTS: u64 = 400;
 
 /// Draws every figure for `scenario` into `staged`, the job's files waiting to be put in place.
+///
+/// The images are drawn at once on the current rayon pool (the job's, which the caller
+/// installs): each is a pure function of the job's results, written to its own file.
 pub fn draw_all(staged: &mut Staged, scenario: &Scenario, results: &[Vec<RunResult>], summary: &Summary) -> Result<()> {
     register_font();
-    for (name, figure) in figures(scenario, results, summary) {
-        draw_both(staged, name, &figure)?;
+    let figures = figures(scenario, results, summary);
+    // Every figure as SVG, then PNG, registered in that order (the order they are put in place).
+    let images: Vec<(&Figure, Format, PathBuf)> = figures
+        .iter()
+        .flat_map(|(name, figure)| [(figure, Format::Svg, *name), (figure, Format::Png, *name)])
+        .map(|(figure, format, name)| (figure, format, staged.path_keeping_extension(name, format.extension())))
+        .collect();
+    images.par_iter().map(|(figure, format, path)| draw_image(figure, *format, path)).collect()
+}
+
+/// The two image formats every figure is drawn in.
+#[derive(Clone, Copy)]
+enum Format {
+    Svg,
+    Png,
+}
+
+impl Format {
+    fn extension(self) -> &'static str {
+        match self {
+            Format::Svg => "svg",
+            Format::Png => "png",
+        }
     }
-    Ok(())
 }
 
 /// The figures of a job, by file name, in the order they are drawn.
@@ -66,7 +92,7 @@ fn figures(scenario: &Scenario, results: &[Vec<RunResult>], summary: &Summary) -
     if scenario.tasks.len() > 2 {
         figures.push(("fig-tasks", Figure::Tasks(tasks::TaskData::new(scenario, results))));
     } else {
-        let data = Rc::new(FigureData::new(scenario, results, &styles));
+        let data = Arc::new(FigureData::new(scenario, results, &styles));
         figures.push(("fig-foraging", Figure::Foraging(data.clone())));
         figures.push(("fig-ratio", Figure::Ratio(data.clone())));
         if scenario.variants.iter().all(|v| v.world.robots <= 100) {
@@ -84,9 +110,9 @@ fn figures(scenario: &Scenario, results: &[Vec<RunResult>], summary: &Summary) -
 
 /// The figures, drawn the same way on any backend; the time-series figures share their data.
 enum Figure {
-    Foraging(Rc<FigureData>),
-    Ratio(Rc<FigureData>),
-    Robots(Rc<FigureData>),
+    Foraging(Arc<FigureData>),
+    Ratio(Arc<FigureData>),
+    Robots(Arc<FigureData>),
     Sweep(SweepData),
     Tasks(tasks::TaskData),
     Specialisation(specialisation::SpecialisationData),
@@ -130,22 +156,22 @@ fn plot_error<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow!("drawing failed: {e:?}")
 }
 
-/// Draws one figure to `NAME.svg` and `NAME.png`, each under its temporary name in `staged`.
-fn draw_both(staged: &mut Staged, name: &str, figure: &Figure) -> Result<()> {
+/// Draws one figure into `path` (a temporary name in the job's staged files) as `format`.
+fn draw_image(figure: &Figure, format: Format, path: &PathBuf) -> Result<()> {
     let layout = figure.layout();
-    let svg_temp = staged.path_keeping_extension(name, "svg");
-    {
-        let root = SVGBackend::new(&svg_temp, layout.size).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_error)?;
-        figure.draw(&root, &layout)?;
-        root.present().map_err(plot_error)?;
-    }
-    let png_temp = staged.path_keeping_extension(name, "png");
-    {
-        let root = BitMapBackend::new(&png_temp, layout.size).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_error)?;
-        figure.draw(&root, &layout)?;
-        root.present().map_err(plot_error)?;
+    match format {
+        Format::Svg => {
+            let root = SVGBackend::new(path, layout.size).into_drawing_area();
+            root.fill(&WHITE).map_err(plot_error)?;
+            figure.draw(&root, &layout)?;
+            root.present().map_err(plot_error)?;
+        }
+        Format::Png => {
+            let root = BitMapBackend::new(path, layout.size).into_drawing_area();
+            root.fill(&WHITE).map_err(plot_error)?;
+            figure.draw(&root, &layout)?;
+            root.present().map_err(plot_error)?;
+        }
     }
     Ok(())
 }

@@ -8,8 +8,11 @@ use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use forage::Scenario;
+use rayon::prelude::*;
+
 use forage::experiment::specialisation::{self, Window};
+use forage::rng::RunSeed;
+use forage::{Scenario, Variant};
 
 use super::layout::{self, Drawn, Layout, LegendEntry};
 use super::style::VariantStyle;
@@ -28,6 +31,18 @@ pub(super) struct SpecialisationData {
     total_steps: f64,
 }
 
+/// `specialisation::mean_windows`, its runs spread over the current rayon pool (the job's, when
+/// the caller installed it): the same windows, averaged in run order.
+pub fn mean_windows(scenario: &Scenario, variant: &Variant, window_steps: u64) -> Vec<Window> {
+    let runs: Vec<Vec<Window>> = (scenario.first_run..scenario.first_run + scenario.runs)
+        .into_par_iter()
+        .map(|run_idx| {
+            specialisation::windows(scenario, variant, RunSeed::for_run(scenario.seed, run_idx), window_steps)
+        })
+        .collect();
+    specialisation::mean_of(&runs)
+}
+
 impl SpecialisationData {
     /// The figure's data, or `None` when no variant adapts its thresholds or keeps its own
     /// stimulus, or when running the job again would cost too much.
@@ -43,11 +58,11 @@ impl SpecialisationData {
         let total_steps = scenario.variants.iter().map(|v| v.total_steps()).max().unwrap_or(1).max(1);
         let variants = scenario
             .variants
-            .iter()
+            .par_iter()
             .zip(styles)
             .map(|(v, &style)| {
                 let window = v.total_steps().div_ceil(WINDOWS).max(1);
-                (v.name.clone(), style, specialisation::mean_windows(scenario, v, window))
+                (v.name.clone(), style, mean_windows(scenario, v, window))
             })
             .collect();
         Some(SpecialisationData {

@@ -81,7 +81,20 @@ impl Mul<f64> for Vec2 {
 
 /// Wraps an angle into [−π, π).
 pub fn wrap_angle_rad(angle_rad: f64) -> f64 {
-    let wrapped = (angle_rad + PI).rem_euclid(TAU) - PI;
+    let shifted = angle_rad + PI;
+    // Within one turn of [0, τ), `rem_euclid` is one exact subtraction or addition (Sterbenz's
+    // lemma for τ ≤ x < 2τ; for −τ < x < 0 it adds τ itself), done here without its `fmod`
+    // call; the same bits (`wrap_matches_rem_euclid` checks it).
+    let reduced = if (0.0..TAU).contains(&shifted) {
+        shifted
+    } else if shifted < 0.0 && shifted > -TAU {
+        shifted + TAU
+    } else if (TAU..2.0 * TAU).contains(&shifted) {
+        shifted - TAU
+    } else {
+        shifted.rem_euclid(TAU)
+    };
+    let wrapped = reduced - PI;
     // rem_euclid can return TAU itself for inputs a hair below a multiple of TAU.
     if wrapped >= PI { wrapped - TAU } else { wrapped }
 }
@@ -166,6 +179,30 @@ mod tests {
 
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() < 1e-12
+    }
+
+    /// The shortcut of `wrap_angle_rad` gives the bits of the plain `rem_euclid` form, at the
+    /// edges of each case and on a dense sweep of angles over several turns.
+    #[test]
+    fn wrap_matches_rem_euclid() {
+        let reference = |a: f64| {
+            let wrapped = (a + PI).rem_euclid(TAU) - PI;
+            if wrapped >= PI { wrapped - TAU } else { wrapped }
+        };
+        let mut angles: Vec<f64> = (-40_000..=40_000).map(|i| f64::from(i) * 1e-4 * 3.7).collect();
+        for edge in [-3.0 * PI, -PI, PI, 3.0 * PI, -TAU - PI, TAU - PI, 2.0 * TAU - PI, 0.0, -0.0] {
+            let mut below = edge;
+            let mut above = edge;
+            for _ in 0..4 {
+                angles.extend([below, above]);
+                below = below.next_down();
+                above = above.next_up();
+            }
+        }
+        angles.extend([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e300, -1e300, 123.456]);
+        for a in angles {
+            assert_eq!(wrap_angle_rad(a).to_bits(), reference(a).to_bits(), "angle {a:e}");
+        }
     }
 
     #[test]

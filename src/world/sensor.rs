@@ -126,20 +126,32 @@ pub fn ir_sides_dir(
     let reach_m = body.robot_radius_m + horizon_m;
     let mut rays = [(Vec2::ZERO, Vec2::ZERO); N_IR];
     let mut nearest_m = [f64::INFINITY; N_IR];
+    // The rays are laid out only once something is within reach of them: most of the time
+    // nothing is, and every ray then reads infinity, as it would have.
+    let mut rays_ready = false;
+    let lay_out = |rays: &mut [(Vec2, Vec2); N_IR]| {
+        for (k, ray) in rays.iter_mut().enumerate() {
+            let dir = body.ir_dirs[k].rotate(heading_dir);
+            *ray = (position + dir * body.robot_radius_m, dir);
+        }
+    };
     // Far from the wall every ray's wall distance exceeds the horizon, so it cannot fire and
     // is not computed: the infinity read instead decides the same way.
     let sees_wall =
         body.ir_wall_free_m <= 0.0 || position.length_squared() >= body.ir_wall_free_m * body.ir_wall_free_m;
-    for k in 0..N_IR {
-        let dir = body.ir_dirs[k].rotate(heading_dir);
-        let origin = position + dir * body.robot_radius_m;
-        rays[k] = (origin, dir);
-        if sees_wall {
-            nearest_m[k] = geometry::ray_wall_distance(origin, dir, body.arena_radius_m);
+    if sees_wall {
+        lay_out(&mut rays);
+        rays_ready = true;
+        for (nearest, &(origin, dir)) in nearest_m.iter_mut().zip(&rays) {
+            *nearest = geometry::ray_wall_distance(origin, dir, body.arena_radius_m);
         }
     }
     // One neighbour query serves all eight rays.
     let mut hit = |centre: Vec2, radius_m: f64| {
+        if !rays_ready {
+            lay_out(&mut rays);
+            rays_ready = true;
+        }
         for (k, &(origin, dir)) in rays.iter().enumerate() {
             if let Some(d) = geometry::ray_disc_distance(origin, dir, centre, radius_m) {
                 nearest_m[k] = nearest_m[k].min(d);
@@ -163,6 +175,10 @@ pub fn ir_sides_dir(
     }
     let mut right = false;
     let mut left = false;
+    if !rays_ready {
+        // Nothing within reach and no wall: every ray reads infinity, and none draws noise.
+        return (right, left);
+    }
     for (k, &d) in nearest_m.iter().enumerate() {
         if d <= horizon_m && d + rng::gaussian(rng, body.ir_noise_sd_m) < body.ir_range_m {
             if k < N_IR / 2 {

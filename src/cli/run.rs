@@ -95,7 +95,8 @@ fn run_whole(args: &RunArgs, scenario: &Scenario, threads: usize, default_out: P
         }
     }
     // On the job's pool, which draws the figures at once.
-    let job_written = pool.install(|| output::write_job(&out_dir, scenario, &results, &written, &interrupt::keep_going))?;
+    let job_written =
+        pool.install(|| output::write_job(&out_dir, scenario, &results, &written, &interrupt::keep_going))?;
     let Ok((summary, job_files)) = job_written else {
         return Err(Interrupted(format!(
             "interrupted while writing the outputs: all {} runs are finished and kept in {}; no output was put in \

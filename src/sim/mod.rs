@@ -80,7 +80,13 @@ pub struct Sim<'a, P: Policy> {
     /// Each robot's thresholds by task (slots past the scenario's tasks 0); they change during a
     /// run only when the variant's thresholds adapt.
     thresholds: Vec<[f64; MAX_TASKS]>,
-    tallies: Vec<RobotTally>,
+    /// Each robot's thresholds at the start of the run, `n_tasks` a robot (its tally's `theta`).
+    theta_start: Vec<f64>,
+    /// Pucks of each task each robot foraged and switches it made to each task, `n_tasks` a
+    /// robot: the tallies' counts, kept compact (a `RobotTally` holds every slot of
+    /// `MAX_TASKS`, four times 64 bytes) and expanded by `tallies`.
+    foraged: Vec<u64>,
+    switches_to: Vec<u64>,
     pucks: Vec<Puck>,
     /// Present pucks of each colour, kept up to date by every change to the pucks so that the
     /// puck share costs O(1) instead of a scan of all pucks.
@@ -129,21 +135,21 @@ impl<'a, P: Policy> Sim<'a, P> {
             .map(|&task| {
                 let heading_rad = rng::uniform(&mut rng) * TAU - PI;
                 Robot {
-                heading_rad,
-                heading_dir: Vec2::from_angle(heading_rad),
-                task,
-                pause_left: 0,
-                vision_clock: 0,
-                history: PuckHistory::new(variant.history_length),
-            }})
+                    heading_rad,
+                    heading_dir: Vec2::from_angle(heading_rad),
+                    task,
+                    pause_left: 0,
+                    vision_clock: 0,
+                    history: PuckHistory::new(variant.history_length),
+                }
+            })
             .collect();
         let thresholds: Vec<[f64; MAX_TASKS]> = (0..n_robots)
             .map(|robot_idx| {
                 threshold::thresholds(variant.thresholds, &variant.rule, robot_idx, n_robots, n_tasks, &mut rng)
             })
             .collect();
-        let tallies =
-            thresholds.iter().map(|&t| RobotTally { theta: t, theta_end: t, ..RobotTally::default() }).collect();
+        let theta_start = thresholds.iter().flat_map(|t| t[..n_tasks].iter().copied()).collect();
 
         // The first target count of pucks by index take task 0, the next task 1, and so on.
         let targets = demand::target_counts(&variant.phases[0].shares, world.pucks);
@@ -174,7 +180,9 @@ impl<'a, P: Policy> Sim<'a, P> {
             robot_positions,
             robots,
             thresholds,
-            tallies,
+            theta_start,
+            foraged: vec![0; n_robots * n_tasks],
+            switches_to: vec![0; n_robots * n_tasks],
             present_by_colour: count_present(&pucks),
             pucks,
             measures: StepMeasures::default(),
@@ -220,7 +228,9 @@ impl<'a, P: Policy> Sim<'a, P> {
             + vec(&self.memories)
             + memories
             + vec(&self.thresholds)
-            + vec(&self.tallies)
+            + vec(&self.theta_start)
+            + vec(&self.foraged)
+            + vec(&self.switches_to)
             + vec(&self.pucks)
             + self.robot_grid.heap_bytes()
             + self.puck_grid.heap_bytes()
@@ -256,8 +266,20 @@ impl<'a, P: Policy> Sim<'a, P> {
         &self.pucks
     }
 
-    pub fn tallies(&self) -> &[RobotTally] {
-        &self.tallies
+    /// Each robot's tally so far: its thresholds at the start and now, the pucks it foraged and
+    /// the switches it made, by task (slots past the scenario's tasks 0).
+    pub fn tallies(&self) -> Vec<RobotTally> {
+        let n = self.n_tasks;
+        (0..self.robots.len())
+            .map(|robot_idx| {
+                let slots = robot_idx * n..(robot_idx + 1) * n;
+                let mut tally = RobotTally { theta_end: self.thresholds[robot_idx], ..RobotTally::default() };
+                tally.theta[..n].copy_from_slice(&self.theta_start[slots.clone()]);
+                tally.foraged[..n].copy_from_slice(&self.foraged[slots.clone()]);
+                tally.switches_to[..n].copy_from_slice(&self.switches_to[slots]);
+                tally
+            })
+            .collect()
     }
 
     pub fn body(&self) -> &Body {

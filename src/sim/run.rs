@@ -60,5 +60,5 @@ pub fn run<P: Policy>(
             observe(&sim);
         }
     }
-    Some(RunResult { steps, robots: sim.tallies().to_vec() })
+    Some(RunResult { steps, robots: sim.tallies() })
 }

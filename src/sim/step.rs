@@ -209,7 +209,7 @@ impl<P: Policy> Sim<'_, P> {
         let colour = puck.colour.index();
         self.present_by_colour[colour] -= 1;
         self.measures.foraged[colour] += 1;
-        self.tallies[robot_idx].foraged[colour] += 1;
+        self.foraged[robot_idx * self.n_tasks + colour] += 1;
         if self.variant.world.regenerate {
             let rng = &mut self.scratch.rngs[robot_idx];
             let position = placement::puck_position(rng, self.variant.world.puck_zone_radius_m());
@@ -384,14 +384,9 @@ impl<P: Policy> Sim<'_, P> {
                 robot.task = new_task;
                 robot.pause_left = pause;
                 self.measures.switches_to[new_task.index()] += 1;
-                self.tallies[robot_idx].switches_to[new_task.index()] += 1;
+                self.switches_to[robot_idx * self.n_tasks + new_task.index()] += 1;
             }
             task_robots[robot.task.index()] += 1;
-        }
-        if self.variant.rule.adapt.is_some() {
-            for (tally, theta) in self.tallies.iter_mut().zip(&self.thresholds) {
-                tally.theta_end = *theta;
-            }
         }
         for &(puck_idx, position) in &self.scratch.regenerations {
             let puck = &mut self.pucks[puck_idx];

@@ -163,7 +163,8 @@ pub fn encode(unit: Unit, result: &RunResult) -> Vec<u8> {
     let robot_width = measure::record_width(&robot_fields);
     let mut out = Vec::with_capacity(48 + result.steps.len() * step_width + result.robots.len() * robot_width + 8);
     out.extend_from_slice(MAGIC);
-    let header = [unit.variant_idx as u64, unit.run_idx, result.steps.len() as u64, result.robots.len() as u64, n_slots as u64];
+    let header =
+        [unit.variant_idx as u64, unit.run_idx, result.steps.len() as u64, result.robots.len() as u64, n_slots as u64];
     for v in header {
         out.extend_from_slice(&v.to_le_bytes());
     }

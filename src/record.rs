@@ -171,7 +171,7 @@ impl Recording {
                 })
                 .collect();
             // Thresholds change only under adaptation, as the step changes them.
-            let thresholds = if sim.variant().rule.adapt.is_some() { sim.thresholds().to_vec() } else { Vec::new() };
+            let thresholds = if sim.variant().rule.adapt.is_some() { sim.thresholds() } else { Vec::new() };
             let stimuli: Vec<Option<[f64; MAX_TASKS]>> =
                 (0..sim.robots().len()).map(|r| sim.stimuli(r).copied()).collect();
             let stimuli = if stimuli.iter().any(Option::is_some) { stimuli } else { Vec::new() };
@@ -213,7 +213,7 @@ impl Recording {
         self.history_length = variant.history_length;
         self.n_pucks = sim.pucks().len();
         self.n_tasks = sim.n_tasks();
-        self.thresholds = sim.thresholds().to_vec();
+        self.thresholds = sim.thresholds();
         self.last_pucks = sim.pucks().to_vec();
     }
 }
@@ -362,7 +362,7 @@ mod tests {
             let step = sim.step_count();
             if step % 7 == 0 || step == 105 {
                 let stimuli: Vec<_> = (0..sim.robots().len()).map(|r| sim.stimuli(r).copied()).collect();
-                seen.push((step, sim.thresholds().to_vec(), stimuli));
+                seen.push((step, sim.thresholds(), stimuli));
             }
         };
         run(&s, variant, &policy, RunSeed(4), RunOptions { on_step: Some(&mut on_step), ..RunOptions::default() });

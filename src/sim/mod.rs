@@ -77,9 +77,10 @@ pub struct Sim<'a, P: Policy> {
     robot_positions: Vec<Vec2>,
     robots: Vec<Robot>,
     memories: Vec<P::Memory>,
-    /// Each robot's thresholds by task (slots past the scenario's tasks 0); they change during a
-    /// run only when the variant's thresholds adapt.
-    thresholds: Vec<[f64; MAX_TASKS]>,
+    /// Each robot's thresholds by task, `n_tasks` a robot (robot r's are
+    /// `thresholds[r·n_tasks..(r + 1)·n_tasks]`); they change during a run only when the
+    /// variant's thresholds adapt.
+    thresholds: Vec<f64>,
     /// Each robot's thresholds at the start of the run, `n_tasks` a robot (its tally's `theta`).
     theta_start: Vec<f64>,
     /// Pucks of each task each robot foraged and switches it made to each task, `n_tasks` a
@@ -149,7 +150,8 @@ impl<'a, P: Policy> Sim<'a, P> {
                 threshold::thresholds(variant.thresholds, &variant.rule, robot_idx, n_robots, n_tasks, &mut rng)
             })
             .collect();
-        let theta_start = thresholds.iter().flat_map(|t| t[..n_tasks].iter().copied()).collect();
+        let thresholds: Vec<f64> = thresholds.iter().flat_map(|t| t[..n_tasks].iter().copied()).collect();
+        let theta_start = thresholds.clone();
 
         // The first target count of pucks by index take task 0, the next task 1, and so on.
         let targets = demand::target_counts(&variant.phases[0].shares, world.pucks);
@@ -273,8 +275,9 @@ impl<'a, P: Policy> Sim<'a, P> {
         (0..self.robots.len())
             .map(|robot_idx| {
                 let slots = robot_idx * n..(robot_idx + 1) * n;
-                let mut tally = RobotTally { theta_end: self.thresholds[robot_idx], ..RobotTally::default() };
+                let mut tally = RobotTally::default();
                 tally.theta[..n].copy_from_slice(&self.theta_start[slots.clone()]);
+                tally.theta_end[..n].copy_from_slice(&self.thresholds[slots.clone()]);
                 tally.foraged[..n].copy_from_slice(&self.foraged[slots.clone()]);
                 tally.switches_to[..n].copy_from_slice(&self.switches_to[slots]);
                 tally
@@ -290,9 +293,18 @@ impl<'a, P: Policy> Sim<'a, P> {
         self.variant
     }
 
-    /// Each robot's response thresholds, by task (slots past the scenario's tasks 0).
-    pub fn thresholds(&self) -> &[[f64; MAX_TASKS]] {
-        &self.thresholds
+    /// Each robot's response thresholds, by task (slots past the scenario's tasks 0), copied out
+    /// of the run's compact store.
+    pub fn thresholds(&self) -> Vec<[f64; MAX_TASKS]> {
+        let n = self.n_tasks;
+        self.thresholds
+            .chunks_exact(n)
+            .map(|theta| {
+                let mut all = [0.0; MAX_TASKS];
+                all[..n].copy_from_slice(theta);
+                all
+            })
+            .collect()
     }
 
     /// The number of tasks.

@@ -294,7 +294,7 @@ impl<P: Policy> Sim<'_, P> {
         let due = &scratch.due[..];
         type Chunk<'c, M> = (
             ((&'c mut [Robot], &'c mut [M]), (&'c mut [Rng], &'c mut [TaskIdx])),
-            (&'c mut [[f64; MAX_TASKS]], &'c mut CameraScratch),
+            (&'c mut [f64], &'c mut CameraScratch),
         );
         // Each chunk writes only its own robots' histories, memories, streams, thresholds and
         // new tasks, and returns how many decided.
@@ -331,7 +331,7 @@ impl<P: Policy> Sim<'_, P> {
                     let seen = Observation {
                         robot_idx,
                         task: robot.task,
-                        thresholds: &thresholds[offset][..n_tasks],
+                        thresholds: &thresholds[offset * n_tasks..(offset + 1) * n_tasks],
                         history: &robot.history,
                         pucks_seen: &camera.colours_seen,
                         robots_seen: &camera.tasks_seen,
@@ -342,7 +342,8 @@ impl<P: Policy> Sim<'_, P> {
                     assert!(choice.index() < n_tasks, "policy returned task {choice:?} of {n_tasks}");
                     // Thresholds adapt after a decision made on something seen.
                     if let Some(adapt) = adapt.filter(|_| !robot.history.is_empty()) {
-                        response::adapt(&mut thresholds[offset][..n_tasks], choice.index(), adapt.learn, adapt.forget);
+                        let theta = &mut thresholds[offset * n_tasks..(offset + 1) * n_tasks];
+                        response::adapt(theta, choice.index(), adapt.learn, adapt.forget);
                     }
                     // Held back until the step ends, so that robots deciding later in this step
                     // still see the task this robot had.
@@ -356,7 +357,7 @@ impl<P: Policy> Sim<'_, P> {
                 .chunks_mut(CHUNK_ROBOTS)
                 .zip(self.memories.chunks_mut(CHUNK_ROBOTS))
                 .zip(scratch.rngs.chunks_mut(CHUNK_ROBOTS).zip(scratch.new_tasks.chunks_mut(CHUNK_ROBOTS)))
-                .zip(self.thresholds.chunks_mut(CHUNK_ROBOTS).zip(scratch.cameras.iter_mut()))
+                .zip(self.thresholds.chunks_mut(CHUNK_ROBOTS * n_tasks).zip(scratch.cameras.iter_mut()))
                 .enumerate()
                 .map(|(i, c)| observe_chunk(i, c))
                 .sum(),
@@ -365,7 +366,7 @@ impl<P: Policy> Sim<'_, P> {
                     .par_chunks_mut(CHUNK_ROBOTS)
                     .zip(self.memories.par_chunks_mut(CHUNK_ROBOTS))
                     .zip(scratch.rngs.par_chunks_mut(CHUNK_ROBOTS).zip(scratch.new_tasks.par_chunks_mut(CHUNK_ROBOTS)))
-                    .zip(self.thresholds.par_chunks_mut(CHUNK_ROBOTS).zip(scratch.cameras.par_iter_mut()))
+                    .zip(self.thresholds.par_chunks_mut(CHUNK_ROBOTS * n_tasks).zip(scratch.cameras.par_iter_mut()))
                     .enumerate()
                     .map(|(i, c)| observe_chunk(i, c))
                     .sum()

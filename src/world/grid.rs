@@ -18,9 +18,8 @@ pub struct Grid {
     /// `cell_start[c]..cell_start[c + 1]` is cell `c`'s range in `entries`.
     cell_start: Vec<u32>,
     entries: Vec<u32>,
-    /// Scratch for the build: each item's cell, and each cell's next free slot.
+    /// Scratch for the build: each item's cell.
     item_cell: Vec<u32>,
-    cursor: Vec<u32>,
 }
 
 impl Grid {
@@ -40,7 +39,6 @@ impl Grid {
             cell_start: vec![0; cols * cols + 1],
             entries: Vec::new(),
             item_cell: Vec::new(),
-            cursor: vec![0; cols * cols + 1],
         }
     }
 
@@ -66,8 +64,7 @@ impl Grid {
 
     /// Bytes of heap the grid's buffers hold.
     pub fn heap_bytes(&self) -> usize {
-        (self.cell_start.capacity() + self.entries.capacity() + self.item_cell.capacity() + self.cursor.capacity())
-            * std::mem::size_of::<u32>()
+        (self.cell_start.capacity() + self.entries.capacity() + self.item_cell.capacity()) * std::mem::size_of::<u32>()
     }
 
     #[inline]
@@ -84,34 +81,40 @@ impl Grid {
     /// `None` to leave it out. This lets callers index items stored in their own records
     /// without copying the positions out first.
     pub fn rebuild_with(&mut self, n_items: usize, position: impl Fn(usize) -> Option<Vec2>) {
+        let n_cells = self.cols * self.cols;
         self.cell_start.fill(0);
         self.item_cell.clear();
         let mut n_included = 0;
+        // Count each cell's items in its own slot, ...
         for idx in 0..n_items {
             let cell = if let Some(position) = position(idx) {
                 n_included += 1;
                 let cell = self.cell_of(position);
-                self.cell_start[cell + 1] += 1;
+                self.cell_start[cell] += 1;
                 cell as u32
             } else {
                 u32::MAX
             };
             self.item_cell.push(cell);
         }
-        for c in 0..self.cols * self.cols {
-            self.cell_start[c + 1] += self.cell_start[c];
+        // ... sum them into each cell's end, ...
+        for c in 1..n_cells {
+            self.cell_start[c] += self.cell_start[c - 1];
         }
+        self.cell_start[n_cells] = n_included;
         self.entries.clear();
-        self.entries.resize(n_included, 0);
-        // Fill each cell from its start, in item order, so a cell lists its items ascending.
-        self.cursor.copy_from_slice(&self.cell_start);
-        for (idx, &cell) in self.item_cell.iter().enumerate() {
+        self.entries.resize(n_included as usize, 0);
+        // ... and fill each cell from its end down, last item first, which leaves the slot at
+        // each cell's start and the cell listing its items ascending (no cursor array needed).
+        for (idx, &cell) in self.item_cell.iter().enumerate().rev() {
             if cell != u32::MAX {
-                let slot = &mut self.cursor[cell as usize];
+                let slot = &mut self.cell_start[cell as usize];
+                *slot -= 1;
                 self.entries[*slot as usize] = idx as u32;
-                *slot += 1;
             }
         }
+        // Invariant: every cell's range starts where the previous one ends.
+        debug_assert!(self.cell_start[0] == 0 && self.cell_start.windows(2).all(|w| w[0] <= w[1]));
     }
 
     /// Calls `visit` with every item whose cell overlaps the square of half-width `radius_m`

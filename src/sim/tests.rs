@@ -294,7 +294,7 @@ fn every_policy_and_rule_runs_for_two_to_eight_tasks() {
                     }
                 }
                 for (tally, theta) in sim.tallies().iter().zip(sim.thresholds()) {
-                    assert_eq!(&tally.theta_end, theta, "{context}");
+                    assert_eq!(tally.theta_end, theta, "{context}");
                 }
             }
         }

@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 use std::io::Write;
 
 use anyhow::Result;
+use rayon::prelude::*;
 
 use forage::model::measure::{self, Field};
 use forage::{RunResult, Scenario, Variant};
@@ -46,47 +47,78 @@ fn sweep_cells(scenario: &Scenario, variant: &Variant) -> Vec<String> {
     cells
 }
 
+/// Runs whose rows are formatted at once (on the current rayon pool) before they are written in
+/// order: enough to keep the workers busy, few enough that their text stays small.
+const RUNS_AT_ONCE: usize = 32;
+
 /// Writes the rows of every run of every variant: `rows(run)` gives each row's extra keys
-/// after `variant,run` and its record.
-fn write_rows<T, W: Write>(
+/// after `variant,run` and its record. Each run's rows are formatted into a buffer of their
+/// own, several runs at once, and the buffers are written in run order: the same bytes as one
+/// writer row by row, since a cell's quoting depends on the cell alone.
+fn write_rows<T: Sync, W: Write>(
     w: &mut W,
     scenario: &Scenario,
     results: &[Vec<RunResult>],
     keys: &[&'static str],
     fields: &[Field<T>],
-    rows: impl Fn(&RunResult) -> Vec<(Option<usize>, &T)>,
+    rows: impl Fn(&RunResult) -> Vec<(Option<usize>, &T)> + Sync,
 ) -> Result<()> {
-    let mut csv = ::csv::Writer::from_writer(w);
-    csv.write_record(columns(keys, fields, scenario))?;
+    let mut header = ::csv::Writer::from_writer(Vec::new());
+    header.write_record(columns(keys, fields, scenario))?;
+    w.write_all(&header.into_inner().map_err(|e| e.into_error())?)?;
+    let sweeps: Vec<Vec<String>> = scenario.variants.iter().map(|v| sweep_cells(scenario, v)).collect();
+    let runs: Vec<(usize, u64, &RunResult)> = results
+        .iter()
+        .enumerate()
+        .flat_map(|(v, runs)| runs.iter().enumerate().map(move |(r, run)| (v, r as u64, run)))
+        .collect();
+    for batch in runs.chunks(RUNS_AT_ONCE) {
+        let texts: Vec<Result<Vec<u8>>> = batch
+            .par_iter()
+            .map(|&(v, run_idx, run)| {
+                let run_number = scenario.first_run + run_idx;
+                run_rows(&scenario.variants[v].name, run_number, &sweeps[v], fields, &rows(run))
+            })
+            .collect();
+        for text in texts {
+            w.write_all(&text?)?;
+        }
+    }
+    Ok(())
+}
+
+/// One run's rows as CSV text: `variant,run`, each row's key, its fields, the sweep cells.
+fn run_rows<T>(
+    variant: &str,
+    run_number: u64,
+    sweep: &[String],
+    fields: &[Field<T>],
+    rows: &[(Option<usize>, &T)],
+) -> Result<Vec<u8>> {
+    let mut csv = ::csv::Writer::from_writer(Vec::new());
     // One cell at a time through one reused buffer: a row allocates nothing (the text is
     // what `FieldKind::text` gives, and the writer quotes a cell as `write_record` would).
     let mut cell = String::new();
-    for (variant, runs) in scenario.variants.iter().zip(results) {
-        let sweep = sweep_cells(scenario, variant);
-        for (run_idx, run) in runs.iter().enumerate() {
-            let run_text = (scenario.first_run + run_idx as u64).to_string();
-            for (key, record) in rows(run) {
-                csv.write_field(&variant.name)?;
-                csv.write_field(&run_text)?;
-                if let Some(key) = key {
-                    cell.clear();
-                    let _ = write!(cell, "{key}");
-                    csv.write_field(&cell)?;
-                }
-                for field in fields {
-                    cell.clear();
-                    field.kind.write_text(field.read(record), &mut cell);
-                    csv.write_field(&cell)?;
-                }
-                for value in &sweep {
-                    csv.write_field(value)?;
-                }
-                csv.write_record(None::<&[u8]>)?;
-            }
+    let run_text = run_number.to_string();
+    for &(key, record) in rows {
+        csv.write_field(variant)?;
+        csv.write_field(&run_text)?;
+        if let Some(key) = key {
+            cell.clear();
+            let _ = write!(cell, "{key}");
+            csv.write_field(&cell)?;
         }
+        for field in fields {
+            cell.clear();
+            field.kind.write_text(field.read(record), &mut cell);
+            csv.write_field(&cell)?;
+        }
+        for value in sweep {
+            csv.write_field(value)?;
+        }
+        csv.write_record(None::<&[u8]>)?;
     }
-    csv.flush()?;
-    Ok(())
+    Ok(csv.into_inner().map_err(|e| e.into_error())?)
 }
 
 pub fn write_timeseries(w: &mut impl Write, scenario: &Scenario, results: &[Vec<RunResult>]) -> Result<()> {

@@ -178,11 +178,11 @@ impl<P: Policy> Sim<'_, P> {
                 }
                 Action::Turn { delta_rad } => {
                     let robot = &mut self.robots[robot_idx];
-                    robot.heading_rad = wrap_angle_rad(robot.heading_rad + delta_rad);
+                    robot.set_heading(wrap_angle_rad(robot.heading_rad + delta_rad));
                 }
                 Action::Grip { puck_idx } => self.grip(robot_idx, puck_idx),
-                Action::Move { heading_rad, wandering, delta, clear_t, .. } => {
-                    self.robots[robot_idx].heading_rad = heading_rad;
+                Action::Move { heading_rad, heading_dir, wandering, delta, clear_t, .. } => {
+                    self.robots[robot_idx].set_heading_dir(heading_rad, heading_dir);
                     moved = self.try_move(robot_idx, delta, clear_t);
                     self.measures.wandering_steps += u64::from(wandering);
                 }
@@ -209,7 +209,7 @@ impl<P: Policy> Sim<'_, P> {
         let colour = puck.colour.index();
         self.present_by_colour[colour] -= 1;
         self.measures.foraged[colour] += 1;
-        self.tallies[robot_idx].foraged[colour] += 1;
+        self.foraged[robot_idx * self.n_tasks + colour] += 1;
         if self.variant.world.regenerate {
             let rng = &mut self.scratch.rngs[robot_idx];
             let position = placement::puck_position(rng, self.variant.world.puck_zone_radius_m());
@@ -294,7 +294,7 @@ impl<P: Policy> Sim<'_, P> {
         let due = &scratch.due[..];
         type Chunk<'c, M> = (
             ((&'c mut [Robot], &'c mut [M]), (&'c mut [Rng], &'c mut [TaskIdx])),
-            (&'c mut [[f64; MAX_TASKS]], &'c mut CameraScratch),
+            (&'c mut [f64], &'c mut CameraScratch),
         );
         // Each chunk writes only its own robots' histories, memories, streams, thresholds and
         // new tasks, and returns how many decided.
@@ -312,7 +312,7 @@ impl<P: Policy> Sim<'_, P> {
                     sensor::camera_view(
                         &view,
                         robot_idx,
-                        robot.heading_rad,
+                        robot.heading_dir,
                         with_robots,
                         &mut camera.pucks_seen,
                         &mut camera.robots_seen,
@@ -331,7 +331,7 @@ impl<P: Policy> Sim<'_, P> {
                     let seen = Observation {
                         robot_idx,
                         task: robot.task,
-                        thresholds: &thresholds[offset][..n_tasks],
+                        thresholds: &thresholds[offset * n_tasks..(offset + 1) * n_tasks],
                         history: &robot.history,
                         pucks_seen: &camera.colours_seen,
                         robots_seen: &camera.tasks_seen,
@@ -342,7 +342,8 @@ impl<P: Policy> Sim<'_, P> {
                     assert!(choice.index() < n_tasks, "policy returned task {choice:?} of {n_tasks}");
                     // Thresholds adapt after a decision made on something seen.
                     if let Some(adapt) = adapt.filter(|_| !robot.history.is_empty()) {
-                        response::adapt(&mut thresholds[offset][..n_tasks], choice.index(), adapt.learn, adapt.forget);
+                        let theta = &mut thresholds[offset * n_tasks..(offset + 1) * n_tasks];
+                        response::adapt(theta, choice.index(), adapt.learn, adapt.forget);
                     }
                     // Held back until the step ends, so that robots deciding later in this step
                     // still see the task this robot had.
@@ -356,7 +357,7 @@ impl<P: Policy> Sim<'_, P> {
                 .chunks_mut(CHUNK_ROBOTS)
                 .zip(self.memories.chunks_mut(CHUNK_ROBOTS))
                 .zip(scratch.rngs.chunks_mut(CHUNK_ROBOTS).zip(scratch.new_tasks.chunks_mut(CHUNK_ROBOTS)))
-                .zip(self.thresholds.chunks_mut(CHUNK_ROBOTS).zip(scratch.cameras.iter_mut()))
+                .zip(self.thresholds.chunks_mut(CHUNK_ROBOTS * n_tasks).zip(scratch.cameras.iter_mut()))
                 .enumerate()
                 .map(|(i, c)| observe_chunk(i, c))
                 .sum(),
@@ -365,7 +366,7 @@ impl<P: Policy> Sim<'_, P> {
                     .par_chunks_mut(CHUNK_ROBOTS)
                     .zip(self.memories.par_chunks_mut(CHUNK_ROBOTS))
                     .zip(scratch.rngs.par_chunks_mut(CHUNK_ROBOTS).zip(scratch.new_tasks.par_chunks_mut(CHUNK_ROBOTS)))
-                    .zip(self.thresholds.par_chunks_mut(CHUNK_ROBOTS).zip(scratch.cameras.par_iter_mut()))
+                    .zip(self.thresholds.par_chunks_mut(CHUNK_ROBOTS * n_tasks).zip(scratch.cameras.par_iter_mut()))
                     .enumerate()
                     .map(|(i, c)| observe_chunk(i, c))
                     .sum()
@@ -384,14 +385,9 @@ impl<P: Policy> Sim<'_, P> {
                 robot.task = new_task;
                 robot.pause_left = pause;
                 self.measures.switches_to[new_task.index()] += 1;
-                self.tallies[robot_idx].switches_to[new_task.index()] += 1;
+                self.switches_to[robot_idx * self.n_tasks + new_task.index()] += 1;
             }
             task_robots[robot.task.index()] += 1;
-        }
-        if self.variant.rule.adapt.is_some() {
-            for (tally, theta) in self.tallies.iter_mut().zip(&self.thresholds) {
-                tally.theta_end = *theta;
-            }
         }
         for &(puck_idx, position) in &self.scratch.regenerations {
             let puck = &mut self.pucks[puck_idx];

@@ -15,5 +15,7 @@ mod replay;
 mod runs;
 mod scenario_props;
 mod shards;
+#[cfg(feature = "arrow")]
+mod tables;
 mod tasks;
 mod two_tasks;

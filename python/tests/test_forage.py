@@ -7,8 +7,10 @@ at the repository's root), built with the ``parquet`` feature.
 import json
 import os
 import pathlib
+import signal
 import subprocess
 import sys
+import time
 import traceback
 
 import pandas as pd
@@ -285,3 +287,25 @@ def test_parquet_from_the_cli_has_the_csv_columns_and_values(tmp_path):
         assert from_parquet.equals(from_csv), name
     python = forage.run("fig3", runs=2)
     assert pl.read_parquet(out / "timeseries.parquet").equals(pl.DataFrame(python.timeseries))
+
+
+def test_ctrl_c_stops_a_job_with_keyboard_interrupt():
+    script = (
+        "import signal, sys, forage\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
+        "print('started', flush=True)\n"
+        "try:\n"
+        "    forage.run('fig8', runs=500, threads=1)\n"
+        "except KeyboardInterrupt as e:\n"
+        "    print('interrupted:', e, flush=True)\n"
+        "    sys.exit(0)\n"
+        "sys.exit(1)\n"
+    )
+    child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    assert child.stdout.readline().strip() == "started"
+    # The job has 7,000 runs: it is still running when the signal comes.
+    time.sleep(1.0)
+    child.send_signal(signal.SIGINT)
+    out, _ = child.communicate(timeout=60)
+    assert child.returncode == 0, out
+    assert "interrupted: the job was stopped after" in out and "nothing was kept" in out

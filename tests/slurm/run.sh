@@ -12,8 +12,9 @@ failed=0
 pass() { echo "ok: $*"; passed=$((passed + 1)); }
 fail() { echo "FAILED: $*"; failed=$((failed + 1)); }
 
-cargo build --release --locked --quiet
-forage="$PWD/target/release/forage"
+# The dev profile is optimised (Cargo.toml) and `cargo test` has built it already.
+cargo build --locked --quiet
+forage="$PWD/target/debug/forage"
 work=$(mktemp -d /tmp/forage-slurm.XXXXXX)
 trap 'rm -rf "$work"' EXIT
 

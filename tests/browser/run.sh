@@ -2,7 +2,7 @@
 # End-to-end test of the replay page (`forage view`) in headless Chromium with playwright-core.
 # Installs what it needs itself: Debian's chromium if /usr/bin/chromium is missing, and the
 # pinned playwright-core from package-lock.json (never a browser download). Then it builds
-# forage, makes a replay of fig3 and one of a 3-task scenario (three-tasks.toml) with the CLI in
+# forage (or takes the binary in $FORAGE_BIN), makes a replay of fig3 and one of a 3-task scenario (three-tasks.toml) with the CLI in
 # a temporary folder, and runs the node test. The screenshots are left in $ARTEFACT_DIR (default target/browser/).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -15,10 +15,15 @@ fi
 (cd "$here" && npm ci --no-audit --no-fund)
 
 cd "$root"
+forage="${FORAGE_BIN:-}"
+if [ -z "$forage" ]; then
+  cargo build --locked --quiet
+  forage="$root/target/debug/forage"
+fi
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
-cargo run --quiet --locked -- run fig3 --runs 1 --record History1:0 --view --out "$tmp/fig3" --quiet
-cargo run --quiet --locked -- run "$here/three-tasks.toml" --record deficit:0 --view --out "$tmp/three-tasks" --quiet
+"$forage" run fig3 --runs 1 --record History1:0 --view --out "$tmp/fig3" --quiet
+"$forage" run "$here/three-tasks.toml" --record deficit:0 --view --out "$tmp/three-tasks" --quiet
 export REPLAY_DIR="$tmp/fig3"
 export REPLAY_N_DIR="$tmp/three-tasks"
 export ARTEFACT_DIR="${ARTEFACT_DIR:-$root/target/browser}"

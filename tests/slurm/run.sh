@@ -12,9 +12,12 @@ failed=0
 pass() { echo "ok: $*"; passed=$((passed + 1)); }
 fail() { echo "FAILED: $*"; failed=$((failed + 1)); }
 
-# The dev profile is optimised (Cargo.toml) and `cargo test` has built it already.
-cargo build --locked --quiet
-forage="$PWD/target/debug/forage"
+# The binary under test: $FORAGE_BIN, or else a build in the dev profile (optimised, Cargo.toml).
+forage="${FORAGE_BIN:-}"
+if [ -z "$forage" ]; then
+  cargo build --locked --quiet
+  forage="$PWD/target/debug/forage"
+fi
 work=$(mktemp -d /tmp/forage-slurm.XXXXXX)
 trap 'rm -rf "$work"' EXIT
 

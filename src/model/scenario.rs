@@ -11,7 +11,7 @@ pub const MAX_TASKS: usize = 8;
 
 /// A task, which is also the colour of the pucks it forages: an index into `Scenario::tasks`.
 /// Task 0 and task 1 are `red` and `green` in every scenario that does not list its tasks.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct TaskIdx(pub u8);
 
 impl TaskIdx {

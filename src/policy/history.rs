@@ -2,57 +2,169 @@
 //! on it, and the demand estimates of §3.2 computed from a history (Eq. 3, its weighted
 //! form of Fig. 10, and the per-entry weights used by History2's Eq. 4).
 
-use std::collections::VecDeque;
-
 use crate::model::scenario::{MAX_TASKS, TaskIdx, Weights};
 
 /// An estimate of the demand for each task: one share per task, the slots past the
 /// scenario's tasks 0.
 pub type Estimate = [f64; MAX_TASKS];
 
-/// The newest `capacity` items pushed, oldest first. Pushing into a full ring drops the oldest.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Ring<T> {
-    items: VecDeque<T>,
-    capacity: usize,
+/// Where a ring of `capacity` slots writes its next item and where its oldest item is. Until
+/// the ring is full, items `0..len` in push order; once full, the oldest item is at `head` and
+/// the order wraps around the end. Two 32-bit counters, so that a ring costs 8 bytes beside
+/// its slots.
+#[derive(Clone, Copy, Debug, Default)]
+struct Cursor {
+    head: u32,
+    len: u32,
 }
 
-impl<T: Copy> Ring<T> {
-    /// Invariant: capacity ≥ 1 (a scenario's history length is validated to be at least 1).
+impl Cursor {
+    /// The slot the next item goes to in a ring of `capacity`, moving the cursor past it.
+    fn push(&mut self, capacity: usize) -> usize {
+        let (head, len) = (self.head as usize, self.len as usize);
+        let slot = if len < capacity {
+            self.len += 1;
+            len
+        } else {
+            self.head = if head + 1 == capacity { 0 } else { self.head + 1 };
+            head
+        };
+        // Invariant: a ring never holds more than its capacity, and only a full ring wraps.
+        debug_assert!(self.len as usize <= capacity && (self.head == 0 || self.len as usize == capacity));
+        slot
+    }
+
+    /// The occupied slots, oldest first, as two ranges: the older part, then the newer.
+    fn ranges(self) -> (std::ops::Range<usize>, std::ops::Range<usize>) {
+        let (head, len) = (self.head as usize, self.len as usize);
+        (head..len, 0..head)
+    }
+}
+
+/// Invariant: 1 ≤ capacity < 2³² (a scenario's history length is validated to be at least 1
+/// and far below that).
+fn check_capacity(capacity: usize) {
+    assert!(capacity >= 1 && u32::try_from(capacity).is_ok(), "a ring needs room for 1 to 2³² − 1 items");
+}
+
+/// The newest `capacity` items pushed, oldest first. Pushing into a full ring drops the oldest.
+///
+/// Every robot holds one, so it is kept small: the slots in one boxed slice (its length is the
+/// capacity) and a cursor, 24 bytes beside the slots, where a `VecDeque` and its capacity took
+/// 40.
+#[derive(Clone, Debug)]
+pub struct Ring<T> {
+    slots: Box<[T]>,
+    cursor: Cursor,
+}
+
+impl<T: Copy + Default> Ring<T> {
     pub fn new(capacity: usize) -> Ring<T> {
-        assert!(capacity >= 1, "a ring needs room for one item");
-        Ring { items: VecDeque::with_capacity(capacity), capacity }
+        check_capacity(capacity);
+        Ring { slots: vec![T::default(); capacity].into_boxed_slice(), cursor: Cursor::default() }
     }
 
     pub fn push(&mut self, item: T) {
-        if self.items.len() == self.capacity {
-            self.items.pop_front();
-        }
-        self.items.push_back(item);
-        // Invariant: a ring never holds more than its capacity.
-        debug_assert!(self.items.len() <= self.capacity);
+        let slot = self.cursor.push(self.slots.len());
+        self.slots[slot] = item;
     }
 
     pub fn len(&self) -> usize {
-        self.items.len()
+        self.cursor.len as usize
     }
 
     pub fn is_empty(&self) -> bool {
-        self.items.is_empty()
+        self.cursor.len == 0
     }
 
     pub fn capacity(&self) -> usize {
-        self.capacity
+        self.slots.len()
     }
 
-    /// Bytes of heap the ring's buffer holds.
+    /// Bytes of heap the ring's slots hold.
     pub fn heap_bytes(&self) -> usize {
-        self.items.capacity() * std::mem::size_of::<T>()
+        std::mem::size_of_val(&*self.slots)
     }
 
     /// The items from oldest to newest.
-    pub fn iter(&self) -> impl DoubleEndedIterator<Item = T> + ExactSizeIterator + '_ {
-        self.items.iter().copied()
+    pub fn iter(&self) -> impl DoubleEndedIterator<Item = T> + '_ {
+        let (older, newer) = self.cursor.ranges();
+        self.slots[older].iter().chain(&self.slots[newer]).copied()
+    }
+}
+
+// Invariant: a robot's puck history costs 24 bytes beside its slots on 64-bit targets.
+const _: () = assert!(std::mem::size_of::<Ring<TaskIdx>>() <= 24);
+
+/// Rings are equal when they hold the same items in the same order and have the same capacity,
+/// wherever in their slots the items lie.
+impl<T: Copy + Default + PartialEq> PartialEq for Ring<T> {
+    fn eq(&self, other: &Ring<T>) -> bool {
+        self.capacity() == other.capacity() && self.len() == other.len() && self.iter().eq(other.iter())
+    }
+}
+
+/// History2's last L estimates, oldest first, each of the scenario's `n_tasks` shares only: a
+/// ring of rows in one boxed slice, 8·N bytes an estimate rather than an `Estimate`'s
+/// 8·`MAX_TASKS`. The number of tasks is taken from the first estimate pushed (a policy's
+/// memory is made before it is known), and the rows are allocated then.
+#[derive(Clone, Debug)]
+pub struct EstimateRing {
+    /// `capacity × n_tasks` shares once an estimate has been pushed, else empty.
+    shares: Box<[f64]>,
+    capacity: u32,
+    n_tasks: u32,
+    cursor: Cursor,
+}
+
+impl EstimateRing {
+    pub fn new(capacity: usize) -> EstimateRing {
+        check_capacity(capacity);
+        EstimateRing { shares: Box::default(), capacity: capacity as u32, n_tasks: 0, cursor: Cursor::default() }
+    }
+
+    /// Pushes one estimate: a share for each of the scenario's tasks. Invariant: every estimate
+    /// pushed has the same number of shares.
+    pub fn push(&mut self, estimate: &[f64]) {
+        if self.shares.is_empty() {
+            self.n_tasks = estimate.len() as u32;
+            self.shares = vec![0.0; self.capacity() * estimate.len()].into_boxed_slice();
+        }
+        let n = self.n_tasks as usize;
+        assert_eq!(estimate.len(), n, "an estimate with another number of tasks");
+        let row = self.cursor.push(self.capacity());
+        self.shares[row * n..(row + 1) * n].copy_from_slice(estimate);
+    }
+
+    pub fn len(&self) -> usize {
+        self.cursor.len as usize
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.cursor.len == 0
+    }
+
+    pub fn capacity(&self) -> usize {
+        self.capacity as usize
+    }
+
+    /// Bytes of heap the ring's rows hold.
+    pub fn heap_bytes(&self) -> usize {
+        std::mem::size_of_val(&*self.shares)
+    }
+
+    /// The estimates from oldest to newest, `n_tasks` shares each.
+    pub fn iter(&self) -> impl DoubleEndedIterator<Item = &[f64]> + '_ {
+        let n = (self.n_tasks as usize).max(1);
+        let (older, newer) = self.cursor.ranges();
+        let rows = |slots: std::ops::Range<usize>| &self.shares[slots.start * n..slots.end * n];
+        rows(older).chunks_exact(n).chain(rows(newer).chunks_exact(n))
+    }
+}
+
+impl PartialEq for EstimateRing {
+    fn eq(&self, other: &EstimateRing) -> bool {
+        self.capacity == other.capacity && self.len() == other.len() && self.iter().eq(other.iter())
     }
 }
 
@@ -95,7 +207,7 @@ pub fn history_estimate(history: &PuckHistory, weights: Weights) -> Option<Estim
 
 /// History2's estimate (Eq. 4): the weighted mean of the last L History1 estimates.
 /// Returns `None` when there are none yet.
-pub fn estimate_mean(estimates: &Ring<Estimate>, weights: Weights) -> Option<Estimate> {
+pub fn estimate_mean(estimates: &EstimateRing, weights: Weights) -> Option<Estimate> {
     if estimates.is_empty() {
         return None;
     }
@@ -132,6 +244,74 @@ mod tests {
         history_of(capacity, colours)
     }
 
+    proptest::proptest! {
+        /// The ring holds what a deque that drops its oldest item past the capacity holds, in
+        /// both directions, after every push; equal contents compare equal wherever they lie.
+        #[test]
+        fn ring_matches_a_bounded_deque(capacity in 1usize..8, items in proptest::collection::vec(0u8..8, 0..40)) {
+            let mut ring = Ring::new(capacity);
+            let mut model = std::collections::VecDeque::new();
+            for &item in &items {
+                ring.push(TaskIdx(item));
+                if model.len() == capacity {
+                    model.pop_front();
+                }
+                model.push_back(TaskIdx(item));
+                proptest::prop_assert_eq!(ring.iter().collect::<Vec<_>>(), model.iter().copied().collect::<Vec<_>>());
+                proptest::prop_assert_eq!(ring.iter().rev().collect::<Vec<_>>(), model.iter().rev().copied().collect::<Vec<_>>());
+                proptest::prop_assert_eq!(ring.len(), model.len());
+            }
+            let model: Vec<TaskIdx> = model.into_iter().collect();
+            proptest::prop_assert_eq!(&ring, &history(capacity, &model));
+        }
+
+        /// The estimate ring keeps the same estimates as a ring of whole `Estimate`s, and
+        /// History2's mean of them is the same to the bit.
+        #[test]
+        fn estimate_ring_matches_a_ring_of_estimates(
+            capacity in 1usize..6,
+            n_tasks in 2usize..=MAX_TASKS,
+            reds in proptest::collection::vec(0.0f64..1.0, 0..20),
+        ) {
+            let mut rows = EstimateRing::new(capacity);
+            let mut whole: Ring<Estimate> = Ring::new(capacity);
+            for &red in &reds {
+                let mut estimate = [0.0; MAX_TASKS];
+                estimate[0] = red;
+                estimate[1..n_tasks].fill((1.0 - red) / (n_tasks - 1) as f64);
+                rows.push(&estimate[..n_tasks]);
+                whole.push(estimate);
+                let got: Vec<&[f64]> = rows.iter().collect();
+                let want: Vec<Estimate> = whole.iter().collect();
+                proptest::prop_assert_eq!(got.len(), want.len());
+                for (g, w) in got.iter().zip(&want) {
+                    proptest::prop_assert_eq!(*g, &w[..n_tasks]);
+                }
+                for weights in [Weights::Uniform, Weights::Newest, Weights::Oldest] {
+                    proptest::prop_assert_eq!(estimate_mean(&rows, weights), mean_of_whole(&whole, weights));
+                }
+            }
+        }
+    }
+
+    /// History2's mean as it was computed over whole `Estimate`s, every slot included: the
+    /// reference the estimate ring must match bit for bit.
+    fn mean_of_whole(estimates: &Ring<Estimate>, weights: Weights) -> Option<Estimate> {
+        if estimates.is_empty() {
+            return None;
+        }
+        let mut weighted = [0.0; MAX_TASKS];
+        let mut total = 0.0;
+        for (age, estimate) in estimates.iter().rev().enumerate() {
+            let w = entry_weight(weights, age, estimates.capacity());
+            for (sum, share) in weighted.iter_mut().zip(estimate) {
+                *sum += w * share;
+            }
+            total += w;
+        }
+        Some(weighted.map(|w| w / total))
+    }
+
     #[test]
     fn ring_keeps_the_newest() {
         let ring = history(3, &[R, R, G, G, R]);
@@ -163,13 +343,12 @@ mod tests {
 
     #[test]
     fn history2_means_the_estimates() {
-        let mut estimates = Ring::new(3);
+        let mut estimates = EstimateRing::new(3);
         assert_eq!(estimate_mean(&estimates, Weights::Uniform), None);
         for red in [0.0, 0.5, 1.0, 0.25] {
-            let mut estimate = [0.0; MAX_TASKS];
-            (estimate[0], estimate[1]) = (red, 1.0 - red);
-            estimates.push(estimate);
+            estimates.push(&[red, 1.0 - red]);
         }
+        assert_eq!(estimates.iter().map(|e| e[0]).collect::<Vec<_>>(), vec![0.5, 1.0, 0.25]);
         // The ring holds 0.5, 1.0, 0.25.
         let mean = estimate_mean(&estimates, Weights::Uniform).unwrap();
         assert!((mean[0] - 1.75 / 3.0).abs() < 1e-12);

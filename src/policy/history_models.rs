@@ -3,7 +3,7 @@
 //! History1 estimates. Both respond by the variant's rule (`argmax` or `cumulative`,
 //! deterministic or sigmoid), to the estimate itself or to the neglect-driven stimulus it feeds.
 
-use super::history::{self, Estimate, Ring};
+use super::history::{self, Estimate, EstimateRing, Ring};
 use super::{Observation, Policy, response, threshold};
 use crate::model::scenario::{Choice, MAX_TASKS, Response, Rule, Stimulus, TaskIdx, Weights};
 use crate::rng::Rng;
@@ -23,13 +23,17 @@ pub struct History2 {
     pub rule: Rule,
 }
 
-/// What a history model keeps per robot beyond its puck history: History2's last L estimates,
-/// and the neglect-driven stimulus when the rule has one.
+/// What History1 keeps per robot beyond its puck history: the `deficit` stimulus's state when
+/// the rule has one. Boxed, so that a robot without it carries one null pointer (the memories of
+/// every built-in policy share one enum, as wide as its widest member).
+pub type History1Memory = Option<Box<DeficitMemory>>;
+
+/// What History2 keeps per robot beyond its puck history: its last L History1 estimates, and
+/// the `deficit` stimulus's state when the rule has one. Boxed as a whole (`History2::Memory`)
+/// for the same reason as History1's.
 #[derive(Clone, Debug, PartialEq)]
-pub struct HistoryMemory {
-    /// History2's last L History1 estimates (`None` under History1).
-    pub estimates: Option<Ring<Estimate>>,
-    /// Boxed, so that a robot without the `deficit` stimulus carries one pointer for it.
+pub struct History2Memory {
+    pub estimates: EstimateRing,
     pub deficit: Option<Box<DeficitMemory>>,
 }
 
@@ -42,54 +46,59 @@ pub struct DeficitMemory {
     pub robots_seen: Ring<TaskIdx>,
 }
 
-fn memory(rule: &Rule, history_length: usize, estimates: Option<Ring<Estimate>>) -> HistoryMemory {
-    let deficit = match rule.stimulus {
+fn deficit_memory(rule: &Rule, history_length: usize) -> Option<Box<DeficitMemory>> {
+    match rule.stimulus {
         Stimulus::Demand => None,
         Stimulus::Deficit { .. } => {
             Some(Box::new(DeficitMemory { stimuli: None, robots_seen: Ring::new(history_length) }))
         }
-    };
-    HistoryMemory { estimates, deficit }
+    }
+}
+
+/// Bytes of heap the deficit state holds: its box and its ring's slots.
+fn deficit_heap_bytes(deficit: &Option<Box<DeficitMemory>>) -> usize {
+    deficit.as_ref().map_or(0, |d| std::mem::size_of::<DeficitMemory>() + d.robots_seen.heap_bytes())
 }
 
 impl Policy for History1 {
-    type Memory = HistoryMemory;
+    type Memory = History1Memory;
 
-    fn memory(&self, history_length: usize) -> HistoryMemory {
-        memory(&self.rule, history_length, None)
+    fn memory(&self, history_length: usize) -> History1Memory {
+        deficit_memory(&self.rule, history_length)
     }
 
-    fn decide(&self, memory: &mut HistoryMemory, seen: &Observation<'_>, rng: &mut Rng) -> TaskIdx {
+    fn decide(&self, memory: &mut History1Memory, seen: &Observation<'_>, rng: &mut Rng) -> TaskIdx {
         let estimate = history::history_estimate(seen.history, self.weights);
-        respond(&self.rule, estimate, memory.deficit.as_deref_mut(), seen, rng)
+        respond(&self.rule, estimate, memory.as_deref_mut(), seen, rng)
     }
 
     fn sees_robots(&self) -> bool {
         self.rule.stimulus != Stimulus::Demand
     }
 
-    fn memory_heap_bytes(&self, memory: &HistoryMemory) -> usize {
-        heap_bytes(memory)
+    fn memory_heap_bytes(&self, memory: &History1Memory) -> usize {
+        deficit_heap_bytes(memory)
     }
 
-    fn stimuli<'m>(&self, memory: &'m HistoryMemory) -> Option<&'m [f64; MAX_TASKS]> {
-        memory.deficit.as_ref().and_then(|d| d.stimuli.as_ref())
+    fn stimuli<'m>(&self, memory: &'m History1Memory) -> Option<&'m [f64; MAX_TASKS]> {
+        memory.as_ref().and_then(|d| d.stimuli.as_ref())
     }
 }
 
 impl Policy for History2 {
-    type Memory = HistoryMemory;
+    type Memory = Box<History2Memory>;
 
-    fn memory(&self, history_length: usize) -> HistoryMemory {
-        memory(&self.rule, history_length, Some(Ring::new(history_length)))
+    fn memory(&self, history_length: usize) -> Box<History2Memory> {
+        Box::new(History2Memory {
+            estimates: EstimateRing::new(history_length),
+            deficit: deficit_memory(&self.rule, history_length),
+        })
     }
 
-    fn decide(&self, memory: &mut HistoryMemory, seen: &Observation<'_>, rng: &mut Rng) -> TaskIdx {
+    fn decide(&self, memory: &mut Box<History2Memory>, seen: &Observation<'_>, rng: &mut Rng) -> TaskIdx {
         let estimate = history::history_estimate(seen.history, self.weights).and_then(|estimate| {
-            // Invariant: History2's memory is made with its estimates ring.
-            let estimates = memory.estimates.as_mut().expect("History2 keeps its estimates");
-            estimates.push(estimate);
-            history::estimate_mean(estimates, self.estimate_weights)
+            memory.estimates.push(&estimate[..seen.thresholds.len()]);
+            history::estimate_mean(&memory.estimates, self.estimate_weights)
         });
         respond(&self.rule, estimate, memory.deficit.as_deref_mut(), seen, rng)
     }
@@ -98,18 +107,13 @@ impl Policy for History2 {
         self.rule.stimulus != Stimulus::Demand
     }
 
-    fn memory_heap_bytes(&self, memory: &HistoryMemory) -> usize {
-        heap_bytes(memory)
+    fn memory_heap_bytes(&self, memory: &Box<History2Memory>) -> usize {
+        std::mem::size_of::<History2Memory>() + memory.estimates.heap_bytes() + deficit_heap_bytes(&memory.deficit)
     }
 
-    fn stimuli<'m>(&self, memory: &'m HistoryMemory) -> Option<&'m [f64; MAX_TASKS]> {
+    fn stimuli<'m>(&self, memory: &'m Box<History2Memory>) -> Option<&'m [f64; MAX_TASKS]> {
         memory.deficit.as_ref().and_then(|d| d.stimuli.as_ref())
     }
-}
-
-fn heap_bytes(memory: &HistoryMemory) -> usize {
-    memory.estimates.as_ref().map_or(0, Ring::heap_bytes)
-        + memory.deficit.as_ref().map_or(0, |d| d.robots_seen.heap_bytes())
 }
 
 /// A history model's decision once its estimate is known (`None`: an empty history, which keeps

@@ -17,7 +17,7 @@ use std::fmt::Debug;
 
 pub use baseline::{Fixed, Stochastic};
 pub use history::PuckHistory;
-pub use history_models::{DeficitMemory, History1, History2, HistoryMemory};
+pub use history_models::{DeficitMemory, History1, History1Memory, History2, History2Memory};
 pub use ratio::{Ratio, RatioMemory, Sighting, ratio_rule};
 
 use crate::model::scenario::{MAX_TASKS, PolicySpec, Rule, TaskIdx, Variant};
@@ -215,7 +215,7 @@ mod tests {
             let got = policy.decide(&mut memory, &observation(G, &thresholds, &seen), &mut rng);
             assert_eq!(got, want);
         }
-        assert_eq!(memory.estimates.map(|e| e.len()), Some(3));
+        assert_eq!(memory.estimates.len(), 3);
     }
 
     #[test]

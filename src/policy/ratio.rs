@@ -13,6 +13,13 @@ pub enum Sighting {
     Robot(TaskIdx),
 }
 
+/// What an unused slot of a ring of sightings holds; it is never read.
+impl Default for Sighting {
+    fn default() -> Sighting {
+        Sighting::Puck(TaskIdx::default())
+    }
+}
+
 /// The ratio model of Jones & Matarić (2003), as the paper describes it (docs/model.md §4.6).
 #[derive(Clone, Copy, Debug)]
 pub struct Ratio {
@@ -21,7 +28,8 @@ pub struct Ratio {
 }
 
 /// The ratio model's memory: one shared view history, or (with `separate`) the robot entries
-/// alone, the puck entries being the robot's puck history.
+/// alone, the puck entries being the robot's puck history. `Ratio::Memory` boxes it, so that
+/// the enum of every built-in policy's memory stays one pointer wide.
 #[derive(Clone, Debug, PartialEq)]
 pub enum RatioMemory {
     Shared(Ring<Sighting>),
@@ -29,19 +37,19 @@ pub enum RatioMemory {
 }
 
 impl Policy for Ratio {
-    type Memory = RatioMemory;
+    type Memory = Box<RatioMemory>;
 
-    fn memory(&self, history_length: usize) -> RatioMemory {
-        match self.history {
+    fn memory(&self, history_length: usize) -> Box<RatioMemory> {
+        Box::new(match self.history {
             RatioHistory::Shared => RatioMemory::Shared(Ring::new(history_length)),
             RatioHistory::Separate => RatioMemory::Separate(Ring::new(history_length)),
-        }
+        })
     }
 
-    fn decide(&self, memory: &mut RatioMemory, seen: &Observation<'_>, rng: &mut Rng) -> TaskIdx {
+    fn decide(&self, memory: &mut Box<RatioMemory>, seen: &Observation<'_>, rng: &mut Rng) -> TaskIdx {
         // Counts of each task among the puck entries (p̂) and the robot entries (r̂).
         let (mut pucks, mut robots) = ([0u32; MAX_TASKS], [0u32; MAX_TASKS]);
-        match memory {
+        match &mut **memory {
             RatioMemory::Shared(view) => {
                 for &colour in seen.pucks_seen {
                     view.push(Sighting::Puck(colour));
@@ -77,6 +85,14 @@ impl Policy for Ratio {
 
     fn sees_robots(&self) -> bool {
         true
+    }
+
+    fn memory_heap_bytes(&self, memory: &Box<RatioMemory>) -> usize {
+        let ring = match &**memory {
+            RatioMemory::Shared(view) => view.heap_bytes(),
+            RatioMemory::Separate(robot_view) => robot_view.heap_bytes(),
+        };
+        std::mem::size_of::<RatioMemory>() + ring
     }
 }
 

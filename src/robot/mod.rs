@@ -48,10 +48,37 @@ pub enum Action {
     /// Gripping the puck with this index.
     Grip { puck_idx: usize },
     /// Moving forward along `heading_rad` (whose unit vector is `heading_dir`) by `distance_m`:
-    /// approaching a puck or wandering. `delta` is the displacement, and `clear_t` the fraction of it the wall allows when no
-    /// other robot can be in the way (`None` when one might be); both are worked out in the
-    /// sense phase, which can run in parallel, so that act, which cannot, does less.
-    Move { heading_rad: f64, heading_dir: Vec2, distance_m: f64, wandering: bool, delta: Vec2, clear_t: Option<f64> },
+    /// approaching a puck or wandering. The displacement is `heading_dir * distance_m`, and
+    /// `clear_t` the fraction of it the wall allows when no other robot can be in the way; both
+    /// are worked out in the sense phase, which can run in parallel, so that act, which cannot,
+    /// does less. (48 bytes: the step keeps one action per robot.)
+    Move { heading_rad: f64, heading_dir: Vec2, distance_m: f64, wandering: bool, clear_t: ClearFraction },
+}
+
+// Invariant: an action stays within 48 bytes on 64-bit targets (one is kept per robot).
+const _: () = assert!(std::mem::size_of::<Action>() <= 48);
+
+/// The fraction of a move the wall allows when no other robot can be in its way, or `None`
+/// when one might be: an `Option<f64>` in 8 bytes, NaN standing for `None`.
+#[derive(Clone, Copy, Debug)]
+pub struct ClearFraction(f64);
+
+impl ClearFraction {
+    pub fn new(fraction: Option<f64>) -> ClearFraction {
+        // Invariant: a fraction is a number (the wall's fraction is clamped to [0, 1]).
+        debug_assert!(fraction.is_none_or(|t| !t.is_nan()), "a NaN fraction");
+        ClearFraction(fraction.unwrap_or(f64::NAN))
+    }
+
+    pub fn get(self) -> Option<f64> {
+        (!self.0.is_nan()).then_some(self.0)
+    }
+}
+
+impl PartialEq for ClearFraction {
+    fn eq(&self, other: &ClearFraction) -> bool {
+        self.get() == other.get()
+    }
 }
 
 /// The behaviour priorities (docs/model.md §2) for one robot: pause, avoid, grip, approach, wander.
@@ -91,9 +118,8 @@ pub fn choose_action(
             None => (wrap_angle_rad(robot.heading_rad + heading_noise_rad), speed, true),
         };
     let new_dir = Vec2::from_angle(heading_rad);
-    let delta = new_dir * distance_m;
-    let clear_t = clear_move_fraction(view, robot_idx, delta);
-    Action::Move { heading_rad, heading_dir: new_dir, distance_m, wandering, delta, clear_t }
+    let clear_t = ClearFraction::new(clear_move_fraction(view, robot_idx, new_dir * distance_m));
+    Action::Move { heading_rad, heading_dir: new_dir, distance_m, wandering, clear_t }
 }
 
 /// How much of `delta` robot `robot_idx` may move when no other robot can be in its way,

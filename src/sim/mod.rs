@@ -81,7 +81,9 @@ pub struct Sim<'a, P: Policy> {
     /// `thresholds[r·n_tasks..(r + 1)·n_tasks]`); they change during a run only when the
     /// variant's thresholds adapt.
     thresholds: Vec<f64>,
-    /// Each robot's thresholds at the start of the run, `n_tasks` a robot (its tally's `theta`).
+    /// Each robot's thresholds at the start of the run, `n_tasks` a robot (its tally's `theta`),
+    /// kept only when the variant's thresholds adapt: otherwise they are `thresholds` and this
+    /// is empty.
     theta_start: Vec<f64>,
     /// Pucks of each task each robot foraged and switches it made to each task, `n_tasks` a
     /// robot: the tallies' counts, kept compact (a `RobotTally` holds every slot of
@@ -151,7 +153,7 @@ impl<'a, P: Policy> Sim<'a, P> {
             })
             .collect();
         let thresholds: Vec<f64> = thresholds.iter().flat_map(|t| t[..n_tasks].iter().copied()).collect();
-        let theta_start = thresholds.clone();
+        let theta_start = if variant.rule.adapt.is_some() { thresholds.clone() } else { Vec::new() };
 
         // The first target count of pucks by index take task 0, the next task 1, and so on.
         let targets = demand::target_counts(&variant.phases[0].shares, world.pucks);
@@ -276,13 +278,20 @@ impl<'a, P: Policy> Sim<'a, P> {
             .map(|robot_idx| {
                 let slots = robot_idx * n..(robot_idx + 1) * n;
                 let mut tally = RobotTally::default();
-                tally.theta[..n].copy_from_slice(&self.theta_start[slots.clone()]);
+                tally.theta[..n].copy_from_slice(&self.thresholds_at_start()[slots.clone()]);
                 tally.theta_end[..n].copy_from_slice(&self.thresholds[slots.clone()]);
                 tally.foraged[..n].copy_from_slice(&self.foraged[slots.clone()]);
                 tally.switches_to[..n].copy_from_slice(&self.switches_to[slots]);
                 tally
             })
             .collect()
+    }
+
+    /// Every robot's thresholds at the start of the run, `n_tasks` a robot.
+    fn thresholds_at_start(&self) -> &[f64] {
+        // Invariant: thresholds change during a run only when they adapt, and only then is a
+        // copy of the starting ones kept.
+        if self.theta_start.is_empty() { &self.thresholds } else { &self.theta_start }
     }
 
     pub fn body(&self) -> &Body {

@@ -181,9 +181,10 @@ impl<P: Policy> Sim<'_, P> {
                     robot.set_heading(wrap_angle_rad(robot.heading_rad + delta_rad));
                 }
                 Action::Grip { puck_idx } => self.grip(robot_idx, puck_idx),
-                Action::Move { heading_rad, heading_dir, wandering, delta, clear_t, .. } => {
+                Action::Move { heading_rad, heading_dir, distance_m, wandering, clear_t } => {
                     self.robots[robot_idx].set_heading_dir(heading_rad, heading_dir);
-                    moved = self.try_move(robot_idx, delta, clear_t);
+                    // The same product sense formed, so the same bits.
+                    moved = self.try_move(robot_idx, heading_dir * distance_m, clear_t.get());
                     self.measures.wandering_steps += u64::from(wandering);
                 }
             }

@@ -130,7 +130,7 @@ pub fn execute_bench(args: &BenchArgs) -> Result<()> {
 
     let memory_robots = args.memory_robots as usize;
     println!(
-        "\nMemory of a run's state and scratch at {} robots, L = 20 (Sim::heap_bytes after one step):\n",
+        "\nMemory of a run's state and scratch at {} robots, L = 20 (Sim::heap_bytes once every robot has observed):\n",
         args.memory_robots
     );
     println!("{:<10}  {:>14}  {:>15}", "policy", "heap MB", "bytes per robot");
@@ -141,7 +141,19 @@ pub fn execute_bench(args: &BenchArgs) -> Result<()> {
         let variant = &scenario.variants[0];
         let policy = BuiltinPolicy::for_variant(variant);
         let mut sim = Sim::new(&scenario, variant, &policy, RunSeed::for_run(1, 0));
-        sim.step();
+        // A memory may grow at a robot's first observation (History2's estimates are laid out
+        // once the number of tasks is seen), so the run goes on until every robot has observed,
+        // or for MEMORY_MAX_STEPS.
+        let mut observed = vec![false; memory_robots];
+        for _ in 0..MEMORY_MAX_STEPS {
+            sim.step();
+            for (seen, &now) in observed.iter_mut().zip(sim.observed()) {
+                *seen |= now;
+            }
+            if observed.iter().all(|&seen| seen) {
+                break;
+            }
+        }
         let bytes = sim.heap_bytes() + std::mem::size_of_val(&sim);
         println!("{policy_name:<10}  {:>14.1}  {:>15.0}", bytes as f64 / 1e6, bytes as f64 / memory_robots as f64);
     }
@@ -150,6 +162,9 @@ pub fn execute_bench(args: &BenchArgs) -> Result<()> {
     }
     Ok(())
 }
+
+/// The most steps the memory table runs before it measures.
+const MEMORY_MAX_STEPS: usize = 200;
 
 /// The process's peak resident set in kB, from /proc/self/status (Linux only).
 fn peak_resident_kb() -> Option<u64> {

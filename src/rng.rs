@@ -42,6 +42,13 @@ impl RunSeed {
         self.stream(LABEL_ROBOT_STEP, step, robot_idx)
     }
 
+    /// The run's key to its robot-step streams, for a step that derives one stream per robot:
+    /// `robot_steps().stream(step, robot_idx)` is `robot_step(step, robot_idx)`, without
+    /// deriving the part that depends on the run alone once per robot.
+    pub fn robot_steps(self) -> RobotSteps {
+        RobotSteps { high: self.high(LABEL_ROBOT_STEP) }
+    }
+
     /// The stream for world events in step `step` (the recolouring at a phase change).
     pub fn world_step(self, step: u64) -> Rng {
         self.stream(LABEL_WORLD_STEP, step, 0)
@@ -54,11 +61,33 @@ impl RunSeed {
     }
 
     fn stream(self, label: u64, a: u64, b: u64) -> Rng {
-        let high = mix(self.0 ^ mix(label));
-        let low = mix(high ^ mix(a ^ mix(b.wrapping_add(label))));
-        // Invariant: an MCG state must be odd; `Pcg64Mcg::new` sets the low bit itself.
-        Rng::new(((high as u128) << 64) | low as u128)
+        keyed(self.high(label), label, a, b)
     }
+
+    /// The high half of every key of the streams labelled `label`.
+    fn high(self, label: u64) -> u64 {
+        mix(self.0 ^ mix(label))
+    }
+}
+
+/// A run's robot-step streams, their run-wide part derived once (`RunSeed::robot_steps`).
+#[derive(Clone, Copy, Debug)]
+pub struct RobotSteps {
+    high: u64,
+}
+
+impl RobotSteps {
+    /// The stream robot `robot_idx` draws from during step `step`.
+    pub fn stream(self, step: u64, robot_idx: u64) -> Rng {
+        keyed(self.high, LABEL_ROBOT_STEP, step, robot_idx)
+    }
+}
+
+/// The stream of key (`high`, `label`, `a`, `b`).
+fn keyed(high: u64, label: u64, a: u64, b: u64) -> Rng {
+    let low = mix(high ^ mix(a ^ mix(b.wrapping_add(label))));
+    // Invariant: an MCG state must be odd; `Pcg64Mcg::new` sets the low bit itself.
+    Rng::new(((high as u128) << 64) | low as u128)
 }
 
 /// SplitMix64's finaliser: a bijective mix of 64 bits, so distinct inputs give distinct keys.
@@ -110,6 +139,17 @@ mod tests {
             (seed.0, firsts, robot_first, raw_first),
             (PINNED_SEED, PINNED_SETUP.to_vec(), PINNED_ROBOT, PINNED_RAW),
         );
+    }
+
+    proptest::proptest! {
+        /// A step's robot streams derived through `robot_steps` are the streams `robot_step`
+        /// gives.
+        #[test]
+        fn robot_steps_give_the_robot_step_streams(job_seed: u64, run_idx in 0u64..1000, step: u64, robot_idx: u64) {
+            let seed = RunSeed::for_run(job_seed, run_idx);
+            let (mut a, mut b) = (seed.robot_steps().stream(step, robot_idx), seed.robot_step(step, robot_idx));
+            proptest::prop_assert_eq!((a.next_u64(), a.next_u64()), (b.next_u64(), b.next_u64()));
+        }
     }
 
     const PINNED_SEED: u64 = 8038239006130193684;

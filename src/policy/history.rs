@@ -208,19 +208,28 @@ pub fn history_estimate(history: &PuckHistory, weights: Weights) -> Option<Estim
 /// History2's estimate (Eq. 4): the weighted mean of the last L History1 estimates.
 /// Returns `None` when there are none yet.
 pub fn estimate_mean(estimates: &EstimateRing, weights: Weights) -> Option<Estimate> {
-    if estimates.is_empty() {
-        return None;
-    }
+    mean_of_rows(estimates.iter(), estimates.capacity(), weights)
+}
+
+/// The weighted mean of `rows` (oldest first) held in a ring of `capacity`, under `weights`, or
+/// `None` when there are none; the slots past a row's length are 0.
+fn mean_of_rows<'r>(
+    rows: impl DoubleEndedIterator<Item = &'r [f64]>,
+    capacity: usize,
+    weights: Weights,
+) -> Option<Estimate> {
     let mut weighted = [0.0; MAX_TASKS];
     let mut total = 0.0;
-    for (age, estimate) in estimates.iter().rev().enumerate() {
-        let w = entry_weight(weights, age, estimates.capacity());
-        for (sum, share) in weighted.iter_mut().zip(estimate) {
+    let mut any = false;
+    for (age, row) in rows.rev().enumerate() {
+        let w = entry_weight(weights, age, capacity);
+        for (sum, share) in weighted.iter_mut().zip(row) {
             *sum += w * share;
         }
         total += w;
+        any = true;
     }
-    Some(weighted.map(|w| w / total))
+    any.then(|| weighted.map(|w| w / total))
 }
 
 /// A history of `capacity` holding `colours`, oldest first: the tests' way to state one.
@@ -294,22 +303,11 @@ mod tests {
         }
     }
 
-    /// History2's mean as it was computed over whole `Estimate`s, every slot included: the
-    /// reference the estimate ring must match bit for bit.
+    /// History2's mean as it was computed before the estimate ring: over whole `Estimate`s,
+    /// every task slot included (the zero ones too), which the ring must match bit for bit.
     fn mean_of_whole(estimates: &Ring<Estimate>, weights: Weights) -> Option<Estimate> {
-        if estimates.is_empty() {
-            return None;
-        }
-        let mut weighted = [0.0; MAX_TASKS];
-        let mut total = 0.0;
-        for (age, estimate) in estimates.iter().rev().enumerate() {
-            let w = entry_weight(weights, age, estimates.capacity());
-            for (sum, share) in weighted.iter_mut().zip(estimate) {
-                *sum += w * share;
-            }
-            total += w;
-        }
-        Some(weighted.map(|w| w / total))
+        let whole: Vec<Estimate> = estimates.iter().collect();
+        mean_of_rows(whole.iter().map(|e| e.as_slice()), estimates.capacity(), weights)
     }
 
     #[test]

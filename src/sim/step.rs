@@ -121,7 +121,7 @@ impl<P: Policy> Sim<'_, P> {
             puck_grid: &self.puck_grid,
         };
         let params = &self.variant.robot;
-        let (seed, step, robots) = (self.seed, self.step, &self.robots[..]);
+        let (streams, step, robots) = (self.seed.robot_steps(), self.step, &self.robots[..]);
         let scratch = &mut self.scratch;
         let order = self.robot_grid.entries();
         // Invariant: the per-robot buffers were sized for the swarm at set-up, and the robot
@@ -130,7 +130,7 @@ impl<P: Policy> Sim<'_, P> {
         assert!(scratch.actions.len() == robots.len() && order.len() == robots.len());
         debug_assert!(is_permutation(order), "the robot grid's order is not a permutation");
         let sense_one = |robot_idx: usize| {
-            let mut rng = seed.robot_step(step, robot_idx as u64);
+            let mut rng = streams.stream(step, robot_idx as u64);
             let action = choose_action(&view, params, robot_idx, &robots[robot_idx], &mut rng);
             (action, rng)
         };

@@ -1,7 +1,8 @@
 //! `forage reproduce`: runs the paper's experiments, draws their figures, and writes
 //! `REPRODUCTION.md` with each claim, the numbers behind it and a computed verdict, plus the
 //! table of interpretation ablations and the experiments beyond the paper (`cli::beyond`). Each experiment is a job of the common runtime, with its
-//! own unit store in `OUT/<id>/units/`, so Ctrl-C loses no finished run and `--resume` goes on.
+//! own unit store in `OUT/<id>/units/`, so Ctrl-C loses no finished run and `--resume` goes on;
+//! a run that an earlier experiment already made is taken from it (`job::shared`).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -18,6 +19,7 @@ use forage::{RunResult, Scenario};
 use crate::cli::args::ReproduceArgs;
 use crate::cli::beyond::{self, BEYOND};
 use crate::cli::job::interrupt::{self, Interrupted};
+use crate::cli::job::shared::SharedRuns;
 use crate::cli::job::{self as runtime, guard, store};
 use crate::cli::output::figure;
 use crate::cli::{UsageError, output};
@@ -90,10 +92,11 @@ pub fn execute_reproduce(args: &ReproduceArgs) -> Result<()> {
     let progress = runtime::progress_bar(total, "reproduce", args.job.quiet);
     let started = Instant::now();
     let mut done = Vec::new();
+    let mut shared = SharedRuns::plan(scenarios.iter().map(|(_, s)| s));
     for (id, scenario) in scenarios {
         progress.set_message(id.clone());
         let dir = out_dir.join(&id);
-        let ran = run_experiment(&id, &scenario, &dir, args, &pool, &progress);
+        let ran = run_experiment(&id, &scenario, &dir, args, &pool, &progress, &shared);
         let (summary, results) = match ran {
             Ok(finished) => finished,
             Err(e) => {
@@ -101,6 +104,7 @@ pub fn execute_reproduce(args: &ReproduceArgs) -> Result<()> {
                 return Err(e);
             }
         };
+        shared.finished(&scenario, &results);
         done.push(Done { id, scenario, summary, results });
     }
     progress.finish_and_clear();
@@ -142,8 +146,9 @@ fn announce_time(args: &ReproduceArgs, scenarios: &[(String, Scenario)], threads
 /// The name of the report in the output folder.
 const REPORT_FILE: &str = "REPRODUCTION.md";
 
-/// Runs one experiment into `dir` (its units kept in `dir/units/`), or, when `--resume` finds
-/// it finished there already, reads it back; returns its summary and results.
+/// Runs one experiment into `dir` (its units kept in `dir/units/`), taking from `shared` the
+/// runs an earlier experiment made, or, when `--resume` finds it finished there already, reads
+/// it back; returns its summary and results.
 fn run_experiment(
     id: &str,
     scenario: &Scenario,
@@ -151,6 +156,7 @@ fn run_experiment(
     args: &ReproduceArgs,
     pool: &rayon::ThreadPool,
     progress: &indicatif::ProgressBar,
+    shared: &SharedRuns,
 ) -> Result<(Summary, Vec<Vec<RunResult>>)> {
     if args.resume
         && let Ok((stored, results)) = output::load::load_job(dir)
@@ -164,7 +170,9 @@ fn run_experiment(
     runtime::open_store(&store, scenario, args.resume, true)?;
     let units = job::units(scenario);
     let hint = "run the same command with --resume to go on";
-    let (results, _) = runtime::run_units(scenario, &units, &store, pool, progress, None, hint).map_err(|e| {
+    let made_elsewhere = |unit| shared.get(scenario, unit);
+    let ran = runtime::run_units_sharing(scenario, &units, &store, pool, progress, None, hint, &made_elsewhere);
+    let (results, _) = ran.map_err(|e| {
         if e.is::<Interrupted>() { anyhow::Error::new(Interrupted(format!("{e} (experiment {id})"))) } else { e }
     })?;
     let results = job::by_variant(scenario, results);

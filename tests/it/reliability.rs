@@ -231,6 +231,19 @@ fn ctrl_c_stops_reproduce_and_resume_finishes_it_byte_for_byte() {
     }
 }
 
+/// fig4's runs are fig3's: after fig3, reproduce takes them instead of running them again, and
+/// fig4's outputs are the bytes fig4 alone gives.
+#[test]
+fn reproduce_shares_runs_between_experiments_without_changing_them() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let (code, stderr) = run(dir, &["reproduce", "fig4", "--runs", "2", "--quiet", "--out", "alone"]);
+    assert_eq!(code, 0, "{stderr}");
+    let (code, stderr) = run(dir, &["reproduce", "fig3", "fig4", "--runs", "2", "--quiet", "--out", "both"]);
+    assert_eq!(code, 0, "{stderr}");
+    same_files(&dir.join("alone/fig4"), &dir.join("both/fig4"), &OUTPUTS);
+}
+
 #[test]
 fn ctrl_c_stops_bench_inside_its_timed_job() {
     use std::io::{BufRead, BufReader};

@@ -9,6 +9,7 @@
 pub mod guard;
 pub mod interrupt;
 pub mod shard;
+pub mod shared;
 pub mod store;
 
 use std::io::IsTerminal;
@@ -84,11 +85,17 @@ pub fn open_store(store: &Path, scenario: &Scenario, resume: bool, quiet: bool) 
 }
 
 /// The unit store as the library runner's memory: units found there are not run again, every
-/// unit finished is saved there, and Ctrl-C stops the job.
+/// unit finished is saved there, and Ctrl-C stops the job. `made_elsewhere` hands over the runs
+/// another job of the same command already made (`shared::SharedRuns`); they are neither run
+/// nor saved.
 struct StoreHooks<'a> {
     store: &'a Path,
     progress: &'a ProgressBar,
+    made_elsewhere: &'a MadeElsewhere<'a>,
 }
+
+/// The result of a unit if another job already made the same run.
+pub type MadeElsewhere<'a> = dyn Fn(Unit) -> Option<RunResult> + Sync + 'a;
 
 impl JobHooks for StoreHooks<'_> {
     type Error = anyhow::Error;
@@ -98,7 +105,7 @@ impl JobHooks for StoreHooks<'_> {
     }
 
     fn stored(&self, unit: Unit) -> Option<RunResult> {
-        store::load(self.store, unit)
+        (self.made_elsewhere)(unit).or_else(|| store::load(self.store, unit))
     }
 
     fn finished(&self, unit: Unit, result: &RunResult, was_stored: bool) -> Result<()> {
@@ -122,7 +129,23 @@ pub fn run_units(
     record: Option<RecordUnit>,
     resume_hint: &str,
 ) -> Result<(Vec<RunResult>, Option<Recording>)> {
-    let outcome = job::run_units(scenario, units, pool, record, &StoreHooks { store, progress })?;
+    run_units_sharing(scenario, units, store, pool, progress, record, resume_hint, &|_| None)
+}
+
+/// `run_units`, taking the runs `made_elsewhere` has from it instead of running them.
+#[allow(clippy::too_many_arguments)]
+pub fn run_units_sharing(
+    scenario: &Scenario,
+    units: &[Unit],
+    store: &Path,
+    pool: &rayon::ThreadPool,
+    progress: &ProgressBar,
+    record: Option<RecordUnit>,
+    resume_hint: &str,
+    made_elsewhere: &MadeElsewhere<'_>,
+) -> Result<(Vec<RunResult>, Option<Recording>)> {
+    let hooks = StoreHooks { store, progress, made_elsewhere };
+    let outcome = job::run_units(scenario, units, pool, record, &hooks)?;
     let finished = outcome.finished();
     let recording = outcome.recording;
     match outcome.results.into_iter().collect::<Option<Vec<RunResult>>>() {

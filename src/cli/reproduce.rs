@@ -171,7 +171,7 @@ fn run_experiment(
     let units = job::units(scenario);
     let hint = "run the same command with --resume to go on";
     let made_elsewhere = |unit| shared.get(scenario, unit);
-    let ran = runtime::run_units_sharing(scenario, &units, &store, pool, progress, None, hint, &made_elsewhere);
+    let ran = runtime::run_units(scenario, &units, &store, pool, progress, None, hint, Some(&made_elsewhere));
     let (results, _) = ran.map_err(|e| {
         if e.is::<Interrupted>() { anyhow::Error::new(Interrupted(format!("{e} (experiment {id})"))) } else { e }
     })?;

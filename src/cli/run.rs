@@ -78,7 +78,7 @@ fn run_whole(args: &RunArgs, scenario: &Scenario, threads: usize, default_out: P
     }
     let progress = runtime::progress_bar(units.len() as u64, &scenario.name, args.job.quiet);
     let hint = "run the same command with --resume to run the others";
-    let ran = runtime::run_units(scenario, &units, &store, &pool, &progress, record, hint);
+    let ran = runtime::run_units(scenario, &units, &store, &pool, &progress, record, hint, None);
     progress.finish_and_clear();
     let (results, recording) = ran?;
     let results = job::by_variant(scenario, results);
@@ -149,7 +149,7 @@ fn run_shard(args: &RunArgs, scenario: &Scenario, spec: &str, threads: usize) ->
     let label = format!("shard {}/{}", shard.index, shard.count);
     let progress = runtime::progress_bar(units.len() as u64, &label, args.job.quiet);
     let hint = "run the same command with --resume to run the others";
-    let ran = runtime::run_units(scenario, &units, &dir, &pool, &progress, None, hint);
+    let ran = runtime::run_units(scenario, &units, &dir, &pool, &progress, None, hint, None);
     progress.finish_and_clear();
     ran?;
     if !args.job.quiet {

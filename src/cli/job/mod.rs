@@ -118,8 +118,10 @@ impl JobHooks for StoreHooks<'_> {
 }
 
 /// Runs `units` of `scenario` on `pool`, kept in the unit store `store` as they finish (and
-/// taken from it when already there), recording `record` if asked. Returns every result in
-/// unit order, or an [`Interrupted`] error after Ctrl-C saying that `resume_hint` goes on.
+/// taken from it when already there, or from `made_elsewhere` when another job of the command
+/// made the same run), recording `record` if asked. Returns every result in unit order, or an
+/// [`Interrupted`] error after Ctrl-C saying that `resume_hint` goes on.
+#[allow(clippy::too_many_arguments)]
 pub fn run_units(
     scenario: &Scenario,
     units: &[Unit],
@@ -128,22 +130,9 @@ pub fn run_units(
     progress: &ProgressBar,
     record: Option<RecordUnit>,
     resume_hint: &str,
+    made_elsewhere: Option<&MadeElsewhere<'_>>,
 ) -> Result<(Vec<RunResult>, Option<Recording>)> {
-    run_units_sharing(scenario, units, store, pool, progress, record, resume_hint, &|_| None)
-}
-
-/// `run_units`, taking the runs `made_elsewhere` has from it instead of running them.
-#[allow(clippy::too_many_arguments)]
-pub fn run_units_sharing(
-    scenario: &Scenario,
-    units: &[Unit],
-    store: &Path,
-    pool: &rayon::ThreadPool,
-    progress: &ProgressBar,
-    record: Option<RecordUnit>,
-    resume_hint: &str,
-    made_elsewhere: &MadeElsewhere<'_>,
-) -> Result<(Vec<RunResult>, Option<Recording>)> {
+    let made_elsewhere = made_elsewhere.unwrap_or(&|_| None);
     let hooks = StoreHooks { store, progress, made_elsewhere };
     let outcome = job::run_units(scenario, units, pool, record, &hooks)?;
     let finished = outcome.finished();

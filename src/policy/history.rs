@@ -113,24 +113,22 @@ pub struct EstimateRing {
     /// `capacity × n_tasks` shares once an estimate has been pushed, else empty.
     shares: Box<[f64]>,
     capacity: u32,
-    n_tasks: u32,
     cursor: Cursor,
 }
 
 impl EstimateRing {
     pub fn new(capacity: usize) -> EstimateRing {
         check_capacity(capacity);
-        EstimateRing { shares: Box::default(), capacity: capacity as u32, n_tasks: 0, cursor: Cursor::default() }
+        EstimateRing { shares: Box::default(), capacity: capacity as u32, cursor: Cursor::default() }
     }
 
     /// Pushes one estimate: a share for each of the scenario's tasks. Invariant: every estimate
     /// pushed has the same number of shares.
     pub fn push(&mut self, estimate: &[f64]) {
         if self.shares.is_empty() {
-            self.n_tasks = estimate.len() as u32;
             self.shares = vec![0.0; self.capacity() * estimate.len()].into_boxed_slice();
         }
-        let n = self.n_tasks as usize;
+        let n = self.n_tasks();
         assert_eq!(estimate.len(), n, "an estimate with another number of tasks");
         let row = self.cursor.push(self.capacity());
         self.shares[row * n..(row + 1) * n].copy_from_slice(estimate);
@@ -148,6 +146,11 @@ impl EstimateRing {
         self.capacity as usize
     }
 
+    /// The shares in an estimate: 0 until the first is pushed.
+    fn n_tasks(&self) -> usize {
+        self.shares.len() / self.capacity()
+    }
+
     /// Bytes of heap the ring's rows hold.
     pub fn heap_bytes(&self) -> usize {
         std::mem::size_of_val(&*self.shares)
@@ -155,7 +158,7 @@ impl EstimateRing {
 
     /// The estimates from oldest to newest, `n_tasks` shares each.
     pub fn iter(&self) -> impl DoubleEndedIterator<Item = &[f64]> + '_ {
-        let n = (self.n_tasks as usize).max(1);
+        let n = self.n_tasks().max(1);
         let (older, newer) = self.cursor.ranges();
         let rows = |slots: std::ops::Range<usize>| &self.shares[slots.start * n..slots.end * n];
         rows(older).chunks_exact(n).chain(rows(newer).chunks_exact(n))

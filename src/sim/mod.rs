@@ -35,7 +35,7 @@ pub use crate::robot::{Action, Robot};
 use crate::world::geometry::Vec2;
 use crate::world::grid::Grid;
 use crate::world::placement;
-use crate::world::sensor::{Body, Puck};
+use crate::world::sensor::{Body, Puck, PuckGrid};
 use parallel::CHUNK_ROBOTS;
 
 /// An observing robot's camera buffers; one set per chunk, so that chunks can run at once.
@@ -95,7 +95,7 @@ pub struct Sim<'a, P: Policy> {
     /// puck share costs O(1) instead of a scan of all pucks.
     present_by_colour: [usize; MAX_TASKS],
     robot_grid: Grid,
-    puck_grid: Grid,
+    puck_grid: PuckGrid,
     measures: StepMeasures,
     scratch: Scratch,
 }
@@ -177,7 +177,7 @@ impl<'a, P: Policy> Sim<'a, P> {
             seed,
             n_tasks,
             robot_grid: Grid::new(body.arena_radius_m, robot_cell_m(&body), n_robots),
-            puck_grid: Grid::new(body.arena_radius_m, puck_cell_m(&body), world.pucks),
+            puck_grid: PuckGrid::new(body.arena_radius_m, puck_cell_m(&body), world.pucks),
             body,
             step: 0,
             memories: (0..n_robots).map(|_| policy.memory(variant.history_length)).collect(),

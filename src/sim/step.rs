@@ -86,14 +86,12 @@ impl<P: Policy> Sim<'_, P> {
         debug_assert!(next.next().is_none(), "pucks left without a colour");
     }
 
-    /// Rebuilds both grids; on a pool the two are built at once.
+    /// Brings both grids up to date with the robots and pucks; on a pool the two at once.
     fn rebuild_grids(&mut self, parallelism: Parallelism<'_>) {
         let (robot_grid, robot_positions) = (&mut self.robot_grid, &self.robot_positions);
         let (puck_grid, pucks) = (&mut self.puck_grid, &self.pucks);
-        let mut rebuild_robots = || robot_grid.rebuild(robot_positions, |_| true);
-        let mut rebuild_pucks = || {
-            puck_grid.rebuild_with(pucks.len(), |puck_idx| pucks[puck_idx].present.then(|| pucks[puck_idx].position))
-        };
+        let mut rebuild_robots = || robot_grid.follow(robot_positions);
+        let mut rebuild_pucks = || puck_grid.refresh(pucks);
         match parallelism {
             Parallelism::Sequential => {
                 rebuild_robots();
@@ -207,6 +205,7 @@ impl<P: Policy> Sim<'_, P> {
             return;
         }
         puck.present = false;
+        self.puck_grid.note_change(puck_idx);
         let colour = puck.colour.index();
         self.present_by_colour[colour] -= 1;
         self.measures.foraged[colour] += 1;
@@ -394,6 +393,7 @@ impl<P: Policy> Sim<'_, P> {
             let puck = &mut self.pucks[puck_idx];
             puck.position = position;
             puck.present = true;
+            self.puck_grid.note_change(puck_idx);
             self.present_by_colour[puck.colour.index()] += 1;
         }
         if self.variant.world.pucks_are_obstacles && !self.scratch.regenerations.is_empty() {
@@ -431,6 +431,7 @@ impl<P: Policy> Sim<'_, P> {
                     break;
                 }
                 self.pucks[puck_idx].position = placement::puck_position(rng, zone);
+                self.puck_grid.note_change(puck_idx);
             }
         }
     }

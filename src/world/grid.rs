@@ -1,4 +1,5 @@
-//! A uniform spatial grid over the arena's bounding square, rebuilt by counting sort, so that
+//! A uniform spatial grid over the arena's bounding square, built by counting sort and, when
+//! only a few items changed, brought up to date in two linear passes over its arrays, so that
 //! "which items are near this point" costs the same per query whatever the swarm's size.
 //!
 //! The grid stores indices only; callers keep the positions and filter candidates by exact
@@ -18,8 +19,15 @@ pub struct Grid {
     /// `cell_start[c]..cell_start[c + 1]` is cell `c`'s range in `entries`.
     cell_start: Vec<u32>,
     entries: Vec<u32>,
-    /// Scratch for the build: each item's cell.
+    /// Each item's cell, `u32::MAX` for an item left out: written by a build, kept up to date
+    /// by `update`.
     item_cell: Vec<u32>,
+    /// Scratch for `update`: the slots of the items leaving, and the (cell, index) of the
+    /// items arriving.
+    leaving: Vec<u32>,
+    arriving: Vec<(u32, u32)>,
+    /// Scratch for `follow`: the items whose cell changed.
+    moved: Vec<u32>,
 }
 
 impl Grid {
@@ -39,6 +47,9 @@ impl Grid {
             cell_start: vec![0; cols * cols + 1],
             entries: Vec::new(),
             item_cell: Vec::new(),
+            leaving: Vec::new(),
+            arriving: Vec::new(),
+            moved: Vec::new(),
         }
     }
 
@@ -56,15 +67,22 @@ impl Grid {
         (unsafe { c.to_int_unchecked::<i32>() }) as usize
     }
 
-    /// The included items' indices, cell by cell (row-major), ascending within a cell: a
-    /// permutation of the included items that puts neighbours near each other.
+    /// The included items' indices, cell by cell (row-major), ascending within a cell after a
+    /// build (an `update` puts arriving items at their cells' ends): a permutation of the
+    /// included items that puts neighbours near each other.
     pub fn entries(&self) -> &[u32] {
         &self.entries
     }
 
     /// Bytes of heap the grid's buffers hold.
     pub fn heap_bytes(&self) -> usize {
-        (self.cell_start.capacity() + self.entries.capacity() + self.item_cell.capacity()) * std::mem::size_of::<u32>()
+        (self.cell_start.capacity()
+            + self.entries.capacity()
+            + self.item_cell.capacity()
+            + self.leaving.capacity()
+            + self.moved.capacity())
+            * std::mem::size_of::<u32>()
+            + self.arriving.capacity() * std::mem::size_of::<(u32, u32)>()
     }
 
     #[inline]
@@ -115,6 +133,138 @@ impl Grid {
         }
         // Invariant: every cell's range starts where the previous one ends.
         debug_assert!(self.cell_start[0] == 0 && self.cell_start.windows(2).all(|w| w[0] <= w[1]));
+    }
+
+    /// Brings the grid up to date with `positions`, every item included: built afresh the
+    /// first time (or when most items changed cell), otherwise by moving only the items whose
+    /// cell changed, which in a step of short moves are a few of them. The grid then lists
+    /// the same items per cell as a fresh build, not always in the same order.
+    pub fn follow(&mut self, positions: &[Vec2]) {
+        // Every item is in the grid exactly when there are as many entries as items.
+        if self.item_cell.len() != positions.len() || self.entries.len() != positions.len() {
+            self.rebuild(positions, |_| true);
+            return;
+        }
+        let mut moved = std::mem::take(&mut self.moved);
+        moved.clear();
+        moved.extend(
+            (0..positions.len() as u32)
+                .filter(|&idx| self.cell_of(positions[idx as usize]) as u32 != self.item_cell[idx as usize]),
+        );
+        // Past about half the items an update moves more than a build scatters.
+        if moved.len() * 2 > positions.len() {
+            self.rebuild(positions, |_| true);
+        } else if !moved.is_empty() {
+            self.update(&mut moved, |idx| Some(positions[idx]));
+        }
+        self.moved = moved;
+    }
+
+    /// Brings a built grid up to date after the items in `changed` (indices, in any order,
+    /// repeats allowed) changed: left, arrived or moved. `position` is as in `rebuild_with`,
+    /// over the same items. The other items keep their slots' order, the
+    /// arriving ones go at the end of their cells, so a cell no longer lists its items
+    /// ascending; queries do not depend on the order (their callers take minima, or sort).
+    ///
+    /// Two passes over the arrays instead of a counting sort's scatter: the leaving slots are
+    /// closed up from left to right, then the arriving items opened up from right to left, so
+    /// that every entry moves once, to a place no later entry still has to be read from.
+    pub fn update(&mut self, changed: &mut Vec<u32>, position: impl Fn(usize) -> Option<Vec2>) {
+        changed.sort_unstable();
+        changed.dedup();
+        // Taken out for the update (and put back at its end) so that the loops can read `self`.
+        let (mut leaving, mut arriving) = (std::mem::take(&mut self.leaving), std::mem::take(&mut self.arriving));
+        leaving.clear();
+        arriving.clear();
+        for &idx in changed.iter() {
+            let old_cell = self.item_cell[idx as usize];
+            if old_cell != u32::MAX {
+                let range =
+                    self.cell_start[old_cell as usize] as usize..self.cell_start[old_cell as usize + 1] as usize;
+                // Invariant: an item's recorded cell lists it.
+                let offset =
+                    self.entries[range.clone()].iter().position(|&e| e == idx).expect("an item missing from its cell");
+                leaving.push((range.start + offset) as u32);
+            }
+            let new_cell = position(idx as usize).map_or(u32::MAX, |p| self.cell_of(p) as u32);
+            self.item_cell[idx as usize] = new_cell;
+            if new_cell != u32::MAX {
+                arriving.push((new_cell, idx));
+            }
+        }
+        // Close up the leaving slots, left to right: each run between two of them moves left by
+        // the number of slots closed before it.
+        leaving.sort_unstable();
+        let n_before = self.entries.len();
+        for (closed, &slot) in leaving.iter().enumerate() {
+            let run_end = leaving.get(closed + 1).map_or(n_before, |&next| next as usize);
+            let run = slot as usize + 1..run_end;
+            self.entries.copy_within(run, slot as usize - closed);
+        }
+        // A cell's start drops by the number of closed slots before it. Starts are ascending, so
+        // the cells that drop by `j` are a run, found by binary search from the right (the part
+        // searched is not yet changed); each run is then one tight loop.
+        let mut run_end = self.cell_start.len();
+        for j in (0..leaving.len()).rev() {
+            let run_start = self.cell_start[..run_end].partition_point(|&start| start <= leaving[j]);
+            for start in &mut self.cell_start[run_start..run_end] {
+                *start -= j as u32 + 1;
+            }
+            run_end = run_start;
+        }
+        let n_kept = n_before - leaving.len();
+        self.entries.truncate(n_kept);
+        // Open up the arriving items, right to left: arrival `i` (by cell) goes to the end of
+        // its cell plus the `i` arrivals before it, and everything from there to the next
+        // arrival's place moves right by `i + 1`.
+        arriving.sort_unstable();
+        let n_after = n_kept + arriving.len();
+        self.entries.resize(n_after, 0);
+        let mut run_end = n_kept;
+        for (i, &(cell, idx)) in arriving.iter().enumerate().rev() {
+            let place = self.cell_start[cell as usize + 1] as usize;
+            self.entries.copy_within(place..run_end, place + i + 1);
+            self.entries[place + i] = idx;
+            run_end = place;
+        }
+        // A cell's start rises by the number of arrivals in the cells before it: the cells after
+        // arrival `i`'s, up to and including the next arrival's, rise by `i + 1`.
+        for (i, &(cell, _)) in arriving.iter().enumerate() {
+            let next = arriving.get(i + 1).map_or(self.cell_start.len() - 1, |&(next, _)| next as usize);
+            for start in &mut self.cell_start[cell as usize + 1..=next] {
+                *start += i as u32 + 1;
+            }
+        }
+        changed.clear();
+        (self.leaving, self.arriving) = (leaving, arriving);
+        // Invariant: the update leaves the grid a full build would (up to the order in a cell).
+        debug_assert!(self.matches_build(&position), "an updated grid differs from a fresh build");
+    }
+
+    /// Whether the grid holds, cell by cell, the items a fresh build over the same items
+    /// would (the check behind `update`, for debug builds): every item's recorded cell is
+    /// where its position puts it, and every cell lists exactly the items recorded in it.
+    fn matches_build(&self, position: &impl Fn(usize) -> Option<Vec2>) -> bool {
+        let n_cells = self.cols * self.cols;
+        let cells_right = self
+            .item_cell
+            .iter()
+            .enumerate()
+            .all(|(idx, &cell)| cell == position(idx).map_or(u32::MAX, |p| self.cell_of(p) as u32));
+        let n_included = self.item_cell.iter().filter(|&&cell| cell != u32::MAX).count();
+        let ranges_right = self.cell_start[0] == 0
+            && self.cell_start.windows(2).all(|w| w[0] <= w[1])
+            && self.cell_start[n_cells] as usize == self.entries.len()
+            && self.entries.len() == n_included;
+        let mut listed = vec![false; self.item_cell.len()];
+        ranges_right
+            && cells_right
+            && (0..n_cells).all(|cell| {
+                self.entries[self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize].iter().all(|&idx| {
+                    let first_time = !std::mem::replace(&mut listed[idx as usize], true);
+                    first_time && self.item_cell[idx as usize] == cell as u32
+                })
+            })
     }
 
     /// Calls `visit` with every item whose cell overlaps the square of half-width `radius_m`
@@ -173,6 +323,73 @@ mod tests {
                 .filter(|&idx| idx % 7 != 3 && positions[idx].distance_squared(centre) <= radius * radius)
                 .collect();
             prop_assert_eq!(found, brute);
+        }
+
+        /// A grid brought up to date by `update` after rounds of random changes (items
+        /// leaving, arriving and moving, listed in any order with repeats) answers every query
+        /// as a fresh build does, and holds what a fresh build holds.
+        #[test]
+        fn updated_grid_matches_a_fresh_build(
+            points in prop::collection::vec((-10.0f64..10.0, -10.0f64..10.0, any::<bool>()), 1..120),
+            rounds in prop::collection::vec(
+                prop::collection::vec((any::<prop::sample::Index>(), -10.0f64..10.0, -10.0f64..10.0, any::<bool>()), 0..12),
+                1..6,
+            ),
+            centre in (-12.0f64..12.0, -12.0f64..12.0),
+            radius in 0.0f64..6.0,
+            cell in 0.2f64..5.0,
+        ) {
+            let mut items: Vec<(Vec2, bool)> = points.iter().map(|&(x, y, inc)| (Vec2::new(x, y), inc)).collect();
+            let position = |items: &[(Vec2, bool)], idx: usize| items[idx].1.then_some(items[idx].0);
+            let mut grid = Grid::new(10.0, cell, items.len());
+            grid.rebuild_with(items.len(), |idx| position(&items, idx));
+            let centre = Vec2::new(centre.0, centre.1);
+            for changes in rounds {
+                let mut changed = Vec::new();
+                for (which, x, y, included) in changes {
+                    let idx = which.index(items.len());
+                    items[idx] = (Vec2::new(x, y), included);
+                    changed.push(idx as u32);
+                    changed.push(idx as u32); // a repeat
+                }
+                changed.reverse();
+                grid.update(&mut changed, |idx| position(&items, idx));
+                prop_assert!(changed.is_empty());
+                prop_assert!(grid.matches_build(&|idx| position(&items, idx)));
+                let mut found = Vec::new();
+                grid.for_each_near(centre, radius, |idx| {
+                    if items[idx].0.distance_squared(centre) <= radius * radius {
+                        found.push(idx);
+                    }
+                });
+                found.sort_unstable();
+                let brute: Vec<usize> = (0..items.len())
+                    .filter(|&idx| items[idx].1 && items[idx].0.distance_squared(centre) <= radius * radius)
+                    .collect();
+                prop_assert_eq!(found, brute);
+            }
+        }
+
+        /// A grid that follows items through rounds of moves, small (within or across a cell)
+        /// and large, holds what a fresh build over their positions holds.
+        #[test]
+        fn followed_grid_matches_a_fresh_build(
+            points in prop::collection::vec((-10.0f64..10.0, -10.0f64..10.0), 1..150),
+            rounds in prop::collection::vec((-0.5f64..0.5, -0.5f64..0.5, 0usize..4), 1..8),
+            cell in 0.2f64..5.0,
+        ) {
+            let mut positions: Vec<Vec2> = points.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
+            let mut grid = Grid::new(10.0, cell, positions.len());
+            for (dx, dy, every) in rounds {
+                grid.follow(&positions);
+                prop_assert!(grid.matches_build(&|idx| Some(positions[idx])));
+                // Every `every + 1`-th item moves; with `every` 0 all of them, past the update's limit.
+                for position in positions.iter_mut().step_by(every + 1) {
+                    *position = Vec2::new((position.x + dx * cell * 3.0).clamp(-10.0, 10.0), (position.y + dy).clamp(-10.0, 10.0));
+                }
+            }
+            grid.follow(&positions);
+            prop_assert!(grid.matches_build(&|idx| Some(positions[idx])));
         }
 
         /// A box query's candidates, filtered to the box, are exactly the included items in it.

@@ -87,6 +87,60 @@ pub struct Puck {
     pub present: bool,
 }
 
+/// The present pucks by cell, kept up to date between steps from the pucks that changed: a
+/// step grips and regenerates a few pucks, so catching up costs two linear passes where a
+/// fresh build scattered every puck into its cell (at a million robots that build was a
+/// quarter of the step).
+#[derive(Clone, Debug)]
+pub struct PuckGrid {
+    grid: Grid,
+    /// The pucks changed since the grid last caught up.
+    changed: Vec<u32>,
+    built: bool,
+}
+
+impl PuckGrid {
+    /// An empty grid (see `Grid::new`); the first `refresh` builds it.
+    pub fn new(half_width_m: f64, cell_m: f64, n_pucks: usize) -> PuckGrid {
+        PuckGrid { grid: Grid::new(half_width_m, cell_m, n_pucks), changed: Vec::new(), built: false }
+    }
+
+    /// Notes that puck `puck_idx` was gripped, placed or moved. Every such change must be
+    /// noted before the next `refresh` (checked against a fresh build in debug builds).
+    pub fn note_change(&mut self, puck_idx: usize) {
+        self.changed.push(puck_idx as u32);
+    }
+
+    /// Brings the grid up to date with `pucks`: afterwards it holds exactly the present ones.
+    pub fn refresh(&mut self, pucks: &[Puck]) {
+        let position = |puck_idx: usize| pucks[puck_idx].present.then(|| pucks[puck_idx].position);
+        if !self.built {
+            self.grid.rebuild_with(pucks.len(), position);
+            self.changed.clear();
+            self.built = true;
+        } else if !self.changed.is_empty() {
+            self.grid.update(&mut self.changed, position);
+        }
+    }
+
+    /// See `Grid::for_each_near`.
+    #[inline]
+    pub fn for_each_near(&self, centre: Vec2, radius_m: f64, visit: impl FnMut(usize)) {
+        self.grid.for_each_near(centre, radius_m, visit);
+    }
+
+    /// See `Grid::for_each_in_box`.
+    #[inline]
+    pub fn for_each_in_box(&self, min: Vec2, max: Vec2, visit: impl FnMut(usize)) {
+        self.grid.for_each_in_box(min, max, visit);
+    }
+
+    /// Bytes of heap the grid's buffers hold.
+    pub fn heap_bytes(&self) -> usize {
+        self.grid.heap_bytes() + self.changed.capacity() * std::mem::size_of::<u32>()
+    }
+}
+
 /// What sensors read: positions of robots and pucks, with grids built over them. Robot
 /// positions may have moved up to `robot_drift_m` since `robot_grid` was built.
 pub struct WorldView<'a> {
@@ -95,7 +149,7 @@ pub struct WorldView<'a> {
     pub robot_grid: &'a Grid,
     pub robot_drift_m: f64,
     pub pucks: &'a [Puck],
-    pub puck_grid: &'a Grid,
+    pub puck_grid: &'a PuckGrid,
 }
 
 /// Which sides' IR sensors fire. Each ray starts at the robot's rim and sees other robots'
@@ -341,7 +395,7 @@ mod tests {
     use super::*;
     use crate::config;
 
-    fn scene(robots: &[(f64, f64)], pucks: &[(f64, f64, TaskIdx)]) -> (Body, Vec<Vec2>, Grid, Vec<Puck>, Grid) {
+    fn scene(robots: &[(f64, f64)], pucks: &[(f64, f64, TaskIdx)]) -> (Body, Vec<Vec2>, Grid, Vec<Puck>, PuckGrid) {
         let scenario = config::defaults();
         let body = Body::new(&scenario.world, &scenario.robot);
         let positions: Vec<Vec2> = robots.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
@@ -349,13 +403,12 @@ mod tests {
         robot_grid.rebuild(&positions, |_| true);
         let pucks: Vec<Puck> =
             pucks.iter().map(|&(x, y, colour)| Puck { position: Vec2::new(x, y), colour, present: true }).collect();
-        let puck_positions: Vec<Vec2> = pucks.iter().map(|p| p.position).collect();
-        let mut puck_grid = Grid::new(body.arena_radius_m, 2.5, 1000);
-        puck_grid.rebuild(&puck_positions, |_| true);
+        let mut puck_grid = PuckGrid::new(body.arena_radius_m, 2.5, 1000);
+        puck_grid.refresh(&pucks);
         (body, positions, robot_grid, pucks, puck_grid)
     }
 
-    fn view<'a>(s: &'a (Body, Vec<Vec2>, Grid, Vec<Puck>, Grid)) -> WorldView<'a> {
+    fn view<'a>(s: &'a (Body, Vec<Vec2>, Grid, Vec<Puck>, PuckGrid)) -> WorldView<'a> {
         WorldView {
             body: &s.0,
             robot_positions: &s.1,

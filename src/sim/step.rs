@@ -31,7 +31,7 @@ impl<P: Policy> Sim<'_, P> {
     /// Advances the run by one step with the given parallelism.
     pub fn step_with(&mut self, parallelism: Parallelism<'_>) {
         self.begin_phase_if_due();
-        self.rebuild_grids(parallelism);
+        self.update_grids(parallelism);
         self.sense(parallelism);
         self.act();
         self.observe(parallelism);
@@ -87,18 +87,18 @@ impl<P: Policy> Sim<'_, P> {
     }
 
     /// Brings both grids up to date with the robots and pucks; on a pool the two at once.
-    fn rebuild_grids(&mut self, parallelism: Parallelism<'_>) {
+    fn update_grids(&mut self, parallelism: Parallelism<'_>) {
         let (robot_grid, robot_positions) = (&mut self.robot_grid, &self.robot_positions);
         let (puck_grid, pucks) = (&mut self.puck_grid, &self.pucks);
-        let mut rebuild_robots = || robot_grid.follow(robot_positions);
-        let mut rebuild_pucks = || puck_grid.refresh(pucks);
+        let mut follow_robots = || robot_grid.follow(robot_positions);
+        let mut refresh_pucks = || puck_grid.refresh(pucks);
         match parallelism {
             Parallelism::Sequential => {
-                rebuild_robots();
-                rebuild_pucks();
+                follow_robots();
+                refresh_pucks();
             }
             Parallelism::Pool(pool) => {
-                pool.install(|| rayon::join(rebuild_robots, rebuild_pucks));
+                pool.install(|| rayon::join(follow_robots, refresh_pucks));
             }
         }
     }
@@ -123,7 +123,7 @@ impl<P: Policy> Sim<'_, P> {
         let scratch = &mut self.scratch;
         let order = self.robot_grid.entries();
         // Invariant: the per-robot buffers were sized for the swarm at set-up, and the robot
-        // grid holds every robot once (it is rebuilt with every robot included), so `order` is
+        // grid holds every robot once (it follows every robot), so `order` is
         // a permutation of the robot indices.
         assert!(scratch.actions.len() == robots.len() && order.len() == robots.len());
         debug_assert!(is_permutation(order), "the robot grid's order is not a permutation");

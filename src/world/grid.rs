@@ -162,9 +162,9 @@ impl Grid {
 
     /// Brings a built grid up to date after the items in `changed` (indices, in any order,
     /// repeats allowed) changed: left, arrived or moved. `position` is as in `rebuild_with`,
-    /// over the same items. The other items keep their slots' order, the
-    /// arriving ones go at the end of their cells, so a cell no longer lists its items
-    /// ascending; queries do not depend on the order (their callers take minima, or sort).
+    /// over the same items. The other items keep their order and the arriving ones go at the
+    /// end of their cells, so a cell may no longer list its items ascending; no query's result
+    /// depends on the order (the callers take minima, or sort).
     ///
     /// Two passes over the arrays instead of a counting sort's scatter: the leaving slots are
     /// closed up from left to right, then the arriving items opened up from right to left, so
@@ -202,8 +202,9 @@ impl Grid {
             self.entries.copy_within(run, slot as usize - closed);
         }
         // A cell's start drops by the number of closed slots before it. Starts are ascending, so
-        // the cells that drop by `j` are a run, found by binary search from the right (the part
-        // searched is not yet changed); each run is then one tight loop.
+        // the cells that start after closed slot `j` but not after slot `j + 1` (which drop by
+        // `j + 1`) are a run, found by binary search from the right (the part searched is not
+        // yet changed); each run is then one tight loop.
         let mut run_end = self.cell_start.len();
         for j in (0..leaving.len()).rev() {
             let run_start = self.cell_start[..run_end].partition_point(|&start| start <= leaving[j]);

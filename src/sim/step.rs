@@ -420,6 +420,7 @@ impl<P: Policy> Sim<'_, P> {
         self.robot_grid.rebuild(&self.robot_positions, |_| true);
         let zone = self.variant.world.puck_zone_radius_m();
         for puck_idx in 0..self.pucks.len() {
+            let mut moved = false;
             for _ in 0..100 {
                 let position = self.pucks[puck_idx].position;
                 let mut overlaps = false;
@@ -431,6 +432,9 @@ impl<P: Policy> Sim<'_, P> {
                     break;
                 }
                 self.pucks[puck_idx].position = placement::puck_position(rng, zone);
+                moved = true;
+            }
+            if moved {
                 self.puck_grid.note_change(puck_idx);
             }
         }

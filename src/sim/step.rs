@@ -417,7 +417,7 @@ impl<P: Policy> Sim<'_, P> {
     pub(super) fn move_pucks_off_robots(&mut self, rng: &mut Rng) {
         let Some(puck_radius_m) = self.body.obstacle_puck_radius_m else { return };
         let gap = self.body.robot_radius_m + puck_radius_m;
-        self.robot_grid.rebuild(&self.robot_positions, |_| true);
+        self.robot_grid.follow(&self.robot_positions);
         let zone = self.variant.world.puck_zone_radius_m();
         for puck_idx in 0..self.pucks.len() {
             let mut moved = false;

@@ -135,13 +135,18 @@ impl Grid {
         debug_assert!(self.cell_start[0] == 0 && self.cell_start.windows(2).all(|w| w[0] <= w[1]));
     }
 
+    /// Whether the grid has been built over `n_items` items (and can therefore be updated).
+    pub fn is_built_over(&self, n_items: usize) -> bool {
+        self.item_cell.len() == n_items
+    }
+
     /// Brings the grid up to date with `positions`, every item included: built afresh the
     /// first time (or when most items changed cell), otherwise by moving only the items whose
     /// cell changed, which in a step of short moves are a few of them. The grid then lists
     /// the same items per cell as a fresh build, not always in the same order.
     pub fn follow(&mut self, positions: &[Vec2]) {
         // Every item is in the grid exactly when there are as many entries as items.
-        if self.item_cell.len() != positions.len() || self.entries.len() != positions.len() {
+        if !self.is_built_over(positions.len()) || self.entries.len() != positions.len() {
             self.rebuild(positions, |_| true);
             return;
         }

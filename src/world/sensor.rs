@@ -96,13 +96,12 @@ pub struct PuckGrid {
     grid: Grid,
     /// The pucks changed since the grid last caught up.
     changed: Vec<u32>,
-    built: bool,
 }
 
 impl PuckGrid {
     /// An empty grid (see `Grid::new`); the first `refresh` builds it.
     pub fn new(half_width_m: f64, cell_m: f64, n_pucks: usize) -> PuckGrid {
-        PuckGrid { grid: Grid::new(half_width_m, cell_m, n_pucks), changed: Vec::new(), built: false }
+        PuckGrid { grid: Grid::new(half_width_m, cell_m, n_pucks), changed: Vec::new() }
     }
 
     /// Notes that puck `puck_idx` was gripped, placed or moved. Every such change must be
@@ -114,10 +113,9 @@ impl PuckGrid {
     /// Brings the grid up to date with `pucks`: afterwards it holds exactly the present ones.
     pub fn refresh(&mut self, pucks: &[Puck]) {
         let position = |puck_idx: usize| pucks[puck_idx].present.then(|| pucks[puck_idx].position);
-        if !self.built {
+        if !self.grid.is_built_over(pucks.len()) {
             self.grid.rebuild_with(pucks.len(), position);
             self.changed.clear();
-            self.built = true;
         } else if !self.changed.is_empty() {
             self.grid.update(&mut self.changed, position);
         }

@@ -24,6 +24,7 @@ const LABEL_SETUP: u64 = 1;
 const LABEL_ROBOT_STEP: u64 = 2;
 const LABEL_WORLD_STEP: u64 = 3;
 const LABEL_PUCK_PLACEMENT: u64 = 4;
+const LABEL_RESAMPLING: u64 = 5;
 
 impl RunSeed {
     /// The seed of run `run_idx` of a job seeded with `job_seed`. Variants share run seeds, so
@@ -96,6 +97,13 @@ fn mix(mut z: u64) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
     z ^ (z >> 31)
+}
+
+/// The stream an analysis of a finished job draws its bootstrap resamples of variant
+/// `variant_idx`'s runs from, for a job seeded with `job_seed`. It is apart from every run's
+/// streams, so a report's standard errors are as reproducible as its means.
+pub fn resampling(job_seed: u64, variant_idx: u64) -> Rng {
+    keyed(mix(job_seed ^ mix(LABEL_RESAMPLING)), LABEL_RESAMPLING, variant_idx, 0)
 }
 
 /// A normal draw with mean 0 and standard deviation `sd`. A zero `sd` draws nothing, so a

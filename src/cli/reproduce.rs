@@ -11,7 +11,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 
 use forage::experiment::builtin;
-use forage::experiment::claims::{self, Assessment, ClaimError, EXPERIMENTS, Outcome};
+use forage::experiment::claims::{self, Assessment, ClaimError, EXPERIMENTS, Estimate, Finding, Outcome};
 use forage::experiment::job;
 use forage::experiment::summary::{Stat, Summary};
 use forage::{RunResult, Scenario};
@@ -282,14 +282,21 @@ fn header(provenance: &Provenance, rows: &[Row<'_>]) -> String {
     let _ = writeln!(
         out,
         "**How the verdicts are reached.** Each section states the paper's claim, the checks computed from the runs, \
-         and a verdict by one rule: **confirmed** when every check holds, **not reproduced** when none does, \
-         **partly** otherwise. A check compares means over runs (or measures of the mean curve); it holds or fails on \
-         them alone, whatever their standard errors. Words are read as fixed factors, chosen before looking at \
+         and a verdict. Every check computes a *margin*, how far the measured numbers lie in the direction the paper \
+         claims, with its standard error, and has one of three outcomes: ✔ it **holds** when the margin exceeds {} \
+         standard errors, ✘ it **fails** when it lies below −{} standard errors, and ? it is **inconclusive** in \
+         between, where these runs cannot tell the claim from its opposite (its line says about how many runs per \
+         variant would decide it, if the spread stayed as observed). A check of several comparisons (at every red \
+         share, for both models) holds when every one holds and fails when any fails; its line names the comparison \
+         that decides it. The verdict: **confirmed** when every check holds, **inconclusive** when every check is, \
+         **not reproduced** when none holds and one fails, **partly** otherwise. Words are read as fixed factors, chosen before looking at \
          results: \"far more\" and \"≫\" mean at least {}×; \"tens of times\" at least {}×; a share \"matches\" within \
          {}. Where a check's condition is not plain from its text, its section states the rule. No parameter was tuned \
          away from forage's documented defaults (docs/model.md) to make a claim pass; where the paper leaves a choice \
          open, forage's choice and its reason are in docs/model.md, \"Choices the paper leaves open\", and the \
          ablation at the end reruns fig3 under the alternatives.\n",
+        claims::DECIDING_SE,
+        claims::DECIDING_SE,
         claims::FAR_MORE,
         claims::TENS_OF_TIMES,
         claims::MATCH
@@ -298,14 +305,17 @@ fn header(provenance: &Provenance, rows: &[Row<'_>]) -> String {
         out,
         "**How the numbers are written.** A mean over runs is written `mean ± sd` (the sample sd over runs). Where a \
          check compares two means, the difference follows with its standard error, Welch's √(sd_a²/n_a + sd_b²/n_b) \
-         (\"difference −83.6 ± 2.8 se\": A lies 83.6 below B, give or take 2.8); where it asks for a factor (A ≥ k × B), the margin A − k × B follows with \
-         its standard error; a ratio of two means carries its delta-method standard error. A *share error* is the \
-         mean over phases of |red-robot share − red puck share| (the red-robot share of each phase's second half), \
-         computed from the mean shares over runs (docs/model.md, \"Over runs\"): it is a function of means, so it has \
-         no sd, and its `± se` is the jackknife's (the error recomputed leaving out one run at a time). Convergence, \
-         overshoot, half-way and settling times are read off the mean curve over runs (the red-robot share averaged \
-         over runs at each step) and have no sd. Figures show means with ± 1 sd bands; dashed vertical lines mark \
-         demand changes.\n"
+         (\"difference −83.6 ± 2.8 se\": A lies 83.6 below B, give or take 2.8); where it asks for a factor (A ≥ k × B), \
+         its margin is A − k × B with Welch's standard error; a ratio of two means carries its delta-method standard \
+         error. A *share error* is the mean over phases of |red-robot share − red puck share| (the red-robot share of \
+         each phase's second half), computed from the mean shares over runs (docs/model.md, \"Over runs\"): it is a \
+         function of means, so it has no sd. Convergence, overshoot, half-way and settling times are read off the mean \
+         curve over runs (the red-robot share averaged over runs at each step) and have no sd either. The standard \
+         error of such a number, and of a share pooled over runs or a spread over robots, is the bootstrap's: the \
+         number recomputed on {} resamples of the runs (drawn with replacement, from a generator seeded by the \
+         experiment's seed), whose sd it is. Figures show means with ± 1 sd bands; dashed vertical lines mark demand \
+         changes.\n",
+        claims::RESAMPLES
     );
     let _ = writeln!(out, "| experiment | runs | seed | verdict |\n|---|---|---|---|");
     for r in rows {
@@ -356,7 +366,7 @@ fn report(done: &[Done], provenance: &Provenance) -> Result<String, ClaimError> 
             let _ = writeln!(out, "*Rules:* {rules}\n");
         }
         for c in &a.checks {
-            let _ = writeln!(out, "- {} {}", if c.holds { "✔" } else { "✘" }, c.text);
+            let _ = writeln!(out, "- {}", check_line(c, runs));
         }
         let _ = writeln!(out);
         if let Some(why) = discussion(&d.id) {
@@ -378,6 +388,48 @@ fn report(done: &[Done], provenance: &Provenance) -> Result<String, ClaimError> 
         beyond::section(&mut out, &d.id, &d.scenario, &d.summary, &d.results);
     }
     Ok(out)
+}
+
+/// A check as the report lists it: its finding, its text, and the margin that decides it (for
+/// a check of several comparisons, which one); for an inconclusive check, about how many runs
+/// per variant would decide it.
+fn check_line(c: &claims::Check, runs: u64) -> String {
+    let finding = c.finding();
+    let deciding = c.deciding();
+    let of = match c.parts.len() {
+        1 if deciding.what.is_empty() => String::new(),
+        1 => format!(" ({})", deciding.what),
+        n => {
+            let which = if finding == Finding::Holds { "tightest" } else { "weakest" };
+            format!(" ({which} of {n} comparisons: {})", deciding.what)
+        }
+    };
+    let mut line =
+        format!("{} **{}**: {} — margin {} se{of}", finding.mark(), finding.label(), c.text, deciding.margin.text());
+    if finding == Finding::Inconclusive {
+        match c.runs_to_decide(runs) {
+            Some(n) => {
+                let _ = write!(line, "; about {} runs per variant would decide it at this spread", about(n));
+            }
+            None => line.push_str("; a margin of exactly 0, which no number of runs decides"),
+        }
+    }
+    line
+}
+
+/// `n` rounded up to two significant digits, with thousands separated: "80", "1,300".
+fn about(n: u64) -> String {
+    let digits = n.max(1).ilog10();
+    let unit = if digits >= 2 { 10u64.pow(digits - 1) } else { 1 };
+    let text = (n.div_ceil(unit) * unit).to_string();
+    let mut out = String::new();
+    for (i, c) in text.chars().enumerate() {
+        if i > 0 && (text.len() - i) % 3 == 0 {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
 }
 
 /// Where our simulator and the paper may part, the likely reason. Written from the model's
@@ -414,8 +466,8 @@ fn ablation_section(out: &mut String, d: &Done) {
          each undone in turn and rerun on fig3's schedule ({} runs per variant, seed {}). Switches and foraged pucks \
          are mean ± sd over runs. Switches per decision (mean switches ÷ mean decisions) normalise for options that \
          observe more often. \"error\" is the share error of the mean shares, as in the sections above. The last \
-         columns say whether fig3's two switch claims hold under the option, by the same rule as fig3's checks (on \
-         the means).\n",
+         columns say whether fig3's two switch claims hold under the option, by the same rule as fig3's checks \
+         (holds, fails or inconclusive by 2 standard errors of the margin).\n",
         d.scenario.runs, d.scenario.seed
     );
     let summary = &d.summary;
@@ -458,8 +510,11 @@ fn ablation_section(out: &mut String, d: &Done) {
             claims::share_error(vs[1]),
             claims::share_error(vs[2]),
             foraged_text.join(" / "),
-            if sw[1] < sw[0] { "yes" } else { "no" },
-            if sw[2] >= claims::FAR_MORE * sw[0] { "yes" } else { "no" },
+            Estimate::mean(vs[0].total.switches).minus(Estimate::mean(vs[1].total.switches)).finding().label(),
+            Estimate::mean(vs[2].total.switches)
+                .minus(Estimate::mean(vs[0].total.switches).times(claims::FAR_MORE))
+                .finding()
+                .label(),
             sw[2] / sw[0].max(1e-9)
         );
     }

@@ -1,16 +1,19 @@
 //! The paper's claims on reduced runs (`runs::RUNS` runs per variant, the paper's steps): every
-//! experiment's assessment runs and must be well-formed, and the claims this simulator
-//! reproduces are asserted, so that a change that breaks the science fails CI. Every numeric
+//! experiment's assessment runs and must be well-formed, and the claims that a prediction (the
+//! non-spatial reference of docs/model.md, or how often a robot decides) says the simulator must
+//! reproduce are asserted, so that a change that breaks the science fails CI. Every numeric
 //! bound comes from the paper, docs/model.md or a prediction; a number that is only descriptive of
 //! what we measure is tested by its sign or order, never pinned at its measured value.
 
-use forage::experiment::claims::{self, EXPERIMENTS, Verdict};
+use forage::experiment::claims::{self, EXPERIMENTS, Finding};
 
 use crate::runs::{self, builtin};
 
 /// Every experiment of `EXPERIMENTS` is assessed, fig13 against fig3's runs as `forage
-/// reproduce` does, and gives checks whose verdict follows the rule. The verdicts themselves
-/// are whatever the reduced runs give: they are printed, not pinned.
+/// reproduce` does, and gives well-formed checks: a text, at least one comparison, every margin
+/// and standard error a finite number, and the verdict the library's rule gives for those
+/// checks. The verdicts themselves are whatever the reduced runs give: they are printed, not
+/// pinned.
 #[test]
 fn every_claim_is_assessed_on_reduced_runs() {
     let reference = builtin("fig3").outcome();
@@ -18,25 +21,69 @@ fn every_claim_is_assessed_on_reduced_runs() {
         let a = claims::assess(e.id, &builtin(e.scenario).outcome(), Some(&reference))
             .unwrap_or_else(|err| panic!("{}: {err}", e.id));
         assert!(!a.checks.is_empty(), "{} has no checks", e.id);
-        assert!(a.checks.iter().all(|c| !c.text.is_empty()), "{}: a check without its text", e.id);
-        let held = a.checks.iter().filter(|c| c.holds).count();
-        let want = match held {
-            n if n == a.checks.len() => Verdict::Confirmed,
-            0 => Verdict::NotReproduced,
-            _ => Verdict::Partly,
-        };
-        assert_eq!(a.verdict, want, "{}: {held} of {} checks hold", e.id, a.checks.len());
-        eprintln!("{:<12} {:<15} ({held} of {} checks, {} runs)", e.id, a.verdict.label(), a.checks.len(), runs::RUNS);
+        for c in &a.checks {
+            assert!(!c.text.is_empty(), "{}: a check without its text", e.id);
+            assert!(!c.parts.is_empty(), "{}: `{}` compares nothing", e.id, c.text);
+            for p in &c.parts {
+                let m = p.margin;
+                assert!(m.value.is_finite() && m.se.is_finite() && m.se >= 0.0, "{}: `{}`: {m:?}", e.id, p.what);
+            }
+            if c.parts.len() > 1 {
+                assert!(c.parts.iter().all(|p| !p.what.is_empty()), "{}: `{}` has an unnamed comparison", e.id, c.text);
+            }
+        }
+        assert_eq!(a.verdict, claims::verdict(&a.checks), "{}", e.id);
+        let count = |f: Finding| a.checks.iter().filter(|c| c.finding() == f).count();
+        eprintln!(
+            "{:<12} {:<15} ({} hold, {} fail, {} inconclusive; {} runs)",
+            e.id,
+            a.verdict.label(),
+            count(Finding::Holds),
+            count(Finding::Fails),
+            count(Finding::Inconclusive),
+            runs::RUNS
+        );
     }
 }
 
-/// The claims whose every check holds at 20 runs and on the reduced runs. The checks' own
-/// thresholds are the claims module's readings of the paper, fixed before any run.
+/// The check of experiment `id` whose text starts with `start`.
+fn check_of(id: &str, start: &str) -> claims::Check {
+    let reference = builtin("fig3").outcome();
+    let a = claims::assess(id, &builtin(id).outcome(), Some(&reference)).unwrap();
+    a.checks.into_iter().find(|c| c.text.starts_with(start)).unwrap_or_else(|| panic!("{id}: no check `{start}…`"))
+}
+
+/// The checks a prediction decides, with the prediction. Where the predicted effect is many
+/// times the noise of four runs the check must hold; where it is predicted but small (the last
+/// steps of L, the extreme red shares, where every policy switches little) it must at least not
+/// fail, which a change of the model that reverses the order would make it do.
+///
+/// - Switch orderings of History1 and History2: under independent observations (the
+///   non-spatial reference, docs/model.md) History2 switches about four times less than
+///   History1 at the same L, and a robot's switches per decision fall as L grows; fig3's 20
+///   runs put History1's excess at 30 standard errors, so 4 runs put it above 10.
+/// - The stochastic policy switches with probability 2p(1 − p) per decision (0.42 at p = 0.3),
+///   History2 at a few thousandths: "tens of times" is a factor of about a hundred.
+/// - A shorter vision period means more observations, and so more decisions, per step: from
+///   period 10 to period 2, five times as many at the same rate of switches per decision.
 #[test]
-fn the_claims_the_simulator_reproduces_are_confirmed() {
-    for id in ["fig4", "fig9", "fig12", "fig15"] {
-        let a = claims::assess(id, &builtin(id).outcome(), None).unwrap();
-        assert_eq!(a.verdict, Verdict::Confirmed, "{id}: {:#?}", a.checks);
+fn the_checks_a_prediction_decides_come_out_as_predicted() {
+    let holds = |f: Finding| f == Finding::Holds;
+    let does_not_fail = |f: Finding| f != Finding::Fails;
+    let cases: [(&str, &str, &dyn Fn(Finding) -> bool); 9] = [
+        ("fig3", "History2 switches less than History1", &holds),
+        ("fig6", "tens of times the switches", &holds),
+        ("fig7", "History1 switches more than History2", &does_not_fail),
+        ("fig8", "History1: fewer switches with longer L", &does_not_fail),
+        ("fig8", "History2: fewer switches with longer L", &does_not_fail),
+        ("fig11", "History1: more switches with more frequent sensing", &holds),
+        ("fig11", "History2: more switches with more frequent sensing", &holds),
+        ("fig11", "Ratio: more switches with more frequent sensing", &holds),
+        ("fig15", "History2 switches least", &holds),
+    ];
+    for (id, start, want) in cases {
+        let c = check_of(id, start);
+        assert!(want(c.finding()), "{id}: {} is {:?} — {:?}", c.text, c.finding(), c.deciding());
     }
 }
 
@@ -47,13 +94,13 @@ fn fig3_history2_switches_least_and_ratio_switches_more_than_history2() {
     // The paper's ordering (Fig. 3c), and the non-spatial reference (docs/model.md §7.2): History2 switches about four
     // times less than History1 under independent observations.
     assert!(h2 < h1, "History1 {h1} vs History2 {h2}");
+    // How far Ratio's switches exceed History1's is an open question (docs/model.md, "The ratio
+    // model's history and switching"): the paper says "far more", and no prediction covers Ratio
+    // (it estimates from robots seen, which the non-spatial reference has none of), so no bound
+    // on the factor is principled. What is predicted is that Ratio, which switches whenever its
+    // puck and robot estimates disagree, switches more than History2, whose estimate is a mean of
+    // twenty.
     assert!(ratio > h2, "Ratio {ratio} vs History2 {h2}");
-    // How far Ratio's switches exceed History1's is an open question (docs/model.md, "The ratio model's history and switching"): the paper says
-    // "far more", and no prediction covers Ratio (it estimates from robots seen, which the
-    // non-spatial reference has none of). So no bound on the factor is principled; the test
-    // asks only that Ratio switches at all, which makes the factor finite and positive.
-    let factor = ratio / h1;
-    assert!(ratio > 0.0 && factor.is_finite() && factor > 0.0, "Ratio/History1 switch ratio {factor}");
 }
 
 #[test]

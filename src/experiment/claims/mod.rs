@@ -1,17 +1,21 @@
-//! The paper's claims (its Figs. 3–15, REPRODUCTION.md) as checks computed from a finished experiment, and the rule
-//! that turns them into a verdict. Each experiment lists the claim as the paper states it and
-//! a few checks, each a comparison of measured numbers written out with those numbers. The
-//! verdict rule is the same everywhere: *confirmed* when every check holds, *not reproduced*
-//! when none does, *partly* otherwise. Thresholds that read words such as "far more" are
-//! stated beside each check and were fixed before looking at the results; they are never
-//! tuned to make a claim pass.
+//! The paper's claims (its Figs. 3–15, REPRODUCTION.md) as checks computed from a finished
+//! experiment, and the rule that turns them into a verdict. Each experiment lists the claim as
+//! the paper states it and a few checks, each a comparison of measured numbers written out with
+//! those numbers and a margin with its standard error (`margin`): a check holds, fails or is
+//! inconclusive by the 2-standard-error rule. The verdict rule is the same everywhere:
+//! *confirmed* when every check holds, *inconclusive* when every check is, *not reproduced*
+//! when none holds and one fails, *partly* otherwise. Thresholds that read words such as "far
+//! more" are stated beside each check and were fixed before looking at the results; they are
+//! never tuned to make a claim pass.
 
 mod allocation;
+mod margin;
 mod numbers;
 mod robustness;
 mod rules;
 mod switching;
 
+pub use margin::{DECIDING_SE, Estimate, Finding, Part, RESAMPLES};
 pub use rules::rules;
 
 use crate::experiment::summary::{Stat, Summary, VariantSummary};
@@ -24,8 +28,8 @@ pub const FAR_MORE: f64 = 5.0;
 pub const TENS_OF_TIMES: f64 = 10.0;
 /// A red-robot share "matches" the puck share within this distance.
 pub const MATCH: f64 = 0.05;
-/// The paper averages 20 independent runs per experiment (§4); with fewer, a verdict that rests
-/// on a difference of a few standard errors may come out the other way.
+/// The paper averages 20 independent runs per experiment (§4); with fewer, more checks come out
+/// inconclusive.
 pub const PAPER_RUNS: u64 = 20;
 
 /// A finished experiment: its scenario, summary and per-run results.
@@ -41,6 +45,7 @@ pub enum Verdict {
     Confirmed,
     Partly,
     NotReproduced,
+    Inconclusive,
 }
 
 impl Verdict {
@@ -49,15 +54,43 @@ impl Verdict {
             Verdict::Confirmed => "confirmed",
             Verdict::Partly => "partly",
             Verdict::NotReproduced => "not reproduced",
+            Verdict::Inconclusive => "inconclusive",
         }
     }
 }
 
-/// One comparison behind a claim, with the numbers it compared.
+/// One check behind a claim: its text with the numbers it compared, and its comparisons, each a
+/// margin in the claim's direction (one for most checks; one per red share, per model or per
+/// phase for a check that asks "at every …").
 #[derive(Clone, Debug, PartialEq)]
 pub struct Check {
     pub text: String,
-    pub holds: bool,
+    pub parts: Vec<Part>,
+}
+
+impl Check {
+    /// What the check says: holds when every comparison holds, fails when one fails,
+    /// inconclusive otherwise.
+    pub fn finding(&self) -> Finding {
+        margin::all_of(&self.parts)
+    }
+
+    pub fn holds(&self) -> bool {
+        self.finding() == Finding::Holds
+    }
+
+    /// The comparison that decides the finding (the tightest that holds, the worst that fails,
+    /// the weakest that is undecided).
+    pub fn deciding(&self) -> &Part {
+        // Invariant: every check is built with at least one comparison (`check` asserts it).
+        margin::deciding(&self.parts).expect("a check has a comparison")
+    }
+
+    /// About how many runs per variant would decide every undecided comparison at the spread
+    /// observed over `runs` runs; `None` when one of them has a margin of exactly zero.
+    pub fn runs_to_decide(&self, runs: u64) -> Option<u64> {
+        margin::runs_to_decide(&self.parts, runs)
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -66,11 +99,15 @@ pub struct Assessment {
     pub verdict: Verdict,
 }
 
-/// The verdict rule: every check holds → confirmed; none → not reproduced; else partly.
+/// The verdict rule: every check holds → confirmed; every check inconclusive → inconclusive;
+/// none holds (and one fails) → not reproduced; some hold → partly.
 pub fn verdict(checks: &[Check]) -> Verdict {
-    let held = checks.iter().filter(|c| c.holds).count();
+    let held = checks.iter().filter(|c| c.finding() == Finding::Holds).count();
+    let failed = checks.iter().filter(|c| c.finding() == Finding::Fails).count();
     if held == checks.len() {
         Verdict::Confirmed
+    } else if held == 0 && failed == 0 {
+        Verdict::Inconclusive
     } else if held == 0 {
         Verdict::NotReproduced
     } else {
@@ -250,30 +287,62 @@ pub fn share_error(v: &VariantSummary) -> f64 {
         / v.phases.len().max(1) as f64
 }
 
+/// The share error of variant `idx` with its bootstrap standard error (the error of the mean
+/// shares of each resample of the runs).
+fn share_error_of(o: &Outcome<'_>, idx: usize) -> Estimate {
+    let shares = numbers::run_shares(o, idx);
+    let phases = shares.first().map_or(0, Vec::len);
+    let se = margin::bootstrap(shares.len(), o.scenario.seed, idx, |picks| {
+        let n = picks.len() as f64;
+        (0..phases)
+            .map(|p| {
+                let robot = picks.iter().map(|&r| shares[r][p].0).sum::<f64>() / n;
+                let puck = picks.iter().map(|&r| shares[r][p].1).sum::<f64>() / n;
+                (robot - puck).abs()
+            })
+            .sum::<f64>()
+            / phases.max(1) as f64
+    })
+    .se;
+    Estimate { value: share_error(&o.summary.variants[idx]), se }
+}
+
 fn switches(v: &VariantSummary) -> Stat {
     v.total.switches
 }
 
-fn foraged(v: &VariantSummary) -> f64 {
-    v.total.foraged[0].mean + v.total.foraged[1].mean
+/// Each run's red-robot share at every step, for variant `variant_idx`.
+fn run_curves(o: &Outcome<'_>, variant_idx: usize) -> Vec<Vec<f64>> {
+    let robots = o.scenario.variants[variant_idx].world.robots as f64;
+    o.results[variant_idx]
+        .iter()
+        .map(|r| r.steps.iter().map(|m| f64::from(m.task_robots[0]) / robots).collect())
+        .collect()
+}
+
+/// The mean over the picked runs of their curves, step by step.
+fn mean_curve(curves: &[Vec<f64>], picks: &[usize]) -> Vec<f64> {
+    let n_steps = curves.first().map_or(0, Vec::len);
+    (0..n_steps).map(|s| picks.iter().map(|&r| curves[r][s]).sum::<f64>() / picks.len() as f64).collect()
 }
 
 /// The mean over runs of the red-robot share at every step.
 fn mean_share_curve(o: &Outcome<'_>, variant_idx: usize) -> Vec<f64> {
-    let runs = &o.results[variant_idx];
-    let robots = o.scenario.variants[variant_idx].world.robots as f64;
-    let n_steps = runs.first().map_or(0, |r| r.steps.len());
-    (0..n_steps)
-        .map(|s| runs.iter().map(|r| f64::from(r.steps[s].task_robots[0]) / robots).sum::<f64>() / runs.len() as f64)
-        .collect()
+    let curves = run_curves(o, variant_idx);
+    mean_curve(&curves, &(0..curves.len()).collect::<Vec<_>>())
 }
 
-/// After each change of demand: the steps until the mean red-robot share first comes within
+/// A number read off variant `idx`'s mean curve over runs, with its bootstrap standard error
+/// (the number read off the mean curve of each resample of the runs).
+fn on_mean_curve(o: &Outcome<'_>, idx: usize, read: impl Fn(&[f64]) -> f64) -> Estimate {
+    let curves = run_curves(o, idx);
+    margin::bootstrap(curves.len(), o.scenario.seed, idx, |picks| read(&mean_curve(&curves, picks)))
+}
+
+/// After each change of demand, on `curve`: the steps until the curve first comes within
 /// `MATCH` of the new target (the phase length when it never does: how fast it *converges*),
 /// and the largest excursion past the target, averaged over the changes.
-fn response(o: &Outcome<'_>, variant_idx: usize) -> (f64, f64) {
-    let curve = mean_share_curve(o, variant_idx);
-    let variant = &o.scenario.variants[variant_idx];
+fn response(curve: &[f64], variant: &crate::model::scenario::Variant) -> (f64, f64) {
     let bounds = variant.phase_bounds();
     let (mut time, mut overshoot, mut changes) = (0.0, 0.0, 0.0);
     for (k, &(start, end)) in bounds.iter().enumerate().skip(1) {
@@ -289,14 +358,43 @@ fn response(o: &Outcome<'_>, variant_idx: usize) -> (f64, f64) {
     if changes == 0.0 { (0.0, 0.0) } else { (time / changes, overshoot / changes) }
 }
 
-fn check(holds: bool, text: String) -> Check {
-    Check { text, holds }
+/// The convergence time of [`response`] on variant `idx`'s mean curve, with its standard error.
+fn convergence_time(o: &Outcome<'_>, idx: usize) -> Estimate {
+    let variant = &o.scenario.variants[idx];
+    on_mean_curve(o, idx, |curve| response(curve, variant).0)
 }
 
-/// Whether `more` is at least `factor` times `less` on average, with `less` above zero (a
-/// ratio to nothing says nothing): the reading of "far more" and "tens of times".
-fn at_least(more: Stat, less: Stat, factor: f64) -> bool {
-    less.mean > 0.0 && more.mean >= factor * less.mean
+/// The overshoot of [`response`] on variant `idx`'s mean curve, with its standard error.
+fn overshoot(o: &Outcome<'_>, idx: usize) -> Estimate {
+    let variant = &o.scenario.variants[idx];
+    on_mean_curve(o, idx, |curve| response(curve, variant).1)
+}
+
+/// A check of one or more comparisons. Invariant: at least one.
+fn check(text: String, parts: Vec<Part>) -> Check {
+    assert!(!parts.is_empty(), "the check `{text}` compares nothing");
+    Check { text, parts }
+}
+
+/// A comparison named `what` (the name shows in the report when a check has several).
+fn part(what: impl Into<String>, margin: Estimate) -> Part {
+    Part { what: what.into(), margin }
+}
+
+/// The only comparison of a check.
+fn only(margin: Estimate) -> Vec<Part> {
+    vec![part("", margin)]
+}
+
+/// `more − factor × less` of two means: the margin of "at least `factor` times" (the reading of
+/// "far more" and "tens of times"), with Welch's standard error.
+fn at_least(more: Stat, less: Stat, factor: f64) -> Estimate {
+    Estimate::mean(more).minus(Estimate::mean(less).times(factor))
+}
+
+/// `more − less` of two means, with Welch's standard error.
+fn above(more: Stat, less: Stat) -> Estimate {
+    Estimate::mean(more).minus(Estimate::mean(less))
 }
 
 /// The swept variants of `base`, in sweep order.
@@ -323,10 +421,19 @@ mod tests {
 
     #[test]
     fn verdict_rule() {
-        let c = |holds| Check { text: String::new(), holds };
-        assert_eq!(verdict(&[c(true), c(true)]), Verdict::Confirmed);
-        assert_eq!(verdict(&[c(true), c(false)]), Verdict::Partly);
-        assert_eq!(verdict(&[c(false), c(false)]), Verdict::NotReproduced);
+        let c = |value: f64| Check { text: String::new(), parts: only(Estimate { value, se: 1.0 }) };
+        let (holds, fails, open) = (c(3.0), c(-3.0), c(0.5));
+        let check = |checks: &[&Check], want: Verdict| {
+            let checks: Vec<Check> = checks.iter().map(|&c| c.clone()).collect();
+            assert_eq!(verdict(&checks), want, "{:?}", checks.iter().map(Check::finding).collect::<Vec<_>>());
+        };
+        check(&[&holds, &holds], Verdict::Confirmed);
+        check(&[&holds, &fails], Verdict::Partly);
+        check(&[&holds, &open], Verdict::Partly);
+        check(&[&fails, &fails], Verdict::NotReproduced);
+        check(&[&fails, &open], Verdict::NotReproduced);
+        check(&[&open, &open], Verdict::Inconclusive);
+        check(&[&open], Verdict::Inconclusive);
     }
 
     #[test]
@@ -401,7 +508,7 @@ mod tests {
     }
 
     /// The per-run shares behind the share error's standard error are the summary's: their mean
-    /// over runs is each phase's mean share, so the jackknife measures the spread of the very
+    /// over runs is each phase's mean share, so the bootstrap measures the spread of the very
     /// number the checks compare.
     #[test]
     fn the_per_run_shares_average_to_the_summary() {
@@ -416,8 +523,8 @@ mod tests {
                 assert!((robot - phase.robot_fraction[0].mean).abs() < 1e-12, "{} phase {k}", v.name);
                 assert!((puck - phase.puck_fraction[0].mean).abs() < 1e-12, "{} phase {k}", v.name);
             }
-            let e = numbers::share_error_stat(&o, idx, share_error(v));
-            assert_eq!(e.mean, share_error(v));
+            let e = share_error_of(&o, idx);
+            assert_eq!(e.value, share_error(v));
             assert!(e.se >= 0.0 && e.se.is_finite());
         }
     }

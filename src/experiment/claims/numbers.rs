@@ -1,9 +1,9 @@
 //! How the checks write their numbers, and the per-run measures behind them. A mean over runs
 //! is always written with its sd over runs; a comparison of two means adds their difference
 //! and its standard error, so that a reader sees how many standard errors a verdict rests on.
-//! None of this decides a verdict: the checks' conditions compare the means exactly as before.
+//! What decides a check is its margin (`margin`); these are the words around it.
 
-use super::Outcome;
+use super::{Estimate, Outcome};
 use crate::experiment::summary::{Stat, phase_shares};
 
 /// `mean ± sd` with `prec` decimals.
@@ -56,16 +56,10 @@ pub(super) fn vs(a: Stat, b: Stat) -> String {
     vs_p(a, b, 1)
 }
 
-/// For a check that `more` is at least `factor` times `less`: the ratio of the means, and the
-/// margin `more − factor × less` with its standard error (the check asks the margin to be ≥ 0).
-pub(super) fn factor_margin(more_name: &str, more: Stat, less_name: &str, less: Stat, factor: f64) -> String {
-    let scaled = Stat { mean: factor * less.mean, sd: factor * less.sd, se: factor * less.se, ci95: None };
-    format!(
-        "ratio of the means {:.1}×; margin {more_name} − {factor} × {less_name} = {} ± {:.1} se",
-        more.mean / less.mean.max(1e-9),
-        signed(more.mean - scaled.mean, 1),
-        welch_se(more, scaled)
-    )
+/// For a check that one mean is at least some factor times another: the ratio of the means
+/// (the check's margin, `more − factor × less`, is written beside it by the report).
+pub(super) fn factor_text(more: Stat, less: Stat) -> String {
+    format!("ratio of the means {:.1}×", more.mean / less.mean.max(1e-9))
 }
 
 /// "r× ± se se": the ratio of two means from independent runs with its standard error by the
@@ -81,14 +75,18 @@ pub(super) fn foraged_runs(o: &Outcome<'_>, idx: usize) -> Stat {
     Stat::of(o.results[idx].iter().map(|r| r.last().foraged_total() as f64))
 }
 
+/// Pucks foraged (both colours) within phase `k` of variant `idx`, in each run.
+pub(super) fn phase_foraged_values(o: &Outcome<'_>, idx: usize, k: usize) -> Vec<f64> {
+    let (start, end) = o.scenario.variants[idx].phase_bounds()[k];
+    o.results[idx]
+        .iter()
+        .map(|r| (r.steps[end as usize].foraged_total() - r.steps[start as usize].foraged_total()) as f64)
+        .collect()
+}
+
 /// Pucks foraged (both colours) within phase `k` of variant `idx`, over runs.
 pub(super) fn phase_foraged_runs(o: &Outcome<'_>, idx: usize, k: usize) -> Stat {
-    let (start, end) = o.scenario.variants[idx].phase_bounds()[k];
-    Stat::of(
-        o.results[idx]
-            .iter()
-            .map(|r| (r.steps[end as usize].foraged_total() - r.steps[start as usize].foraged_total()) as f64),
-    )
+    Stat::of(phase_foraged_values(o, idx, k))
 }
 
 /// The red-robot share (of the phase's second half) and the red puck share (of the whole
@@ -110,51 +108,25 @@ pub(super) fn run_shares(o: &Outcome<'_>, idx: usize) -> Vec<Vec<(f64, f64)>> {
         .collect()
 }
 
-/// The share error of variant `idx` as the checks compare it, [`super::share_error`] of the
-/// mean shares over runs, with its jackknife standard error: the error is recomputed from the
-/// mean shares of the runs but one, for each run left out in turn, and the spread of those
-/// values gives the se. The error is a function of means, not a mean over runs, so it has no
-/// sd over runs; the jackknife is deterministic, so the report stays the same for the same runs.
-pub(super) fn share_error_stat(o: &Outcome<'_>, idx: usize, error_of_means: f64) -> Stat {
-    let shares = run_shares(o, idx);
-    let n = shares.len();
-    if n < 2 {
-        return Stat { mean: error_of_means, sd: 0.0, se: 0.0, ci95: None };
-    }
-    let phases = shares[0].len();
-    let sum = |p: usize| shares.iter().fold((0.0, 0.0), |(r, q), run| (r + run[p].0, q + run[p].1));
-    let sums: Vec<(f64, f64)> = (0..phases).map(sum).collect();
-    let left_out: Vec<f64> = shares
-        .iter()
-        .map(|run| {
-            let m = (n - 1) as f64;
-            let total: f64 = (0..phases).map(|p| ((sums[p].0 - run[p].0) / m - (sums[p].1 - run[p].1) / m).abs()).sum();
-            total / phases.max(1) as f64
-        })
-        .collect();
-    let centre = left_out.iter().sum::<f64>() / n as f64;
-    let se = ((n - 1) as f64 / n as f64 * left_out.iter().map(|x| (x - centre).powi(2)).sum::<f64>()).sqrt();
-    Stat { mean: error_of_means, sd: se * (n as f64).sqrt(), se, ci95: None }
-}
-
-/// A share error as the reports write it: "e ± se se" (of the mean shares; see
-/// [`share_error_stat`]).
-pub(super) fn err(s: Stat) -> String {
-    format!("{:.3} ± {:.3} se", s.mean, s.se)
+/// A share error as the reports write it: "e ± se se" (of the mean shares, its standard error
+/// the bootstrap's).
+pub(super) fn err(e: Estimate) -> String {
+    format!("{:.3} ± {:.3} se", e.value, e.se)
 }
 
 /// "a ± se vs b ± se (difference d ± se se)" of two share errors.
-pub(super) fn err_vs(a: Stat, b: Stat) -> String {
-    format!("{} vs {} ({})", err(a), err(b), diff_p(a, b, 3))
+pub(super) fn err_vs(a: Estimate, b: Estimate) -> String {
+    let d = a.minus(b);
+    format!("{} vs {} (difference {} ± {:.3} se)", err(a), err(b), signed(d.value, 3), d.se)
 }
 
 /// The mean of several share errors (fig8's three longest and three shortest histories), with
 /// the se of a mean of independent estimates.
-pub(super) fn err_mean(errors: &[Stat]) -> Stat {
+pub(super) fn err_mean(errors: &[Estimate]) -> Estimate {
     let k = errors.len().max(1) as f64;
-    let mean = errors.iter().map(|e| e.mean).sum::<f64>() / k;
+    let value = errors.iter().map(|e| e.value).sum::<f64>() / k;
     let se = errors.iter().map(|e| e.se * e.se).sum::<f64>().sqrt() / k;
-    Stat { mean, sd: 0.0, se, ci95: None }
+    Estimate { value, se }
 }
 
 #[cfg(test)]

@@ -31,14 +31,15 @@ pub fn rules(id: &str) -> Option<String> {
         ),
         "fig7" => format!(
             "At each red share, the spread of a measure is the largest method's mean ÷ the smallest's − 1; \"about \
-             equal\" asks the largest spread over the red shares to be at most 10 %. The switch orderings compare \
-             mean switches at every red share; \"≫\" asks Ratio's mean to be at least {FAR_MORE}× History1's at \
+             equal\" asks the largest spread over the red shares to be at most 10 %, that is, each method's mean \
+             at most 1.1 × every other method's at every red share (one comparison per pair and share). The switch \
+             orderings compare mean switches at every red share; \"≫\" asks Ratio's mean to be at least {FAR_MORE}× History1's at \
              every red share."
         ),
         "fig8" => format!(
             "\"More accurate\": the share error averaged over the three longest history lengths is below the one \
-             averaged over the three shortest. \"Fewer switches\": the mean switches never rise from one length to \
-             the next. \"Converges more slowly\": the convergence time (steps until the mean curve over runs first \
+             averaged over the three shortest. \"Fewer switches\": the mean switches fall from each length to the \
+             next (one comparison per step of L). \"Converges more slowly\": the convergence time (steps until the mean curve over runs first \
              comes within {MATCH} of a new demand, averaged over the changes) of History2 at L = 20 is above \
              History1's."
         ),

@@ -342,8 +342,7 @@ pub(super) struct PolicyKey {
 }
 
 /// The policies that have variant key `key`; `None` when every policy has it. A variant may
-/// not set a key its policy lacks (but `history_length`, which every policy has always
-/// accepted and only these use), and a sweep over the key leaves such a variant out.
+/// not set a key its policy lacks, and a sweep over the key leaves such a variant out.
 pub(super) fn policies_with(key: &str) -> Option<PolicyKey> {
     let (has, names): (fn(&PolicySpec) -> bool, _) = match key {
         "history_length" => {

@@ -11,7 +11,7 @@ use super::file::{EnergyFile, PhaseFile, RobotFile, ScenarioFile, VariantFile, W
 use super::locate::{Path, Problem, Seg, problem, with};
 use super::range::{float_in, int_in};
 use super::rule::resolve_rule;
-use super::sweep::{expand, resolve_sweeps};
+use super::sweep::{expand, refuse_replaced_top_level, resolve_sweeps};
 use super::tasks::{red_green, resolve_phases, resolve_tasks, task_list};
 use crate::model::scenario::{
     EnergyParams, Phase, PolicySpec, RobotParams, Rule, Scenario, Task, ThresholdScheme, Variant, WorldParams,
@@ -41,6 +41,7 @@ pub(super) fn resolve(file: &ScenarioFile, origin: &str) -> Result<Scenario, Pro
     let first_run = first_run as u64;
     let seed = int_in(file.seed, 1, 0, i64::MAX, vec![Seg::Key("seed")], "a seed")? as u64;
 
+    refuse_replaced_top_level(file)?;
     let mut world = default_world();
     let mut robot = default_robot();
     let mut energy = default_energy();
@@ -330,6 +331,7 @@ fn resolve_variant(file: &VariantFile, idx: usize, context: &VariantContext<'_>)
         )),
         _ => Ok(()),
     };
+    reject_unless(file.history_length.is_some(), "history_length")?;
     reject_unless(file.thresholds.is_some(), "thresholds")?;
     reject_unless(file.weights.is_some(), "weights")?;
     reject_unless(file.estimate_weights.is_some(), "estimate_weights")?;

@@ -6,8 +6,8 @@ use super::defaults::{
     DEFAULT_STIMULUS_MAX, default_energy, default_robot, default_world,
 };
 use super::file::{
-    EnergyFile, PhaseFile, PolicyKey, ResponseName, RobotFile, SharesFile, StimulusName, SweepFile, SweepsFile,
-    VariantFile, WorldFile, policies_with,
+    EnergyFile, PhaseFile, PolicyKey, ResponseName, RobotFile, ScenarioFile, SharesFile, StimulusName, SweepFile,
+    SweepsFile, VariantFile, WorldFile, policies_with,
 };
 use super::locate::{Path, Problem, Seg, path_string, problem, with};
 use super::suggest::{did_you_mean, suggest_in_message};
@@ -33,10 +33,7 @@ impl Axis {
 
     /// The sweep as messages name it: "the [sweep]", or "[[sweep]] `sweep[I]`" in a grid.
     fn name(&self) -> String {
-        match self.path.as_slice() {
-            [_] => "the [sweep]".to_string(),
-            _ => format!("[[sweep]] `{}`", path_string(&self.path)),
-        }
+        sweep_name(&self.path)
     }
 
     /// Whether a variant of `policy` has the swept key (and so is swept).
@@ -177,16 +174,59 @@ fn key_kind(schema: &toml::Table, key: &str) -> Result<Kind, String> {
     Ok(Kind::of(value))
 }
 
-/// Checks the file's sweeps: each a known key, its values of the key's type and distinct;
-/// no key or label twice; `phase.red_fraction` only for the tasks red and green.
-pub(super) fn resolve_sweeps(file: Option<&SweepsFile>, tasks: &[Task]) -> Result<Vec<Axis>, Problem> {
-    let tables: Vec<(&SweepFile, Path)> = match file {
+/// A sweep at `path` as messages name it: "the [sweep]", or "[[sweep]] `sweep[I]`" in a grid.
+fn sweep_name(path: &[Seg]) -> String {
+    match path {
+        [_] => "the [sweep]".to_string(),
+        _ => format!("[[sweep]] `{}`", path_string(path)),
+    }
+}
+
+/// The file's sweep tables, each with its path: `sweep` for a `[sweep]`, `sweep[i]` for the
+/// i-th `[[sweep]]`.
+fn sweep_tables(file: Option<&SweepsFile>) -> Vec<(&SweepFile, Path)> {
+    match file {
         None => Vec::new(),
         Some(SweepsFile::One(one)) => vec![(one, vec![Seg::Key("sweep")])],
         Some(SweepsFile::Many(many)) => {
             many.iter().enumerate().map(|(i, s)| (s, vec![Seg::Key("sweep"), Seg::Index(i)])).collect()
         }
-    };
+    }
+}
+
+/// Refuses a value that the file's top-level `[world]`, `[robot]` or `[energy]` table sets
+/// for a key a sweep varies: the sweep gives every variant each of its values, so that value
+/// would be replaced in every variant, unseen. It is refused at its key, as a variant's own
+/// value of a swept key is (`expand`). `phase.X` is not refused: every `[[phase]]` must state
+/// its steps and its shares, and a sweep over `phase.X` sets X in every phase, as its key says.
+pub(super) fn refuse_replaced_top_level(file: &ScenarioFile) -> Result<(), Problem> {
+    for (sweep, path) in sweep_tables(file.sweeps.as_ref()) {
+        let Some((section, field)) = sweep.key.as_deref().and_then(|key| key.split_once('.')) else { continue };
+        let table = match section {
+            "world" => file.world.as_ref().and_then(|t| toml::Table::try_from(t).ok()),
+            "robot" => file.robot.as_ref().and_then(|t| toml::Table::try_from(t).ok()),
+            "energy" => file.energy.as_ref().and_then(|t| toml::Table::try_from(t).ok()),
+            _ => None,
+        };
+        if table.is_some_and(|t| t.contains_key(field)) {
+            let key = format!("{section}.{field}");
+            return Err(problem(
+                vec![Seg::Named(section.to_string()), Seg::Named(field.to_string())],
+                format!(
+                    "[{section}] sets `{field}`, but {} sweeps `{key}` in every variant, so this value would never \
+                     run; remove it here or from the sweep",
+                    sweep_name(&path)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Checks the file's sweeps: each a known key, its values of the key's type and distinct;
+/// no key or label twice; `phase.red_fraction` only for the tasks red and green.
+pub(super) fn resolve_sweeps(file: Option<&SweepsFile>, tasks: &[Task]) -> Result<Vec<Axis>, Problem> {
+    let tables = sweep_tables(file);
     let schema = variant_schema();
     let mut axes: Vec<Axis> = Vec::with_capacity(tables.len());
     for (table, path) in tables {

@@ -151,18 +151,37 @@ fn five_tasks_with_every_key_in_one_variant() {
     assert_eq!((ordered.rule.response, ordered.rule.adapt), (Response::Deterministic, None));
     assert_eq!(ordered.thresholds, ThresholdScheme::Random);
     round_trips(&s);
-    // The resolved file spells out each part of a rule that is not the paper's, and only those.
+    // The resolved file spells out every key of each rule, and the parameters of a setting only
+    // with that setting: the deterministic `ordered` has no `steepness`, which would be refused.
     let written = to_toml(&s);
+    let (everything, ordered) = written.split_once("name = \"ordered\"").unwrap();
     for line in [
+        "choice = \"argmax\"",
+        "response = \"sigmoid\"",
         "steepness = 3.5",
+        "adapt = true",
         "learn = 0.05",
+        "forget = 0.005",
+        "stimulus = \"deficit\"",
+        "stimulus_gain = 0.2",
         "stimulus_max = 1.5",
-        "task_order = [\"e\", \"D\", \"c_3\", \"b-2\", \"a\"]",
     ] {
-        assert!(written.contains(line), "{line}:\n{written}");
+        assert!(everything.contains(&format!("{line}\n")), "{line}:\n{written}");
     }
+    for line in [
+        "choice = \"cumulative\"",
+        "task_order = [\"e\", \"D\", \"c_3\", \"b-2\", \"a\"]",
+        "response = \"deterministic\"",
+        "adapt = false",
+        "stimulus = \"demand\"",
+    ] {
+        assert!(ordered.contains(&format!("{line}\n")), "{line}:\n{written}");
+    }
+    for key in ["steepness", "learn", "forget", "stimulus_gain", "stimulus_max"] {
+        assert!(!ordered.contains(key), "{key}:\n{written}");
+    }
+    assert!(!everything.contains("task_order"), "{written}");
     assert_eq!(written.matches("[[task]]").count(), 5, "{written}");
-    assert!(!written.contains("response = \"deterministic\"") && !written.contains("adapt = false"), "{written}");
 }
 
 #[test]
@@ -195,7 +214,9 @@ fn two_task_scenarios_are_written_as_before() {
     assert_eq!(s.phases[0].shares, [0.25, 0.75]);
     let written = to_toml(&s);
     assert!(written.contains("red_fraction = 0.25\n") && !written.contains("shares"), "{written}");
-    assert!(!written.contains("[[task]]"), "{written}");
+    // The tasks are spelled out too, in the paper's colours.
+    assert_eq!(written.matches("[[task]]").count(), 2, "{written}");
+    assert!(written.contains("name = \"red\"\ncolour = \"#c83232\"\n"), "{written}");
     round_trips(&s);
     // Listing the default tasks is the same as not listing them.
     let listed = parse("[[task]]\nname = \"red\"\n[[task]]\nname = \"green\"\ncolour = \"#28963C\"\n", "x").unwrap();

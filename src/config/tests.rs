@@ -269,10 +269,10 @@ fn the_resolved_file_leaves_swept_keys_to_the_sweep() {
 }
 
 #[test]
-fn first_run_defaults_to_0_and_is_written_only_when_set() {
+fn first_run_defaults_to_0_and_is_written_out() {
     let s = parse("", "x").unwrap();
     assert_eq!(s.first_run, 0);
-    assert!(!to_toml(&s).contains("first_run"));
+    assert!(to_toml(&s).contains("\nfirst_run = 0\n"), "{}", to_toml(&s));
     let s = parse("first_run = 7\nruns = 1\n", "x").unwrap();
     assert_eq!((s.first_run, s.runs), (7, 1));
     assert!(to_toml(&s).contains("first_run = 7\n"), "{}", to_toml(&s));

@@ -1,15 +1,16 @@
-//! The fully resolved scenario written back as a file: every key spelled out, so that parsing
-//! it gives the same scenario back. Its bytes are hashed for the unit store, so they must only
-//! change on purpose: what came after the paper's two tasks and rule (`[[task]]`, `shares`, the
-//! response rule's keys) is written only where a scenario leaves them, and a two-task scenario
-//! with the paper's rule is written as it always was.
+//! The fully resolved scenario written back as a file: every key in force spelled out, with
+//! the value it resolved to, so that parsing it gives the same scenario back. A key is written
+//! only where it applies: a variant key for the policies that have it (`history_length` not for
+//! `stochastic` and `fixed`), a rule key only with the setting it belongs to (`steepness` with
+//! the sigmoid, `task_order` with `cumulative`, …), and a swept key only in its sweep, since each
+//! of these would be refused in a file. Its bytes are hashed for the unit store, so they must
+//! only change on purpose.
 
 use serde::Serialize;
 
-use super::defaults::default_tasks;
 use super::file::{
     EnergyFile, PhaseFile, ResponseName, RobotFile, ScenarioFile, StimulusName, SweepFile, SweepsFile, TaskFile,
-    VariantFile, WorldFile,
+    VariantFile, WorldFile, policies_with,
 };
 use super::sweep::sweep_value_to_toml;
 use super::tasks::red_green;
@@ -26,10 +27,18 @@ fn only_overridden<T: Serialize + serde::de::DeserializeOwned>(
     if t.is_empty() { None } else { t.try_into().ok() }
 }
 
+/// `full` without the keys in `keys` that name a key of `table` (`robot.X` for `[robot]`).
+fn without_swept<T: Serialize + serde::de::DeserializeOwned>(full: T, table: &str, keys: &[&str]) -> Option<T> {
+    let mut t = toml::Table::try_from(full).ok()?;
+    t.retain(|key, _| !keys.iter().any(|k| k.strip_prefix(table).and_then(|r| r.strip_prefix('.')) == Some(key)));
+    if t.is_empty() { None } else { t.try_into().ok() }
+}
+
 fn variant_file(v: &Variant, tasks: &[Task]) -> VariantFile {
+    let has = |key| policies_with(key).is_none_or(|p| (p.has)(&v.policy));
     let mut f = VariantFile {
         name: Some(v.name.clone()),
-        history_length: Some(v.history_length as i64),
+        history_length: has("history_length").then_some(v.history_length as i64),
         ..VariantFile::default()
     };
     f.policy = Some(v.policy);
@@ -55,35 +64,41 @@ fn variant_file(v: &Variant, tasks: &[Task]) -> VariantFile {
     f
 }
 
-/// The keys of a rule that differ from the paper's, each with the parameters it brings spelled
-/// out (`steepness` with the sigmoid, `task_order` with `cumulative`, …).
+/// Every key of a rule: the choice, the response, the adaptation and the stimulus, each with
+/// the parameters its setting brings (`task_order` with `cumulative`, `steepness` with the
+/// sigmoid, `learn` and `forget` with `adapt = true`, the gain and ceiling with `deficit`);
+/// a parameter of another setting would be refused, so it is not written.
 fn write_rule(f: &mut VariantFile, rule: &Rule, tasks: &[Task]) {
+    f.choice = Some(rule.choice);
     if rule.choice == Choice::Cumulative {
-        f.choice = Some(Choice::Cumulative);
         let order = &rule.task_order[..tasks.len()];
         f.task_order = Some(order.iter().map(|&t| tasks[usize::from(t)].name.clone()).collect());
     }
-    if let Response::Sigmoid { steepness } = rule.response {
-        f.response = Some(ResponseName::Sigmoid);
-        f.steepness = Some(steepness);
+    match rule.response {
+        Response::Deterministic => f.response = Some(ResponseName::Deterministic),
+        Response::Sigmoid { steepness } => {
+            f.response = Some(ResponseName::Sigmoid);
+            f.steepness = Some(steepness);
+        }
     }
+    f.adapt = Some(rule.adapt.is_some());
     if let Some(Adapt { learn, forget }) = rule.adapt {
-        f.adapt = Some(true);
         f.learn = Some(learn);
         f.forget = Some(forget);
     }
-    if let Stimulus::Deficit { gain, max } = rule.stimulus {
-        f.stimulus = Some(StimulusName::Deficit);
-        f.stimulus_gain = Some(gain);
-        f.stimulus_max = Some(max);
+    match rule.stimulus {
+        Stimulus::Demand => f.stimulus = Some(StimulusName::Demand),
+        Stimulus::Deficit { gain, max } => {
+            f.stimulus = Some(StimulusName::Deficit);
+            f.stimulus_gain = Some(gain);
+            f.stimulus_max = Some(max);
+        }
     }
 }
 
-/// The `[[task]]` tables, colours spelled out; none for the paper's red and green.
-fn task_files(tasks: &[Task]) -> Option<Vec<TaskFile>> {
-    (tasks != default_tasks().as_slice()).then(|| {
-        tasks.iter().map(|t| TaskFile { name: Some(t.name.clone()), colour: Some(t.colour.to_string()) }).collect()
-    })
+/// The `[[task]]` tables, colours spelled out (the paper's red and green too).
+fn task_files(tasks: &[Task]) -> Vec<TaskFile> {
+    tasks.iter().map(|t| TaskFile { name: Some(t.name.clone()), colour: Some(t.colour.to_string()) }).collect()
 }
 
 /// `file` without the keys that sweeps set (`history_length`, `robot.X`, `phase.X` for its
@@ -120,7 +135,8 @@ fn sweep_file(sweep: &Sweep) -> SweepFile {
 }
 
 /// The fully resolved scenario as a file. A swept scenario is written as its base variants,
-/// without the keys its sweeps set, and its sweeps: one as `[sweep]`, several as `[[sweep]]`.
+/// without the keys its sweeps set, and its sweeps: one as `[sweep]`, several as `[[sweep]]`;
+/// a swept `world.X`, `robot.X` or `energy.X` is left out of the top-level table too.
 pub fn to_toml(scenario: &Scenario) -> String {
     let red_green = red_green(&scenario.tasks);
     let mut variants = Vec::new();
@@ -148,17 +164,17 @@ pub fn to_toml(scenario: &Scenario) -> String {
         [one] => Some(SweepsFile::One(sweep_file(one))),
         many => Some(SweepsFile::Many(many.iter().map(sweep_file).collect())),
     };
+    let swept: Vec<&str> = scenario.sweeps.iter().map(|s| s.key.as_str()).collect();
     let file = ScenarioFile {
         name: Some(scenario.name.clone()),
         description: Some(scenario.description.clone()),
         runs: Some(scenario.runs as i64),
-        // Written only when set, so that the files (and hashes) of jobs from run 0 stay as they were.
-        first_run: (scenario.first_run != 0).then_some(scenario.first_run as i64),
+        first_run: Some(scenario.first_run as i64),
         seed: Some(scenario.seed as i64),
-        tasks: task_files(&scenario.tasks),
-        world: Some((&scenario.world).into()),
-        robot: Some((&scenario.robot).into()),
-        energy: Some((&scenario.energy).into()),
+        tasks: Some(task_files(&scenario.tasks)),
+        world: without_swept(WorldFile::from(&scenario.world), "world", &swept),
+        robot: without_swept(RobotFile::from(&scenario.robot), "robot", &swept),
+        energy: without_swept(EnergyFile::from(&scenario.energy), "energy", &swept),
         phases: Some(scenario.phases.iter().map(|p| PhaseFile::of(p, red_green)).collect()),
         sweeps,
         variants: Some(variants),

@@ -75,12 +75,43 @@ const SCENARIOS: &[(&str, usize, &str, &[&str])] = &[
     ("name = \"\"\n", 1, "name", &["non-empty name"]),
     ("[[variant]]\npolicy = \"greedy\"\n", 2, "variant[0].policy", &["unknown variant `greedy`", "history1"]),
     ("[[variant]]\nweights = \"heavy\"\n", 2, "variant[0].weights", &["unknown variant `heavy`", "uniform"]),
+    // History lengths for the policies that keep no history.
+    (
+        "[[variant]]\npolicy = \"stochastic\"\nhistory_length = 10\n",
+        3,
+        "variant[0].history_length",
+        &["`history_length` applies only to policies history1, history2 and ratio", "policy is \"stochastic\""],
+    ),
+    (
+        "[[variant]]\nname = \"H\"\n[[variant]]\nname = \"F\"\npolicy = \"fixed\"\nhistory_length = 20\n",
+        6,
+        "variant[1].history_length",
+        &["`history_length` applies only to", "policy is \"fixed\""],
+    ),
     ("[[variant]]\npolicy = \"ratio\"\nthresholds = \"even\"\n", 3, "variant[0].thresholds", &["applies only"]),
     ("[[variant]]\n[[variant.phase]]\nsteps = 0\nred_fraction = 0.5\n", 3, "variant[0].phase[0].steps", &["from 1 to"]),
     ("[sweep]\nkey = \"history_length\"\nvalues = []\n", 3, "sweep.values", &["at least one value"]),
     ("[sweep]\nkey = \"history_length\"\nvalues = [5, 5]\n", 3, "sweep.values", &["twice"]),
     ("[sweep]\nkey = \"history_length\"\nvalues = [5, 0]\n", 3, "sweep.values", &["with `history_length` = 0"]),
     // Sweeps and grids.
+    (
+        "[robot]\nvision_period_steps = 4\n[sweep]\nkey = \"robot.vision_period_steps\"\nvalues = [2, 3]\n",
+        2,
+        "robot.vision_period_steps",
+        &["[robot] sets `vision_period_steps`", "the [sweep] sweeps `robot.vision_period_steps`", "never run"],
+    ),
+    (
+        "[world]\nrobots = 10\npucks = 30\n[[sweep]]\nkey = \"history_length\"\nvalues = [5]\n[[sweep]]\nkey = \"world.pucks\"\nvalues = [10, 20]\n",
+        3,
+        "world.pucks",
+        &["[world] sets `pucks`", "[[sweep]] `sweep[1]` sweeps `world.pucks`"],
+    ),
+    (
+        "[energy]\nswitch_cost = 2.0\n[sweep]\nkey = \"energy.switch_cost\"\nvalues = [0.0, 1.0]\n",
+        2,
+        "energy.switch_cost",
+        &["[energy] sets `switch_cost`", "remove it here or from the sweep"],
+    ),
     (
         "[sweep]\nkey = \"robot.camera_range_m\"\nvalues = [2.0, 4.0]\n[[variant]]\nname = \"H\"\n[variant.robot]\ncamera_range_m = 3.0\n",
         7,

@@ -231,3 +231,64 @@ fn a_closed_stdout_pipe_is_not_a_panic() {
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
+
+/// `forage show` of every built-in writes every key that applies to each variant and only
+/// those, so that the file it prints shows the same file again; and a copy runs the built-in's
+/// results byte for byte.
+#[test]
+fn show_spells_out_every_key_that_applies_and_its_file_shows_the_same() {
+    let tmp = tempfile::tempdir().unwrap();
+    let list = forage(tmp.path(), &["scenarios"]).stdout();
+    let names: Vec<&str> = list.lines().filter_map(|line| line.split_whitespace().next()).collect();
+    assert!(names.len() >= 20 && names.contains(&"specialisation"), "{list}");
+    for name in &names {
+        let shown = forage(tmp.path(), &["show", name]);
+        assert_eq!(shown.code(), 0, "{name}: {}", shown.stderr());
+        let text = shown.stdout();
+        write(tmp.path(), &format!("{name}.toml"), &text);
+        let again = forage(tmp.path(), &["show", &format!("{name}.toml")]);
+        assert_eq!(again.code(), 0, "{name}: {}", again.stderr());
+        assert_eq!(again.stdout(), text, "{name}: the shown file shows the same file");
+        for key in ["first_run = ", "[[task]]", "vision_clock = ", "switch_cost = "] {
+            assert!(text.contains(key), "{name} lacks {key}:\n{text}");
+        }
+        // A key a sweep sets is written in the sweep alone.
+        let swept = |key: &str| text.contains(&format!("key = \"{key}\""));
+        for variant in text.split("[[variant]]\n").skip(1) {
+            let table = variant.split("\n\n").next().unwrap();
+            let has = |key: &str| !swept(key) && table.lines().any(|line| line.starts_with(&format!("{key} = ")));
+            let policy = table.lines().find_map(|l| l.strip_prefix("policy = ")).unwrap_or_default();
+            let threshold_policy = matches!(policy, "\"history1\"" | "\"history2\"");
+            for key in ["thresholds", "weights", "choice", "response", "adapt", "stimulus"] {
+                assert_eq!(has(key), threshold_policy && !swept(key), "{name}: `{key}` for {policy}:\n{table}");
+            }
+            let keeps_a_history = !matches!(policy, "\"stochastic\"" | "\"fixed\"");
+            assert_eq!(has("history_length"), keeps_a_history && !swept("history_length"), "{name}:\n{table}");
+            assert_eq!(has("ratio_switch") && has("ratio_history"), policy == "\"ratio\"", "{name}:\n{table}");
+            // A parameter only with the setting it belongs to.
+            for (key, setting) in [
+                ("steepness", "response = \"sigmoid\""),
+                ("learn", "adapt = true"),
+                ("forget", "adapt = true"),
+                ("stimulus_gain", "stimulus = \"deficit\""),
+                ("stimulus_max", "stimulus = \"deficit\""),
+                ("task_order", "choice = \"cumulative\""),
+            ] {
+                assert_eq!(has(key), table.contains(setting), "{name}: `{key}`:\n{table}");
+            }
+        }
+    }
+    // The copies run as the built-ins do, for the scenarios with rules beyond the paper's.
+    for name in ["response", "specialisation", "tasks3"] {
+        for (source, out) in
+            [(name.to_string(), format!("{name}-builtin")), (format!("{name}.toml"), format!("{name}-copy"))]
+        {
+            let run = forage(tmp.path(), &["run", &source, "--runs", "1", "--quiet", "--out", &out]);
+            assert_eq!(run.code(), 0, "{source}: {}", run.stderr());
+        }
+        for file in ["timeseries.csv", "robots.csv", "summary.json", "scenario.toml"] {
+            let builtin = read(tmp.path().join(format!("{name}-builtin")).join(file));
+            assert!(builtin == read(tmp.path().join(format!("{name}-copy")).join(file)), "{name}: {file} differs");
+        }
+    }
+}

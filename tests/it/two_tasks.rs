@@ -108,8 +108,8 @@ fn two_task_results_keep_every_value_they_had() {
 fn cumulative_gives_argmax_rows_on_fig3() {
     let tmp = tempfile::tempdir().unwrap();
     let fig3 = forage(tmp.path(), &["show", "fig3"]).stdout();
-    let cumulative = fig3.replace("thresholds = \"even\"\n", "thresholds = \"even\"\nchoice = \"cumulative\"\n");
-    assert_ne!(cumulative, fig3, "fig3 names its thresholds");
+    let cumulative = fig3.replace("choice = \"argmax\"\n", "choice = \"cumulative\"\n");
+    assert_ne!(cumulative, fig3, "fig3 names its choice");
     crate::cli::write(tmp.path(), "cumulative.toml", &cumulative);
     for (file, out) in [("fig3", "argmax"), ("cumulative.toml", "cumulative")] {
         let run = forage(tmp.path(), &["run", file, "--runs", "2", "--quiet", "--out", out]);

@@ -31,16 +31,21 @@ pub const BUILTINS: &[(&str, &str)] = &[
 /// A one-variant, one-phase scenario of `robots` robots at the paper's densities (20 robots
 /// and 50 pucks per 315 m², the arena's area scaled with the robot count), running `policy`
 /// (a policy name of the scenario format) with L = `history_length` for `steps` steps: the
-/// workload of `forage bench` and of the benchmarks. Invariant: robots ≥ 1, steps ≥ 1, and
-/// `policy` is a built-in policy's name.
+/// workload of `forage bench` and of the benchmarks. The stochastic and fixed policies keep no
+/// history, so a scenario may not give them a length: theirs is the default, 20. Invariant:
+/// robots ≥ 1, steps ≥ 1, and `policy` is a built-in policy's name.
 pub fn at_paper_density(robots: usize, steps: u64, policy: &str, history_length: usize) -> Scenario {
     let area_m2 = 315.0 * robots as f64 / 20.0;
     let pucks = (50 * robots).div_ceil(20);
+    let history = match policy {
+        "stochastic" | "fixed" => String::new(),
+        _ => format!("history_length = {history_length}\n"),
+    };
     let text = format!(
         "name = \"density-{robots}\"\ndescription = \"{robots} robots at the paper's densities\"\nruns = 1\n\
          [world]\narena_area_m2 = {area_m2:?}\nrobots = {robots}\npucks = {pucks}\n\
          [[phase]]\nsteps = {steps}\nred_fraction = 0.3\n\
-         [[variant]]\nname = \"{policy}\"\npolicy = \"{policy}\"\nhistory_length = {history_length}\n"
+         [[variant]]\nname = \"{policy}\"\npolicy = \"{policy}\"\n{history}"
     );
     config::parse(&text, "paper density").unwrap_or_else(|e| panic!("a paper-density scenario must be valid: {e}"))
 }

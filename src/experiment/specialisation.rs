@@ -117,8 +117,10 @@ mod tests {
     use crate::config;
 
     fn scenario(variant: &str) -> Scenario {
+        // The fixed policy keeps no history: a length is refused for it.
+        let history = if variant == "fixed" { "" } else { "history_length = 10\n" };
         let text = format!(
-            "runs = 2\n[[phase]]\nsteps = 600\nred_fraction = 0.3\n[[variant]]\npolicy = \"{variant}\"\nhistory_length = 10\n"
+            "runs = 2\n[[phase]]\nsteps = 600\nred_fraction = 0.3\n[[variant]]\npolicy = \"{variant}\"\n{history}"
         );
         config::parse(&text, "test").unwrap()
     }

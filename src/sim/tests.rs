@@ -64,11 +64,17 @@ proptest! {
         pause in 0u32..10,
         clock in prop::sample::select(vec!["moving", "steps"]),
     ) {
+        // The stochastic and fixed policies keep no history: a length is refused for them.
+        let history = if matches!(policy, "stochastic" | "fixed") {
+            String::new()
+        } else {
+            format!("history_length = {history_length}\n")
+        };
         let text = format!(
             "[world]\narena_area_m2 = {area}\nrobots = {robots}\npucks = {pucks}\nregenerate = {regenerate}\n\
              pucks_are_obstacles = {obstacles}\n[robot]\nswitch_pause_steps = {pause}\nvision_clock = \"{clock}\"\n\
              vision_period_steps = 3\n[[phase]]\nsteps = 60\nred_fraction = 0.3\n[[phase]]\nsteps = 60\nred_fraction = 0.9\n\
-             [[variant]]\npolicy = \"{policy}\"\nhistory_length = {history_length}\n"
+             [[variant]]\npolicy = \"{policy}\"\n{history}"
         );
         let parsed = config::parse(&text, "prop");
         // Too many robots for a small arena is refused by validation: such a case tests
@@ -251,9 +257,10 @@ fn every_policy_and_rule_runs_for_two_to_eight_tasks() {
                     }
                     rule.task_order = order;
                 }
+                let history = if matches!(policy, "stochastic" | "fixed") { "" } else { "history_length = 5\n" };
                 let base = scenario(&format!(
                     "[world]\nrobots = 30\npucks = 61\n[[phase]]\nsteps = 40\nred_fraction = 0.5\n[[phase]]\nsteps = 40\n\
-                     red_fraction = 0.5\n[[variant]]\npolicy = \"{policy}\"\nhistory_length = 5\n[variant.robot]\n\
+                     red_fraction = 0.5\n[[variant]]\npolicy = \"{policy}\"\n{history}[variant.robot]\n\
                      vision_period_steps = 2\n"
                 ));
                 let s = with_tasks(base, n_tasks, shares, rule, thresholds);

@@ -13,10 +13,10 @@ use forage::policy::BuiltinPolicy;
 use forage::rng::RunSeed;
 use forage::sim::Sim;
 
-use crate::cli::UsageError;
 use crate::cli::args::BenchArgs;
 use crate::cli::job::interrupt::{self, Interrupted};
 use crate::cli::job::{default_threads, thread_pool};
+use crate::cli::{UsageError, count};
 
 /// The policies of the throughput table, by their scenario names.
 const POLICIES: [&str; 5] = ["history1", "history2", "ratio", "stochastic", "fixed"];
@@ -42,7 +42,11 @@ pub fn execute_bench(args: &BenchArgs) -> Result<()> {
         return Err(UsageError(format!("unknown policy `{bad}`, expected one of {}", POLICIES.join(", "))).into());
     }
     let pool = thread_pool(threads)?;
-    println!("forage bench: {cores} cores, {profile} build, {threads} threads for the parallel columns");
+    println!(
+        "forage bench: {}, {profile} build, {} for the parallel columns",
+        count(cores as u64, "core", "cores"),
+        count(threads as u64, "thread", "threads")
+    );
     println!("(wall-clock figures on this machine, best of {})\n", args.repeat);
 
     println!("Per-step throughput of one run at the paper's densities (20 robots, 50 pucks per 315 m²), L = 20:\n");
@@ -130,8 +134,8 @@ pub fn execute_bench(args: &BenchArgs) -> Result<()> {
 
     let memory_robots = args.memory_robots as usize;
     println!(
-        "\nMemory of a run's state and scratch at {} robots, L = 20 (Sim::heap_bytes once every robot has observed):\n",
-        args.memory_robots
+        "\nMemory of a run's state and scratch at {}, L = 20 (Sim::heap_bytes once every robot has observed):\n",
+        count(args.memory_robots, "robot", "robots")
     );
     println!("{:<10}  {:>14}  {:>15}", "policy", "heap MB", "bytes per robot");
     println!("{}", "-".repeat(10 + 14 + 15 + 4));

@@ -12,7 +12,7 @@ use forage::{RunResult, config};
 use crate::cli::job::interrupt::{self, Interrupted};
 use crate::cli::job::shard::{self, ShardInfo, assign};
 use crate::cli::job::store;
-use crate::cli::{UsageError, output};
+use crate::cli::{UsageError, count, output};
 
 /// Checks the shards and writes the job's outputs into `out`.
 pub fn merge(out: &Path, shard_dirs: &[PathBuf], quiet: bool, force: bool, format: output::Formats) -> Result<()> {
@@ -28,15 +28,15 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf], quiet: bool, force: bool, forma
             || stored.as_ref() != Some(&info.scenario_hash)
         {
             return Err(UsageError(format!(
-                "{} belongs to another job (scenario {} hash {}, {} shards) than {} (scenario {} hash {}, {} shards)",
+                "{} belongs to another job (scenario {} hash {}, {}) than {} (scenario {} hash {}, {})",
                 dir.display(),
                 info.scenario,
                 info.scenario_hash,
-                info.count,
+                count(info.count as u64, "shard", "shards"),
                 shard_dirs[0].display(),
                 first.scenario,
                 first.scenario_hash,
-                first.count
+                count(first.count as u64, "shard", "shards")
             ))
             .into());
         }
@@ -98,9 +98,10 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf], quiet: bool, force: bool, forma
         let more = problems.len().saturating_sub(shown.len());
         let tail = if more > 0 { format!("\n  … and {more} more") } else { String::new() };
         return Err(UsageError(format!(
-            "cannot merge: {} of {} runs are not there exactly once:\n  {}{tail}",
+            "cannot merge: {} of {} {} not there exactly once:\n  {}{tail}",
             problems.len(),
-            job::units(&scenario).len(),
+            count(job::units(&scenario).len() as u64, "run", "runs"),
+            if problems.len() == 1 { "is" } else { "are" },
             shown.join("\n  ")
         ))
         .into());
@@ -131,7 +132,12 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf], quiet: bool, force: bool, forma
         .into());
     };
     if !quiet {
-        println!("merged {} shards of {} into {}", shard_dirs.len(), scenario.name, out.display());
+        println!(
+            "merged {} of {} into {}",
+            count(shard_dirs.len() as u64, "shard", "shards"),
+            scenario.name,
+            out.display()
+        );
         for path in written {
             println!("wrote {}", path.display());
         }

@@ -17,6 +17,12 @@ pub use args::Args;
 use args::Command;
 pub use job::interrupt;
 
+/// `n` and the noun for it, singular for one: "1 run", "2 runs".
+pub fn count(n: impl Into<u64>, one: &str, many: &str) -> String {
+    let n = n.into();
+    format!("{n} {}", if n == 1 { one } else { many })
+}
+
 /// An error in what the user asked for (arguments or scenario): exit code 2.
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]

@@ -370,6 +370,68 @@ fn policy_by_name<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<P
     }
 }
 
+// ---------------------------------------------------------------------------------------------
+// Names from a fixed list, in the file's terms.
+
+/// What messages call a value of `field`, a key that takes one name from a fixed list, and
+/// the names serde expects for it ("one of `even`, `random`, `equal`"); `None` for any other
+/// key.
+fn named_value(field: &str) -> Option<(&'static str, String)> {
+    let (noun, expected) = match field {
+        "policy" => ("policy", expected_names_in(&POLICY_NAMES)),
+        "thresholds" => ("threshold scheme", expected_names::<ThresholdScheme>()),
+        "weights" | "estimate_weights" => ("weighting", expected_names::<Weights>()),
+        "ratio_switch" => ("ratio switch", expected_names::<RatioSwitch>()),
+        "ratio_history" => ("ratio history", expected_names::<RatioHistory>()),
+        "choice" => ("choice", expected_names::<Choice>()),
+        "response" => ("response", expected_names::<ResponseName>()),
+        "stimulus" => ("stimulus", expected_names::<StimulusName>()),
+        "vision_clock" => ("vision clock", expected_names::<VisionClock>()),
+        _ => return None,
+    };
+    Some((noun, expected))
+}
+
+/// serde's list of the names an enum takes, from the message it gives for a name it lacks,
+/// so that the list is always the type's own.
+fn expected_names<T: de::DeserializeOwned>() -> String {
+    let unknown = T::deserialize(de::value::StrDeserializer::<de::value::Error>::new("")).err();
+    let message = unknown.map(|e| e.to_string()).unwrap_or_default();
+    message.split_once(", expected ").map_or_else(String::new, |(_, names)| names.to_string())
+}
+
+/// The same list for names serde does not know as an enum's (the policies).
+fn expected_names_in(names: &'static [&'static str]) -> String {
+    let unknown: de::value::Error = de::Error::unknown_variant("", names);
+    unknown.to_string().split_once(", expected ").map_or_else(String::new, |(_, names)| names.to_string())
+}
+
+/// serde's message about the value of `field` (the key's last part) in the file's terms. An
+/// enum's value is a "variant" to serde, and a variant is an arm of the experiment in forage,
+/// so "unknown variant `histroy1`" becomes "unknown policy `histroy1`"; a value of the wrong
+/// type for such a key, which the TOML reader words "wanted string or table", says which names
+/// the key takes. Any other message is returned as it is.
+pub(super) fn in_file_terms(message: &str, field: Option<&str>) -> String {
+    let named = field.and_then(named_value);
+    if let Some(rest) = message.strip_prefix("unknown variant `") {
+        let noun = named.as_ref().map_or("value", |(noun, _)| noun);
+        return format!("unknown {noun} `{rest}");
+    }
+    match named {
+        Some((noun, expected)) if message == "wanted string or table" && !expected.is_empty() => {
+            format!("invalid type: expected the name of a {noun} in quotes, {expected}")
+        }
+        _ => message.to_string(),
+    }
+}
+
+/// The last key of a dotted key path as messages write it: `vision_clock` for
+/// `variant[0].robot.vision_clock`.
+pub(super) fn last_key(path: &str) -> &str {
+    let last = path.rsplit('.').next().unwrap_or(path);
+    last.split('[').next().unwrap_or(last)
+}
+
 /// Only called for `Some` (the field is skipped when `None`).
 fn policy_name<S: Serializer>(policy: &Option<PolicySpec>, serializer: S) -> Result<S::Ok, S::Error> {
     match policy {

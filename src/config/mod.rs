@@ -45,7 +45,8 @@ pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
         serde_path_to_error::deserialize(toml::de::Deserializer::from(doc.clone())).map_err(|e| {
             let key = locate::serde_path_string(e.path());
             let e = e.into_inner();
-            let message = suggest::suggest_in_message(e.message().trim());
+            let message = file::in_file_terms(e.message().trim(), key.as_deref().map(file::last_key));
+            let message = suggest::suggest_in_message(&message);
             ScenarioError::at(origin, text, e.span().map(|s| s.start), key, message)
         })?;
     resolve::resolve(&file, origin).map_err(|p| {

@@ -304,8 +304,11 @@ fn check_fit(
             return Err(problem(
                 place("robots", |f| f.robots.is_some()),
                 format!(
-                    "{} robots of diameter {} m do not fit in an arena of {} m²; at most {capacity} fit",
-                    world.robots, robot.diameter_m, world.arena_area_m2
+                    "{} robots of diameter {} m do not fit in an arena of {} m²; at most {capacity} {}",
+                    world.robots,
+                    robot.diameter_m,
+                    world.arena_area_m2,
+                    if capacity == 1 { "fits" } else { "fit" }
                 ),
             ));
         }

@@ -55,14 +55,16 @@ pub fn did_you_mean(word: &str, candidates: &[&str]) -> String {
 }
 
 /// Serde's message for an unknown key or name (`unknown field `x`, expected one of `a`, `b``,
-/// or `unknown variant …`) with the nearest valid one added; any other message unchanged.
-/// Serde words these messages the same way for every format, which is what makes them safe to read.
+/// or `unknown policy …` as `file::in_file_terms` words an unknown name) with the nearest
+/// valid one added; any other message unchanged. Serde words these messages the same way for
+/// every format, which is what makes them safe to read.
 pub fn suggest_in_message(message: &str) -> String {
-    let Some(rest) = message.strip_prefix("unknown field `").or_else(|| message.strip_prefix("unknown variant `"))
-    else {
-        return message.to_string();
-    };
+    let Some(rest) = message.strip_prefix("unknown ") else { return message.to_string() };
+    let Some((_, rest)) = rest.split_once('`') else { return message.to_string() };
     let Some((word, expected)) = rest.split_once('`') else { return message.to_string() };
+    if !expected.starts_with(", expected ") {
+        return message.to_string();
+    }
     let candidates: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
     format!("{message}{}", did_you_mean(word, &candidates))
 }
@@ -97,8 +99,10 @@ mod tests {
     fn serde_messages_gain_a_suggestion() {
         let m = "unknown field `pukcs`, expected one of `robots`, `pucks`, `regenerate`";
         assert_eq!(suggest_in_message(m), format!("{m}; did you mean `pucks`?"));
-        let m = "unknown variant `evn`, expected `even` or `random`";
+        let m = "unknown threshold scheme `evn`, expected `even` or `random`";
         assert_eq!(suggest_in_message(m), format!("{m}; did you mean `even`?"));
+        let m = "unknown policy `histroy1`, expected one of `history1`, `history2`";
+        assert_eq!(suggest_in_message(m), format!("{m}; did you mean `history1`?"));
         let m = "invalid type: string \"x\", expected a number";
         assert_eq!(suggest_in_message(m), m);
         let m = "unknown field `zzzzzz`, expected `a` or `b`";

@@ -7,7 +7,7 @@ use super::defaults::{
 };
 use super::file::{
     EnergyFile, PhaseFile, PolicyKey, ResponseName, RobotFile, ScenarioFile, SharesFile, StimulusName, SweepFile,
-    SweepsFile, VariantFile, WorldFile, policies_with,
+    SweepsFile, VariantFile, WorldFile, in_file_terms, last_key, policies_with,
 };
 use super::locate::{Path, Problem, Seg, path_string, problem, with};
 use super::suggest::{did_you_mean, suggest_in_message};
@@ -311,7 +311,7 @@ fn resolve_sweep(file: &SweepFile, path: Path, schema: &toml::Table) -> Result<A
             let mut alone = toml::Table::new();
             set_key(&mut alone, key, raw.clone(), &[]);
             if let Err(e) = alone.try_into::<VariantFile>() {
-                let message = suggest_in_message(e.message().trim());
+                let message = suggest_in_message(&in_file_terms(e.message().trim(), Some(last_key(key))));
                 return Err(problem(at("values"), format!("{over}: {message}")));
             }
         }

@@ -5,7 +5,7 @@
 use super::defaults::{MAX_PHASE_STEPS, MAX_TOTAL_STEPS, PALETTE, default_tasks};
 use super::file::{PhaseFile, SharesFile, TaskFile};
 use super::locate::{Path, Problem, Seg, problem, with};
-use super::range::{float_in, int_in, number_text};
+use super::range::{computed_text, count, float_in, int_in};
 use super::suggest::did_you_mean;
 use crate::model::scenario::{MAX_TASKS, Phase, Rgb, Task};
 
@@ -143,12 +143,13 @@ pub(super) fn resolve_shares(file: &SharesFile, path: &[Seg], tasks: &[Task]) ->
         SharesFile::List(list) => {
             if list.len() != tasks.len() {
                 let (how, order) = if list.len() > tasks.len() { ("too many", "") } else { ("too few", " in order") };
+                let verb = if list.len() == 1 { "is" } else { "are" };
                 return Err(problem(
                     path.to_vec(),
                     format!(
-                        "{} shares are {how} for the {} tasks ({}); expected one share per task{order}, \
+                        "{} {verb} {how} for the {} tasks ({}); expected one share per task{order}, \
                          or a table of shares by task name",
-                        list.len(),
+                        count(list.len(), "share", "shares"),
                         tasks.len(),
                         task_list(tasks)
                     ),
@@ -180,7 +181,7 @@ pub(super) fn resolve_shares(file: &SharesFile, path: &[Seg], tasks: &[Task]) ->
     if (sum - 1.0).abs() > SHARE_SUM_TOLERANCE {
         return Err(problem(
             path.to_vec(),
-            format!("the shares sum to {}; expected them to sum to 1 (within 1e-9)", number_text(sum)),
+            format!("the shares sum to {}; expected them to sum to 1 (within 1e-9)", computed_text(sum)),
         ));
     }
     Ok(shares)

@@ -98,7 +98,7 @@ fn bad_input_is_located() {
         ("[world]\nrobots = \"many\"\n", Some(2), "world.robots", "invalid type"),
         ("[[phase]]\nsteps = 10\nred_fraction = 1.5\n", Some(3), "phase[0].red_fraction", "fraction"),
         ("[[phase]]\nsteps = 10\n", Some(1), "phase[0].red_fraction", "needs `red_fraction`"),
-        ("[[variant]]\nname = \"a\"\npolicy = \"nope\"\n", Some(3), "variant[0].policy", "unknown variant"),
+        ("[[variant]]\nname = \"a\"\npolicy = \"nope\"\n", Some(3), "variant[0].policy", "unknown policy `nope`"),
         ("[[variant]]\nname = \"a\"\n[[variant]]\nname = \"a\"\n", Some(4), "variant[1].name", "used twice"),
         ("[[variant]]\npolicy = \"ratio\"\nthresholds = \"even\"\n", Some(3), "variant[0].thresholds", "applies only"),
         ("[robot]\ncamera_half_angle_deg = 181.0\n", Some(2), "robot.camera_half_angle_deg", "at most 180"),

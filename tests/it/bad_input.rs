@@ -30,7 +30,18 @@ const SCENARIOS: &[(&str, usize, &str, &[&str])] = &[
     ("[world]\nregenerate = \"yes\"\n", 2, "world.regenerate", &["invalid type", "boolean"]),
     ("world = 3\n", 1, "world", &["invalid type", "expected a table"]),
     ("[robot]\ndiameter_m = \"big\"\n", 2, "robot.diameter_m", &["invalid type"]),
-    ("[robot]\nvision_clock = \"sometimes\"\n", 2, "robot.vision_clock", &["unknown variant", "moving"]),
+    (
+        "[robot]\nvision_clock = \"sometimes\"\n",
+        2,
+        "robot.vision_clock",
+        &["unknown vision clock `sometimes`", "moving"],
+    ),
+    (
+        "[[variant]]\nthresholds = 3\n",
+        2,
+        "variant[0].thresholds",
+        &["invalid type", "the name of a threshold scheme in quotes", "`even`, `random`, `equal`"],
+    ),
     // Counts: negative, zero, too large, overflowing.
     ("[world]\nrobots = -5\n", 2, "world.robots", &["expected a number of robots from 1 to", "found -5"]),
     ("[world]\nrobots = 0\n", 2, "world.robots", &["from 1 to"]),
@@ -73,8 +84,42 @@ const SCENARIOS: &[(&str, usize, &str, &[&str])] = &[
     ("phase = []\n", 1, "phase", &["at least one [[phase]]"]),
     ("[[variant]]\nname = \"a\"\n[[variant]]\nname = \"a\"\n", 4, "variant[1].name", &["used twice"]),
     ("name = \"\"\n", 1, "name", &["non-empty name"]),
-    ("[[variant]]\npolicy = \"greedy\"\n", 2, "variant[0].policy", &["unknown variant `greedy`", "history1"]),
-    ("[[variant]]\nweights = \"heavy\"\n", 2, "variant[0].weights", &["unknown variant `heavy`", "uniform"]),
+    ("[[variant]]\npolicy = \"greedy\"\n", 2, "variant[0].policy", &["unknown policy `greedy`", "history1"]),
+    ("[[variant]]\nweights = \"heavy\"\n", 2, "variant[0].weights", &["unknown weighting `heavy`", "uniform"]),
+    (
+        "[[variant]]\npolicy = \"history2\"\nestimate_weights = \"heavy\"\n",
+        3,
+        "variant[0].estimate_weights",
+        &["unknown weighting `heavy`", "`uniform`, `newest`, `oldest`"],
+    ),
+    ("[[variant]]\nthresholds = \"evn\"\n", 2, "variant[0].thresholds", &["unknown threshold scheme `evn`", "`even`?"]),
+    ("[[variant]]\nchoice = \"argmin\"\n", 2, "variant[0].choice", &["unknown choice `argmin`", "`argmax`?"]),
+    ("[[variant]]\nresponse = \"sigmoidal\"\n", 2, "variant[0].response", &["unknown response `sigmoidal`"]),
+    ("[[variant]]\nstimulus = \"deficiency\"\n", 2, "variant[0].stimulus", &["unknown stimulus `deficiency`"]),
+    (
+        "[[variant]]\npolicy = \"ratio\"\nratio_switch = \"sometimes\"\n",
+        3,
+        "variant[0].ratio_switch",
+        &["unknown ratio switch `sometimes`", "`proportional` or `always`"],
+    ),
+    (
+        "[[variant]]\npolicy = \"ratio\"\nratio_history = \"joint\"\n",
+        3,
+        "variant[0].ratio_history",
+        &["unknown ratio history `joint`", "`shared` or `separate`"],
+    ),
+    (
+        "[[variant]]\n[variant.robot]\nvision_clock = \"ticks\"\n",
+        3,
+        "variant[0].robot.vision_clock",
+        &["unknown vision clock `ticks`"],
+    ),
+    (
+        "[sweep]\nkey = \"thresholds\"\nvalues = [\"even\", \"evn\"]\n",
+        3,
+        "sweep.values",
+        &["cannot sweep `thresholds` over \"evn\" (value 1): unknown threshold scheme `evn`", "`even`?"],
+    ),
     // History lengths for the policies that keep no history.
     (
         "[[variant]]\npolicy = \"stochastic\"\nhistory_length = 10\n",
@@ -154,6 +199,14 @@ const SCENARIOS: &[(&str, usize, &str, &[&str])] = &[
         "phase[0].shares",
         &["the shares sum to 1.1", "expected them to sum to 1"],
     ),
+    (
+        "[[task]]\nname = \"a\"\n[[task]]\nname = \"b\"\n[[task]]\nname = \"c\"\n[[phase]]\nsteps = 5\nshares = [0.7, 0.2, 0.2]\n",
+        9,
+        "phase[0].shares",
+        &["the shares sum to 1.1;"],
+    ),
+    ("[[phase]]\nsteps = 5\nshares = [1.0]\n", 3, "phase[0].shares", &["1 share is too few for the 2 tasks"]),
+    ("[world]\narena_area_m2 = 0.25\nrobots = 2\n", 3, "world.robots", &["2 robots", "do not fit", "at most 1 fits"]),
     (
         "[[task]]\nname = \"a\"\n[[task]]\nname = \"b\"\n[[task]]\nname = \"c\"\n[[phase]]\nsteps = 5\nshares = { a = 0.5, d = 0.5 }\n",
         9,
@@ -318,6 +371,8 @@ fn every_bad_scenario_is_refused_with_its_place() {
         let (code, stderr) = forage(tmp.path(), &["run", &file, "--quiet", "--out", "out"]);
         let what = format!("{file} {text:?}");
         assert_clean_failure(&what, code, 2, &stderr, words);
+        // A variant is an arm of the experiment: a name from a fixed list is called by its key.
+        assert!(!stderr.contains("unknown variant"), "{what}: serde's word: {stderr}");
         assert!(stderr.starts_with(&format!("error: {file}:{line}:")), "{what}: wrong place: {stderr}");
         if !key.is_empty() {
             assert!(stderr.contains(&format!("`{key}`: ")), "{what}: key `{key}` not named: {stderr}");

@@ -6,7 +6,7 @@ use forage::experiment::job::Unit;
 use forage::model::measure::{RobotTally, StepMeasures};
 use forage::{RunResult, Scenario};
 
-use crate::cli::UsageError;
+use crate::cli::{UsageError, count};
 
 /// The default limits (`--max-output-gb`, `--max-memory-gb`).
 pub const DEFAULT_MAX_OUTPUT_GB: f64 = 10.0;
@@ -80,11 +80,12 @@ pub fn check(scenario: &Scenario, threads: usize, max_output_gb: f64, max_memory
     if memory_gb > max_memory_gb {
         return Err(UsageError(format!(
             "refusing to start: `{}` would need about {} of memory (every run's results are kept until written, \
-             and each of the {threads} workers holds a simulation), above the limit of {max_memory_gb} GB; lower \
-             runs, steps, robots, history_length or --threads, or raise the limit with `--max-memory-gb {}` (or \
-             `--force` to skip the guards)",
+             and {} holds a simulation), above the limit of {max_memory_gb} GB; lower runs, steps, robots, \
+             history_length or --threads, or raise the limit with `--max-memory-gb {}` (or `--force` to skip the \
+             guards)",
             scenario.name,
             gb_text(memory_gb),
+            if threads == 1 { String::from("the one worker") } else { format!("each of the {threads} workers") },
             memory_gb.ceil()
         )));
     }
@@ -181,9 +182,10 @@ pub fn time_notice(
     }
     Ok((announce && seconds > ANNOUNCE_SECONDS).then(|| {
         format!(
-            "estimated time: about {} for {what} ({rate:.1e} robot-steps/s per worker, measured now, on {threads} \
-             threads); --no-estimate skips this, --max-hours H refuses longer jobs",
-            duration_text(seconds)
+            "estimated time: about {} for {what} ({rate:.1e} robot-steps/s per worker, measured now, on {}); \
+             --no-estimate skips this, --max-hours H refuses longer jobs",
+            duration_text(seconds),
+            count(threads as u64, "thread", "threads")
         )
     }))
 }

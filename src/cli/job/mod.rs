@@ -22,14 +22,13 @@ use forage::experiment::job::{self, JobHooks, RecordUnit, Unit};
 use forage::record::Recording;
 use forage::{RunResult, Scenario};
 
-use crate::cli::UsageError;
+use crate::cli::{UsageError, count};
 use interrupt::Interrupted;
 
 pub fn thread_pool(threads: usize) -> Result<rayon::ThreadPool> {
-    Ok(rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| UsageError(format!("cannot start {threads} worker threads: {e}")))?)
+    Ok(rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| {
+        UsageError(format!("cannot start {}: {e}", count(threads as u64, "worker thread", "worker threads")))
+    })?)
 }
 
 pub fn default_threads(requested: Option<u64>) -> usize {
@@ -140,9 +139,10 @@ pub fn run_units(
     match outcome.results.into_iter().collect::<Option<Vec<RunResult>>>() {
         Some(results) if !interrupt::requested() => Ok((results, recording)),
         _ => Err(Interrupted(format!(
-            "interrupted: {finished} of {} runs of `{}` are kept in {}; no summary.json was written; {resume_hint}",
-            units.len(),
+            "interrupted: {finished} of {} of `{}` {} kept in {}; no summary.json was written; {resume_hint}",
+            count(units.len() as u64, "run", "runs"),
             scenario.name,
+            if finished == 1 { "is" } else { "are" },
             store.display(),
         ))
         .into()),

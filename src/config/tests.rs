@@ -98,7 +98,7 @@ fn bad_input_is_located() {
         ("[world]\nrobots = \"many\"\n", Some(2), "world.robots", "invalid type"),
         ("[[phase]]\nsteps = 10\nred_fraction = 1.5\n", Some(3), "phase[0].red_fraction", "fraction"),
         ("[[phase]]\nsteps = 10\n", Some(1), "phase[0].red_fraction", "needs `red_fraction`"),
-        ("[[variant]]\nname = \"a\"\npolicy = \"nope\"\n", Some(3), "variant[0].policy", "unknown variant"),
+        ("[[variant]]\nname = \"a\"\npolicy = \"nope\"\n", Some(3), "variant[0].policy", "unknown policy `nope`"),
         ("[[variant]]\nname = \"a\"\n[[variant]]\nname = \"a\"\n", Some(4), "variant[1].name", "used twice"),
         ("[[variant]]\npolicy = \"ratio\"\nthresholds = \"even\"\n", Some(3), "variant[0].thresholds", "applies only"),
         ("[robot]\ncamera_half_angle_deg = 181.0\n", Some(2), "robot.camera_half_angle_deg", "at most 180"),
@@ -269,10 +269,10 @@ fn the_resolved_file_leaves_swept_keys_to_the_sweep() {
 }
 
 #[test]
-fn first_run_defaults_to_0_and_is_written_only_when_set() {
+fn first_run_defaults_to_0_and_is_written_out() {
     let s = parse("", "x").unwrap();
     assert_eq!(s.first_run, 0);
-    assert!(!to_toml(&s).contains("first_run"));
+    assert!(to_toml(&s).contains("\nfirst_run = 0\n"), "{}", to_toml(&s));
     let s = parse("first_run = 7\nruns = 1\n", "x").unwrap();
     assert_eq!((s.first_run, s.runs), (7, 1));
     assert!(to_toml(&s).contains("first_run = 7\n"), "{}", to_toml(&s));

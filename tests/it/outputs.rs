@@ -135,6 +135,35 @@ fn summary_json_gives_se_and_a_t_interval_and_the_table_shows_what_interval_asks
     assert!((hi - mean - 4.3027 * se).abs() < 1e-3 && (mean - lo - 4.3027 * se).abs() < 1e-3, "{switches}");
 }
 
+/// One run has no 95 % interval (summary.json writes `null`): the table says `n/a` there and
+/// explains it below, instead of printing ± 0; two runs have one, and no `n/a`.
+#[test]
+fn a_single_runs_undefined_interval_is_printed_as_n_a() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "short.toml", SHORT);
+    let check = |runs: &str, undefined: bool| {
+        let run = forage(tmp.path(), &["run", "short.toml", "--out", runs, "--runs", runs, "--interval", "ci95"]);
+        assert_eq!(run.code(), 0, "{}", run.stderr());
+        let summary: serde_json::Value =
+            serde_json::from_str(&read(tmp.path().join(runs).join("summary.json"))).unwrap();
+        assert_eq!(summary["variants"][0]["total"]["switches"]["ci95"].is_null(), undefined, "{runs} runs");
+        let table = run.stdout();
+        let rows: Vec<&str> = table.lines().filter(|l| l.starts_with("History1 ")).collect();
+        assert_eq!(rows.len(), 3, "{table}");
+        for row in rows {
+            // A phase's row has four cells `mean ± half` (robots, foraged red and green,
+            // switches), the total row three.
+            let cells = if row.contains("total") { 3 } else { 4 };
+            assert_eq!(row.matches(" ± n/a").count(), if undefined { cells } else { 0 }, "{row}");
+        }
+        let note = "n/a: a single run has no 95 % interval (null in summary.json).";
+        assert_eq!(table.contains(note), undefined, "{table}");
+        assert!(!undefined || !table.contains("± 0."), "an undefined interval printed as 0: {table}");
+    };
+    check("1", true);
+    check("2", false);
+}
+
 #[test]
 fn a_grid_of_two_sweeps_runs_every_combination() {
     let tmp = tempfile::tempdir().unwrap();

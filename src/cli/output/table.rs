@@ -18,12 +18,21 @@ pub enum Interval {
 }
 
 impl Interval {
-    fn of(self, stat: Stat) -> f64 {
-        match self {
-            Interval::Sd => stat.sd,
-            Interval::Se => stat.se,
-            Interval::Ci95 => stat.ci95_half(),
-        }
+    /// The half-width of `stat`'s interval, or `n/a` where it is undefined (the 95 % interval
+    /// of a single run, `null` in summary.json), so that the table never prints an undefined
+    /// interval as ± 0.
+    fn of(self, stat: Stat) -> Half {
+        Half(match self {
+            Interval::Sd => Some(stat.sd),
+            Interval::Se => Some(stat.se),
+            Interval::Ci95 => stat.ci95.map(|_| stat.ci95_half()),
+        })
+    }
+
+    /// The footer's sentence on undefined intervals, when some cell of `summary` has one.
+    fn undefined_note(self, summary: &Summary) -> &'static str {
+        let undefined = summary.variants.iter().any(|v| self.of(v.total.switches).0.is_none());
+        if undefined { " n/a: a single run has no 95 % interval (null in summary.json)." } else { "" }
     }
 
     fn meaning(self) -> &'static str {
@@ -31,6 +40,20 @@ impl Interval {
             Interval::Sd => "the sd over runs",
             Interval::Se => "the standard error of the mean over runs",
             Interval::Ci95 => "half the 95 % confidence interval of the mean (Student's t over runs)",
+        }
+    }
+}
+
+/// A half-width as the table prints it: formatted with the cell's precision, or `n/a`.
+struct Half(Option<f64>);
+
+impl std::fmt::Display for Half {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match (self.0, f.precision()) {
+            (Some(v), Some(decimals)) => write!(f, "{v:.decimals$}"),
+            (Some(v), None) => write!(f, "{v}"),
+            // Not `pad`: the cell's precision would cut the text short.
+            (None, _) => f.write_str("n/a"),
         }
     }
 }
@@ -82,10 +105,11 @@ pub fn summary_table(scenario: &Scenario, summary: &Summary, interval: Interval)
     }
     let mut out = layout_table(&header, &rows);
     out.push_str(&format!(
-        "\n{} robots: share of robots on {}, mean over the second half of the phase; ± is {}.\n",
+        "\n{} robots: share of robots on {}, mean over the second half of the phase; ± is {}.{}\n",
         names[0],
         names[0],
-        interval.meaning()
+        interval.meaning(),
+        interval.undefined_note(summary)
     ));
     out.push_str("switches: task switches in both directions; foraged and switches are counts within the phase.\n");
     out
@@ -118,8 +142,9 @@ fn tasks_table(scenario: &Scenario, summary: &Summary, interval: Interval) -> St
     }
     let mut out = layout_table(&header, &rows);
     out.push_str(&format!(
-        "\nrobots: share of robots on the task, mean over the second half of the phase, with the phase's demand in brackets; ± is {}.\n",
-        interval.meaning()
+        "\nrobots: share of robots on the task, mean over the second half of the phase, with the phase's demand in brackets; ± is {}.{}\n",
+        interval.meaning(),
+        interval.undefined_note(summary)
     ));
     out.push_str(
         "foraged: mean pucks of all tasks foraged in the phase; error: mean over tasks of |robot share − puck share| per step, second half.\n",

@@ -5,7 +5,7 @@
 //! a run that an earlier experiment already made is taken from it (`job::shared`).
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
@@ -74,9 +74,16 @@ pub fn execute_reproduce(args: &ReproduceArgs) -> Result<()> {
     announce_time(args, &scenarios, threads)?;
     // The folder holds the report and one subfolder per experiment, which stay forage's
     // (listed in its manifest) from the start, so that an interrupted reproduction resumes.
+    // It holds exactly the experiments its report is about: those of an earlier reproduction
+    // that this one does not run go (checked before anything is removed).
+    let entries: Vec<String> = scenarios.iter().map(|(id, _)| format!("{id}/")).collect();
+    let stale = stale_experiments(&out_dir, &entries, args.guards.force)?;
     let mut owned = output::prepare_dir(&out_dir, args.guards.force)?;
-    for (id, _) in &scenarios {
-        let entry = format!("{id}/");
+    for dir in &stale {
+        remove_experiment(dir)?;
+    }
+    owned.retain(|entry| entries.contains(entry));
+    for entry in entries {
         if !owned.contains(&entry) {
             owned.push(entry);
         }
@@ -140,6 +147,48 @@ fn announce_time(args: &ReproduceArgs, scenarios: &[(String, Scenario)], threads
     if let Some(notice) = guard::time_notice(&parts, "reproduce", &what, threads, max_hours, announce)? {
         eprintln!("{notice}");
     }
+    Ok(())
+}
+
+/// The folders of the experiments an earlier reproduction left in `out_dir` (the subfolders its
+/// manifest lists) that are not among `entries` (`id/`, this reproduction's). One that holds
+/// files forage did not write is refused unless `force`, since removing it would remove them.
+fn stale_experiments(out_dir: &Path, entries: &[String], force: bool) -> Result<Vec<PathBuf>> {
+    let mut stale = Vec::new();
+    for entry in output::read_manifest(out_dir).into_iter().filter(|l| l.ends_with('/') && !entries.contains(l)) {
+        let dir = out_dir.join(entry.trim_end_matches('/'));
+        if !dir.is_dir() {
+            continue;
+        }
+        let foreign = output::foreign_files(&dir, &|_| false)?;
+        if !foreign.is_empty() && !force {
+            return Err(UsageError(format!(
+                "{} is an experiment of an earlier reproduction that this one does not run, so it would be removed, but \
+                 it holds files forage did not write ({}); move them, choose another --out, or pass --force to \
+                 remove only forage's files there",
+                dir.display(),
+                output::some_names(&foreign)
+            ))
+            .into());
+        }
+        stale.push(dir);
+    }
+    Ok(stale)
+}
+
+/// Removes the folder of a stale experiment: its outputs (as its manifest lists them), its unit
+/// store, temporary files and manifest, and then the folder, unless files forage did not write
+/// are left in it (with `--force`; the folder is then no longer forage's).
+fn remove_experiment(dir: &Path) -> Result<()> {
+    output::remove_job_files(dir, &output::read_manifest(dir))?;
+    store::clear(&store::store_dir(dir))?;
+    for entry in std::fs::read_dir(dir)?.filter_map(|e| e.ok()) {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if (output::is_temporary(&name) || name == output::MANIFEST_FILE) && entry.path().is_file() {
+            std::fs::remove_file(entry.path()).with_context(|| format!("cannot remove {}", entry.path().display()))?;
+        }
+    }
+    let _ = std::fs::remove_dir(dir);
     Ok(())
 }
 

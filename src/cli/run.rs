@@ -55,6 +55,7 @@ fn only(mut scenario: Scenario, unit: job::Unit) -> Scenario {
 
 fn run_whole(args: &RunArgs, scenario: &Scenario, threads: usize, default_out: PathBuf) -> Result<()> {
     let out_dir = args.job.out.clone().unwrap_or(default_out);
+    refuse_another_finished_job(&out_dir, scenario, args.guards.force)?;
     let record = args
         .record
         .as_deref()
@@ -130,6 +131,7 @@ fn run_shard(args: &RunArgs, scenario: &Scenario, spec: &str, threads: usize) ->
         PathBuf::from("forage-out").join(format!("{}-shard-{}-of-{}", scenario.name, shard.index, shard.count))
     });
     let units = shard::assign(scenario, shard.count).swap_remove(shard.index - 1);
+    refuse_another_finished_job(&dir, scenario, args.guards.force)?;
     announce_time(args, scenario, &units, threads)?;
     output::prepare_dir_owning(&dir, args.guards.force, &|name| store::owns(name) || name == shard::SHARD_FILE)?;
     let info = ShardInfo {
@@ -156,6 +158,29 @@ fn run_shard(args: &RunArgs, scenario: &Scenario, spec: &str, threads: usize) ->
         println!("{label} of {}: {} runs written to {}", scenario.name, units.len(), dir.display());
     }
     Ok(())
+}
+
+/// Refuses (unless `force`) to write into `dir` when it holds the finished job of another
+/// scenario: preparing the folder would remove that job's outputs, and a folder is easily
+/// named by mistake (a hint followed without its scenario runs fig3). The same scenario's
+/// folder is its own, so rerunning it there replaces it as before. The scenario is told by
+/// name, as the default folder `forage-out/<name>/` is.
+fn refuse_another_finished_job(dir: &Path, scenario: &Scenario, force: bool) -> Result<(), UsageError> {
+    let summary = dir.join(output::SUMMARY_FILE);
+    let Ok(text) = std::fs::read_to_string(&summary) else { return Ok(()) };
+    let finished: Option<String> = serde_json::from_str::<serde_json::Value>(&text)
+        .ok()
+        .and_then(|v| v.get("scenario").and_then(|n| n.as_str()).map(str::to_string));
+    match finished {
+        Some(name) if name != scenario.name && !force => Err(UsageError(format!(
+            "{} holds the finished job of scenario `{name}` ({}); running `{}` there would replace its outputs. \
+             Choose another --out, or pass --force to replace them",
+            dir.display(),
+            summary.display(),
+            scenario.name
+        ))),
+        _ => Ok(()),
+    }
 }
 
 /// The time guard and the estimate of a long job, as the arguments ask.

@@ -5,9 +5,9 @@
 
 use crate::cli::{SHORT, check_error, forage, read, write};
 
-/// SHORT swept over the history length: a job that draws `fig-sweep`.
-const SWEPT: &str =
-    "runs = 2\n[[phase]]\nsteps = 30\nred_fraction = 0.3\n[sweep]\nkey = \"history_length\"\nvalues = [2, 5]\n";
+/// SHORT swept over the history length: a job that draws `fig-sweep`. It keeps SHORT's name,
+/// so that SHORT run after it is the same scenario with its sweep dropped, which may replace it.
+const SWEPT: &str = "name = \"short\"\nruns = 2\n[[phase]]\nsteps = 30\nred_fraction = 0.3\n[sweep]\nkey = \"history_length\"\nvalues = [2, 5]\n";
 
 fn names(dir: &std::path::Path) -> Vec<String> {
     let mut names: Vec<String> =
@@ -50,6 +50,85 @@ fn a_folder_with_files_forage_did_not_write_is_refused_unless_forced() {
     // The folder is forage's from then on: the next job needs no --force.
     let again = forage(tmp.path(), &["run", "short.toml", "--out", "mydata", "--quiet"]);
     assert_eq!(again.code(), 0, "{}", again.stderr());
+}
+
+/// A folder holding the finished job of one scenario is not taken over by another (the
+/// default fig3 included) without `--force`; the same scenario rerun there replaces it as
+/// before, with other runs too.
+#[test]
+fn run_refuses_to_replace_another_scenarios_finished_job_without_force() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "short.toml", SHORT);
+    write(tmp.path(), "other.toml", "name = \"other\"\nruns = 1\n[[phase]]\nsteps = 20\nred_fraction = 0.5\n");
+    let first = forage(tmp.path(), &["run", "short.toml", "--out", "d", "--quiet"]);
+    assert_eq!(first.code(), 0, "{}", first.stderr());
+    let summary = read(tmp.path().join("d/summary.json"));
+    for refused in [
+        &["run", "other.toml", "--out", "d"][..],
+        &["run", "--out", "d"],
+        &["run", "other.toml", "--out", "d", "--shard", "1/1"],
+    ] {
+        let run = forage(tmp.path(), refused);
+        let new_name = if refused.len() == 3 { "`fig3`" } else { "`other`" };
+        check_error(&run, 2, &["d holds the finished job of scenario `short`", new_name, "--force"]);
+        assert_eq!(read(tmp.path().join("d/summary.json")), summary, "{refused:?} touched the folder");
+    }
+    let again = forage(tmp.path(), &["run", "short.toml", "--out", "d", "--quiet", "--runs", "2"]);
+    assert_eq!(again.code(), 0, "the same scenario reruns into its own folder: {}", again.stderr());
+    let forced = forage(tmp.path(), &["run", "other.toml", "--out", "d", "--quiet", "--force"]);
+    assert_eq!(forced.code(), 0, "{}", forced.stderr());
+    let summary: serde_json::Value = serde_json::from_str(&read(tmp.path().join("d/summary.json"))).unwrap();
+    assert_eq!(summary["scenario"], "other");
+}
+
+/// A reproduce folder holds exactly the experiments its REPRODUCTION.md reports: a later
+/// reproduction of fewer experiments removes the others, gives the bytes it gives in a fresh
+/// folder, and resumes to the same bytes; an experiment folder holding a file forage did not
+/// write is not removed without `--force`, and with it only forage's files go.
+#[test]
+fn reproduce_leaves_only_the_experiments_its_report_is_about() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let reproduce = |ids: &[&str], out: &str, more: &[&str]| {
+        let args: Vec<&str> = [&["reproduce"][..], ids, &["--runs", "2", "--quiet", "--out", out], more].concat();
+        forage(dir, &args)
+    };
+    let same = |a: &str, b: &str, name: &str| {
+        assert!(
+            std::fs::read(dir.join(a).join(name)).unwrap() == std::fs::read(dir.join(b).join(name)).unwrap(),
+            "{name}"
+        )
+    };
+    let jobs: [(&[&str], &str, &[&str]); 4] = [
+        (&["fig9", "fig12"], "r", &[]),
+        (&["fig12"], "fresh", &[]),
+        (&["fig12"], "r", &[]),
+        // Resumed, it reads its finished experiment back and writes the same bytes again.
+        (&["fig12"], "r", &["--resume"]),
+    ];
+    for (ids, out, more) in jobs {
+        let done = reproduce(ids, out, more);
+        assert_eq!(done.code(), 0, "{ids:?} into {out}: {}", done.stderr());
+    }
+    assert_eq!(names(&dir.join("r")), [".forage", "REPRODUCTION.md", "fig12"]);
+    let manifest = read(dir.join("r/.forage"));
+    assert_eq!(manifest.lines().skip(1).collect::<Vec<_>>(), ["fig12/", "REPRODUCTION.md"], "{manifest}");
+    same("fresh", "r", "REPRODUCTION.md");
+    for name in ["scenario.toml", "timeseries.csv", "robots.csv", "summary.json", "fig-foraging.png"] {
+        same("fresh/fig12", "r/fig12", name);
+    }
+
+    let done = reproduce(&["fig9", "fig12"], "r", &[]);
+    assert_eq!(done.code(), 0, "{}", done.stderr());
+    write(&dir.join("r/fig9"), "notes.txt", "mine\n");
+    check_error(&reproduce(&["fig12"], "r", &[]), 2, &["fig9", "earlier reproduction", "notes.txt", "--force"]);
+    assert!(
+        dir.join("r/REPRODUCTION.md").is_file() && dir.join("r/fig9/summary.json").is_file(),
+        "nothing was removed"
+    );
+    let forced = reproduce(&["fig12"], "r", &["--force"]);
+    assert_eq!(forced.code(), 0, "{}", forced.stderr());
+    assert_eq!(names(&dir.join("r/fig9")), ["notes.txt"], "only forage's files go");
 }
 
 #[test]

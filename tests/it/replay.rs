@@ -131,6 +131,60 @@ fn bad_recording_requests_exit_2() {
     check_error(&forage(tmp.path(), &["view", "empty"]), 2, &["not a forage recording"]);
 }
 
+/// A GIF and PNG frames that `forage view` writes into the output folder are forage's: the
+/// manifest lists them, and the next job into the folder removes them instead of refusing the
+/// folder as holding files forage did not write. A GIF written elsewhere is not listed.
+#[test]
+fn a_gif_and_frames_written_into_the_folder_are_forages() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "short.toml", SHORT);
+    let record = ["run", "short.toml", "--out", "out", "--quiet", "--runs", "1", "--record"];
+    let run = forage(tmp.path(), &record);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    let args = ["view", "out", "--gif", "out/r.gif", "--frames", "out/frames", "--stride", "40"];
+    let view = forage(tmp.path(), &args);
+    assert_eq!(view.code(), 0, "{}", view.stderr());
+    let view = forage(tmp.path(), &["view", "out", "--gif", "elsewhere.gif", "--frames", "out", "--stride", "80"]);
+    assert_eq!(view.code(), 0, "{}", view.stderr());
+    let manifest = read(tmp.path().join("out/.forage"));
+    let listed: Vec<&str> = manifest.lines().skip(1).collect();
+    for name in ["replay.html", "r.gif", "frames/frame-00000.png", "frames/frame-00002.png", "frame-00001.png"] {
+        assert!(listed.contains(&name), "{name} is not in the manifest:\n{manifest}");
+    }
+    assert!(!manifest.contains("elsewhere.gif"), "{manifest}");
+    let again = forage(tmp.path(), &["run", "short.toml", "--out", "out", "--quiet", "--runs", "1"]);
+    assert_eq!(again.code(), 0, "{}", again.stderr());
+    for gone in ["r.gif", "frames", "frame-00000.png", "replay.html"] {
+        assert!(!tmp.path().join("out").join(gone).exists(), "{gone} outlived the job that replaced it");
+    }
+    assert!(tmp.path().join("elsewhere.gif").is_file());
+}
+
+/// `forage view` on a finished folder without a recording names the folder's own scenario in
+/// its hint, and the hint, followed as printed, records that job and changes none of its
+/// outputs (it does not run fig3 over them).
+#[test]
+fn view_without_a_recording_hints_at_the_folders_own_scenario() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "short.toml", SHORT);
+    let run = forage(tmp.path(), &["run", "short.toml", "--out", "my run", "--quiet"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    let before: Vec<Vec<u8>> =
+        OUTPUTS.iter().map(|f| std::fs::read(tmp.path().join("my run").join(f)).unwrap()).collect();
+    let view = forage(tmp.path(), &["view", "my run"]);
+    let hint = "`forage run 'my run/scenario.toml' --record --out 'my run'`";
+    check_error(&view, 2, &["my run has no recording.json", "its own scenario", hint]);
+    // The hint as a shell reads it: the quoted words are one argument each.
+    let words = ["run", "my run/scenario.toml", "--record", "--out", "my run", "--quiet"];
+    let followed = forage(tmp.path(), &words);
+    assert_eq!(followed.code(), 0, "{}", followed.stderr());
+    for (file, before) in OUTPUTS.iter().zip(before) {
+        assert!(std::fs::read(tmp.path().join("my run").join(file)).unwrap() == before, "{file} changed");
+    }
+    assert!(tmp.path().join("my run/recording.json").is_file());
+    assert_eq!(forage(tmp.path(), &["view", "my run"]).code(), 0);
+}
+
 /// Standard padded base64, as docs/recording.md specifies the streams (written here apart
 /// from forage's own).
 fn base64(bytes: &[u8]) -> String {

@@ -35,7 +35,9 @@ pub const TIMESERIES_PARQUET_FILE: &str = "timeseries.parquet";
 pub const ROBOTS_PARQUET_FILE: &str = "robots.parquet";
 /// The list of the files the last job wrote into a folder; its presence marks the folder as
 /// forage's. One name a line after a header line; a name ending in `/` is a subfolder of
-/// forage's own (an experiment of `forage reproduce`), cleaned by its own job.
+/// forage's own (an experiment of `forage reproduce`), cleaned by its own job; a name with a
+/// `/` inside is a file in a subfolder (PNG frames of `forage view --frames DIR/frames`),
+/// removed by the next job with the folder it leaves empty.
 pub const MANIFEST_FILE: &str = ".forage";
 const MANIFEST_HEADER: &str = "# files forage wrote here (the next job into this folder removes them first)";
 /// Subfolders forage keeps inside an output folder: the unit store and the Slurm scripts and
@@ -49,6 +51,27 @@ const OWN_DIRS: [&str; 2] = ["units", "slurm"];
 /// forage's the manifest still lists.
 pub fn prepare_dir_owning(dir: &Path, force: bool, also_owned: &dyn Fn(&str) -> bool) -> Result<Vec<String>> {
     fs::create_dir_all(dir).map_err(|e| UsageError(format!("cannot create output folder {}: {e}", dir.display())))?;
+    let foreign = foreign_files(dir, also_owned)?;
+    if !foreign.is_empty() && !force {
+        return Err(UsageError(format!(
+            "{} holds files forage did not write ({}); choose another --out, empty the folder, or pass --force to \
+             write into it anyway (files of forage's names there would be replaced)",
+            dir.display(),
+            some_names(&foreign)
+        ))
+        .into());
+    }
+    let listed = read_manifest(dir);
+    remove_job_files(dir, &listed)?;
+    // Subfolders of forage's own stay listed, so that a later job still knows them as forage's.
+    let keep: Vec<String> = listed.into_iter().filter(|l| l.ends_with('/')).collect();
+    write_manifest(dir, &keep)?;
+    Ok(keep)
+}
+
+/// The names in `dir` (sorted) that are not forage's: neither listed in its manifest, nor the
+/// manifest, forage's own subfolders, temporary files, nor what `also_owned` says is forage's.
+pub fn foreign_files(dir: &Path, also_owned: &dyn Fn(&str) -> bool) -> Result<Vec<String>, UsageError> {
     let listed = read_manifest(dir);
     let entries =
         fs::read_dir(dir).map_err(|e| UsageError(format!("cannot read output folder {}: {e}", dir.display())))?;
@@ -56,26 +79,37 @@ pub fn prepare_dir_owning(dir: &Path, force: bool, also_owned: &dyn Fn(&str) -> 
         .filter_map(|e| e.ok())
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .filter(|name| {
-            let listed_here = listed.iter().any(|l| l == name || l.strip_suffix('/') == Some(name));
+            let listed_here = listed.iter().any(|l| {
+                l == name
+                    || l.strip_suffix('/') == Some(name)
+                    || l.split_once('/').is_some_and(|(folder, file)| folder == name && !file.is_empty())
+            });
             !(listed_here
                 || name == MANIFEST_FILE
                 || OWN_DIRS.contains(&name.as_str())
-                || (name.starts_with('.') && name.contains(".tmp"))
+                || is_temporary(name)
                 || also_owned(name))
         })
         .collect();
     foreign.sort();
-    if !foreign.is_empty() && !force {
-        let shown: Vec<&str> = foreign.iter().take(5).map(|s| s.as_str()).collect();
-        let more = if foreign.len() > 5 { format!(" and {} more", foreign.len() - 5) } else { String::new() };
-        return Err(UsageError(format!(
-            "{} holds files forage did not write ({}{more}); choose another --out, empty the folder, or pass --force to \
-             write into it anyway (files of forage's names there would be replaced)",
-            dir.display(),
-            shown.join(", ")
-        ))
-        .into());
-    }
+    Ok(foreign)
+}
+
+/// Whether `name` is a temporary file's (`.NAME.tmp`, `.NAME.tmp.EXT`), forage's until renamed.
+pub fn is_temporary(name: &str) -> bool {
+    name.starts_with('.') && name.contains(".tmp")
+}
+
+/// The first few of `names`, for a message.
+pub fn some_names(names: &[String]) -> String {
+    let shown: Vec<&str> = names.iter().take(5).map(|s| s.as_str()).collect();
+    let more = if names.len() > 5 { format!(" and {} more", names.len() - 5) } else { String::new() };
+    format!("{}{more}", shown.join(", "))
+}
+
+/// Removes the files of the job `dir` held: those `listed` in its manifest, and the recording,
+/// replay and summary of a job that listed none; then the subfolders that held only such files.
+pub fn remove_job_files(dir: &Path, listed: &[String]) -> Result<()> {
     for name in listed.iter().filter(|l| !l.ends_with('/')).map(String::as_str).chain([
         SUMMARY_FILE,
         RECORDING_FILE,
@@ -86,10 +120,21 @@ pub fn prepare_dir_owning(dir: &Path, force: bool, also_owned: &dyn Fn(&str) -> 
             fs::remove_file(&old).with_context(|| format!("cannot remove the old {}", old.display()))?;
         }
     }
-    // Subfolders of forage's own stay listed, so that a later job still knows them as forage's.
-    let keep: Vec<String> = listed.into_iter().filter(|l| l.ends_with('/')).collect();
-    write_manifest(dir, &keep)?;
-    Ok(keep)
+    // A subfolder that held only files of forage's goes with them; one that holds others stays
+    // (and is refused by the next job, since the manifest no longer lists anything in it).
+    let mut folders: Vec<&str> = listed
+        .iter()
+        .filter(|l| !l.ends_with('/'))
+        .flat_map(|l| l.char_indices().filter(|&(_, c)| c == '/').map(|(i, _)| &l[..i]))
+        .collect();
+    folders.sort_unstable();
+    folders.dedup();
+    // The deepest first, so that a folder emptied of its subfolders goes too.
+    folders.sort_by_key(|f| std::cmp::Reverse(f.len()));
+    for folder in folders {
+        let _ = fs::remove_dir(dir.join(folder));
+    }
+    Ok(())
 }
 
 /// `prepare_dir_owning` for a job's usual output folder.
@@ -121,6 +166,32 @@ pub fn expect_folder(dir: &Path, command: &str) -> Result<(), UsageError> {
 pub fn read_manifest(dir: &Path) -> Vec<String> {
     let Ok(text) = fs::read_to_string(dir.join(MANIFEST_FILE)) else { return Vec::new() };
     text.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()).map(str::to_string).collect()
+}
+
+/// Adds `written`, files forage wrote into `dir` or a subfolder of it outside a job (the replay
+/// page, a GIF, PNG frames), to `dir`'s manifest: they are forage's, so the next job into the
+/// folder removes them instead of refusing the folder as holding files it did not write. A
+/// folder without a manifest is not forage's and is left as it is, and so are files outside it.
+pub fn claim(dir: &Path, written: &[PathBuf]) -> Result<()> {
+    if !dir.join(MANIFEST_FILE).is_file() {
+        return Ok(());
+    }
+    let base = fs::canonicalize(dir).with_context(|| format!("cannot read output folder {}", dir.display()))?;
+    let mut listed = read_manifest(dir);
+    let before = listed.len();
+    for path in written {
+        let Ok(full) = fs::canonicalize(path) else { continue };
+        let Ok(inside) = full.strip_prefix(&base) else { continue };
+        let parts: Vec<String> = inside.components().map(|c| c.as_os_str().to_string_lossy().into_owned()).collect();
+        let name = parts.join("/");
+        if !name.is_empty() && name != MANIFEST_FILE && !listed.contains(&name) {
+            listed.push(name);
+        }
+    }
+    if listed.len() > before {
+        write_manifest(dir, &listed)?;
+    }
+    Ok(())
 }
 
 /// Writes the manifest of `dir`: the names of the files (and, ending in `/`, the subfolders)

@@ -92,6 +92,16 @@ impl Decoded {
     }
 }
 
+/// `text` as one word of a shell command: as it is when it holds only letters, digits and
+/// `._/-`, else in single quotes, so that a hint naming a path can be pasted.
+fn shell_word(text: &str) -> String {
+    if !text.is_empty() && text.chars().all(|c| c.is_ascii_alphanumeric() || "._/-".contains(c)) {
+        text.to_string()
+    } else {
+        format!("'{}'", text.replace('\'', "'\\''"))
+    }
+}
+
 /// Just enough of a file to know which format it is.
 #[derive(Deserialize)]
 struct Header {
@@ -106,10 +116,18 @@ impl RecordingFile {
         crate::cli::output::expect_folder(dir, "view")?;
         let path = dir.join(RECORDING_FILE);
         if !path.is_file() {
+            // The hint must name a scenario: `forage run --record --out DIR` alone would run
+            // fig3 into DIR. A folder of a finished job names its own.
+            let own = dir.join(crate::cli::output::SCENARIO_FILE);
+            let (whose, scenario) = if own.is_file() {
+                ("its own scenario", shell_word(&own.display().to_string()))
+            } else {
+                ("a scenario", "SCENARIO".to_string())
+            };
             return Err(UsageError(format!(
-                "{} has no {RECORDING_FILE}; make one with `forage run --record --out {}`",
+                "{} has no {RECORDING_FILE}; record a run of {whose} with `forage run {scenario} --record --out {}`",
                 dir.display(),
-                dir.display()
+                shell_word(&dir.display().to_string())
             ))
             .into());
         }

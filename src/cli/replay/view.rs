@@ -27,12 +27,9 @@ const DEFAULT_MAX_FRAMES: u64 = 300;
 pub fn execute_view(args: &ViewArgs) -> Result<()> {
     let file = RecordingFile::read(&args.dir)?;
     let html = write_html(&args.dir, &file)?;
-    // The page is forage's: a later job into this folder removes it with the rest.
-    let mut listed = output::read_manifest(&args.dir);
-    if !listed.is_empty() && !listed.iter().any(|n| n == REPLAY_FILE) {
-        listed.push(REPLAY_FILE.to_string());
-        output::write_manifest(&args.dir, &listed)?;
-    }
+    // The page, and a GIF or frames written into the folder, are forage's: a later job into
+    // this folder removes them with the rest.
+    output::claim(&args.dir, std::slice::from_ref(&html))?;
     println!("replay: {}", html.display());
     if args.gif.is_none() && args.frames.is_none() {
         return Ok(());
@@ -43,14 +40,16 @@ pub fn execute_view(args: &ViewArgs) -> Result<()> {
     let picked: Vec<usize> = (0..n_frames).step_by(stride as usize).map(|f| f as usize).collect();
     if let Some(path) = &args.gif {
         write_gif(path, &file, &decoded, &picked, args.delay)?;
+        output::claim(&args.dir, std::slice::from_ref(path))?;
         println!("gif: {} ({} frames)", path.display(), picked.len());
     }
     if let Some(dir) = &args.frames {
         fs::create_dir_all(dir).map_err(|e| UsageError(format!("cannot create folder {}: {e}", dir.display())))?;
         let mut renderer = Renderer::new(&file, &decoded)?;
+        let mut written = Vec::with_capacity(picked.len());
         for (i, &frame_idx) in picked.iter().enumerate() {
             let canvas = renderer.render(frame_idx);
-            output::write_atomic(dir, &format!("frame-{i:05}.png"), |w| {
+            let path = output::write_atomic(dir, &format!("frame-{i:05}.png"), |w| {
                 let mut encoder = png::Encoder::new(w, canvas.width as u32, canvas.height as u32);
                 encoder.set_color(png::ColorType::Indexed);
                 encoder.set_depth(png::BitDepth::Eight);
@@ -60,7 +59,9 @@ pub fn execute_view(args: &ViewArgs) -> Result<()> {
                 writer.finish()?;
                 Ok(())
             })?;
+            written.push(path);
         }
+        output::claim(&args.dir, &written)?;
         println!("frames: {} ({} PNG files)", dir.display(), picked.len());
     }
     Ok(())
@@ -80,7 +81,9 @@ pub fn write_html(dir: &Path, file: &RecordingFile) -> Result<PathBuf> {
 }
 
 fn write_gif(path: &Path, file: &RecordingFile, decoded: &Decoded, picked: &[usize], delay: u16) -> Result<()> {
-    let temp = path.with_extension("gif.tmp");
+    // A temporary name as every output's (`.NAME.tmp`), which an output folder knows as forage's.
+    let name = path.file_name().map_or_else(|| "replay.gif".into(), |n| n.to_string_lossy().into_owned());
+    let temp = path.with_file_name(format!(".{name}.tmp"));
     let result = (|| -> Result<()> {
         let out = File::create(&temp).map_err(|e| UsageError(format!("cannot create {}: {e}", temp.display())))?;
         let mut renderer = Renderer::new(file, decoded)?;

@@ -226,8 +226,16 @@ fn run_experiment(
     })?;
     let results = job::by_variant(scenario, results);
     // On the job's pool, which draws the figures at once.
-    let written =
-        pool.install(|| output::write_job(dir, scenario, &results, output::Formats::CSV, &[], &interrupt::keep_going))?;
+    let written = pool
+        .install(|| output::write_job(dir, scenario, &results, output::Formats::CSV, &[], &interrupt::keep_going))
+        .with_context(|| {
+            format!(
+                "the outputs of {id} were not written: its runs are kept in {}, and the experiments before it in \
+                 their folders; no REPRODUCTION.md was written; fix the cause that follows (a full disk: free some \
+                 space) and run the same command with --resume to go on",
+                store.display()
+            )
+        })?;
     let Ok((summary, _)) = written else {
         return Err(Interrupted(format!(
             "interrupted while writing the outputs of {id}: its runs are kept in {}; no REPRODUCTION.md was \

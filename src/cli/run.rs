@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 
 use forage::Scenario;
 use forage::experiment::job::{self, RecordUnit};
@@ -83,21 +83,32 @@ fn run_whole(args: &RunArgs, scenario: &Scenario, threads: usize, default_out: P
     progress.finish_and_clear();
     let (results, recording) = ran?;
     let results = job::by_variant(scenario, results);
+    // Every run is kept in the store until summary.json is written, so a failure from here on
+    // (a full disk) loses none, and says so.
+    let kept = || {
+        format!(
+            "the outputs were not written: all {} runs are finished and kept in {}; fix the cause that follows \
+             (a full disk: free some space) and run the same command with --resume to write them",
+            units.len(),
+            store.display()
+        )
+    };
     // The recording goes first, so that summary.json stays the last file written.
     let mut written = Vec::new();
     let mut replay = None;
     if let (Some(record), Some(recording)) = (record, recording) {
         let file = record::encode(scenario, record.unit, &recording);
-        written.push(record::write(&out_dir, &file)?);
+        written.push(record::write(&out_dir, &file).with_context(kept)?);
         if args.view {
-            let path = view::write_html(&out_dir, &file)?;
+            let path = view::write_html(&out_dir, &file).with_context(kept)?;
             written.push(path.clone());
             replay = Some(path);
         }
     }
     // On the job's pool, which draws the figures at once.
     let job_written = pool
-        .install(|| output::write_job(&out_dir, scenario, &results, args.format, &written, &interrupt::keep_going))?;
+        .install(|| output::write_job(&out_dir, scenario, &results, args.format, &written, &interrupt::keep_going))
+        .with_context(kept)?;
     let Ok((summary, job_files)) = job_written else {
         return Err(Interrupted(format!(
             "interrupted while writing the outputs: all {} runs are finished and kept in {}; no output was put in \

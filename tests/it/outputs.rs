@@ -164,6 +164,43 @@ fn a_path_the_user_gave_that_cannot_be_used_exits_2_and_a_failed_write_exits_1()
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
 }
 
+/// A figure that cannot be written (here a folder stands where its temporary file goes, as a
+/// full disk would fail it) exits 1 naming the figure's file, what was kept and that --resume
+/// goes on, with the operating system's words and not plotters' types; and --resume then
+/// writes the job's bytes.
+#[test]
+fn a_figure_that_cannot_be_written_names_its_file_and_the_runs_kept() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "short.toml", SHORT);
+    let clean = forage(tmp.path(), &["run", "short.toml", "--out", "clean", "--quiet"]);
+    assert_eq!(clean.code(), 0, "{}", clean.stderr());
+    std::fs::create_dir_all(tmp.path().join("full/.fig-ratio.tmp.png")).unwrap();
+    let failed = forage(tmp.path(), &["run", "short.toml", "--out", "full", "--quiet"]);
+    check_error(
+        &failed,
+        1,
+        &["cannot write full/fig-ratio.png", "all 6 runs are finished and kept in full/units", "--resume", "os error"],
+    );
+    assert!(!failed.stderr().contains("BackendError"), "{}", failed.stderr());
+    assert!(!tmp.path().join("full/summary.json").exists());
+    let kept: Vec<String> = names(&tmp.path().join("full/units")).into_iter().filter(|n| n.ends_with(".bin")).collect();
+    assert_eq!(kept.len(), 6, "{kept:?}");
+    std::fs::remove_dir(tmp.path().join("full/.fig-ratio.tmp.png")).unwrap();
+    let resumed = forage(tmp.path(), &["run", "short.toml", "--out", "full", "--resume"]);
+    assert_eq!(resumed.code(), 0, "{}", resumed.stderr());
+    assert!(resumed.stderr().contains("resuming: 6 of 6 runs"), "{}", resumed.stderr());
+    for name in ["timeseries.csv", "robots.csv", "summary.json", "fig-ratio.png", "fig-ratio.svg"] {
+        let (a, b) =
+            (std::fs::read(tmp.path().join("clean").join(name)), std::fs::read(tmp.path().join("full").join(name)));
+        assert!(a.unwrap() == b.unwrap(), "{name} differs after --resume");
+    }
+    // reproduce says the same of the experiment it was writing (--force: the folder is new).
+    std::fs::create_dir_all(tmp.path().join("rep/fig12/.fig-ratio.tmp.png")).unwrap();
+    let failed = forage(tmp.path(), &["reproduce", "fig12", "--runs", "2", "--out", "rep", "--quiet", "--force"]);
+    check_error(&failed, 1, &["cannot write rep/fig12/fig-ratio.png", "kept in rep/fig12/units", "--resume"]);
+    assert!(!tmp.path().join("rep/REPRODUCTION.md").exists());
+}
+
 #[test]
 fn only_reruns_one_run_alone_with_the_rows_it_has_in_the_whole_job() {
     let tmp = tempfile::tempdir().unwrap();

@@ -20,7 +20,7 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use anyhow::{Result, anyhow};
+use anyhow::{Context, Result, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use rayon::prelude::*;
@@ -61,12 +61,19 @@ pub fn draw_all(staged: &mut Staged, scenario: &Scenario, results: &[Vec<RunResu
     register_font();
     let figures = figures(scenario, results, summary);
     // Every figure as SVG, then PNG, registered in that order (the order they are put in place).
-    let images: Vec<(&Figure, Format, PathBuf)> = figures
+    let images: Vec<(&Figure, Format, PathBuf, &str)> = figures
         .iter()
         .flat_map(|(name, figure)| [(figure, Format::Svg, *name), (figure, Format::Png, *name)])
-        .map(|(figure, format, name)| (figure, format, staged.path_keeping_extension(name, format.extension())))
+        .map(|(figure, format, name)| (figure, format, staged.path_keeping_extension(name, format.extension()), name))
         .collect();
-    images.par_iter().map(|(figure, format, path)| draw_image(figure, *format, path)).collect()
+    images
+        .par_iter()
+        .map(|(figure, format, path, name)| {
+            // Named by the file it becomes, not by its temporary name.
+            let file = path.with_file_name(format!("{name}.{}", format.extension()));
+            draw_image(figure, *format, path).with_context(|| format!("cannot write {}", file.display()))
+        })
+        .collect()
 }
 
 /// The two image formats every figure is drawn in.
@@ -153,7 +160,20 @@ fn register_font() {
 }
 
 fn plot_error<E: std::fmt::Debug>(e: E) -> anyhow::Error {
-    anyhow!("drawing failed: {e:?}")
+    match os_error(&e) {
+        Some(io) => anyhow::Error::new(io),
+        None => anyhow!("drawing failed: {e:?}"),
+    }
+}
+
+/// The operating system's error inside a plotters error (a full disk, a folder where the file
+/// belongs), which plotters' error types do not give out (no `source`; only their Debug text
+/// holds its code), so that a message says "No space left on device (os error 28)".
+fn os_error<E: std::fmt::Debug>(e: &E) -> Option<std::io::Error> {
+    let text = format!("{e:?}");
+    let (_, after) = text.split_once("Os { code: ")?;
+    let code = after.split(|c: char| !c.is_ascii_digit()).next()?.parse().ok()?;
+    Some(std::io::Error::from_raw_os_error(code))
 }
 
 /// Draws one figure into `path` (a temporary name in the job's staged files) as `format`.

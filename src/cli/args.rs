@@ -75,6 +75,7 @@ pub struct BenchArgs {
 }
 
 #[derive(Debug, clap::Args)]
+#[command(group(clap::ArgGroup::new("export").args(["gif", "frames"]).multiple(true)))]
 pub struct ViewArgs {
     /// An output folder holding a recording.json.
     pub dir: PathBuf,
@@ -90,6 +91,12 @@ pub struct ViewArgs {
     /// For --gif: hundredths of a second per frame.
     #[arg(long, default_value_t = 5, value_parser = whole_u16(1, u16::MAX as u64), allow_hyphen_values = true)]
     pub delay: u16,
+    /// For --gif and --frames: the images' size in pixels, WIDTHxHEIGHT, from 400x240 to
+    /// 4096x4096 (default 800x480). The arena takes the height (at most 60 % of the width), the
+    /// chart and the counters the rest; robots, lines and text grow with it.
+    #[arg(long, value_name = "WxH", requires = "export", value_parser = crate::cli::replay::view::Size::parse,
+          allow_hyphen_values = true)]
+    pub size: Option<crate::cli::replay::view::Size>,
 }
 
 #[derive(Debug, clap::Args)]

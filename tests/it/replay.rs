@@ -113,6 +113,40 @@ fn view_writes_the_page_a_gif_and_png_frames() {
     assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"));
 }
 
+/// `--size WxH` sets the GIF's and the PNG frames' size (default 800×480); a size out of its
+/// bounds, or not WxH, or `--size` without `--gif` or `--frames`, exits 2 saying what is expected.
+#[test]
+fn view_size_sets_the_images_size_within_bounds() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "short.toml", SHORT);
+    let run = forage(tmp.path(), &["run", "short.toml", "--out", "out", "--quiet", "--runs", "1", "--record"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    // The GIF's logical screen is 16-bit little-endian after its 6-byte signature; a PNG's
+    // IHDR holds 32-bit big-endian sides from byte 16.
+    let gif_size = |name: &str| {
+        let b = std::fs::read(tmp.path().join(name)).unwrap();
+        (u16::from_le_bytes([b[6], b[7]]) as u32, u16::from_le_bytes([b[8], b[9]]) as u32)
+    };
+    let png_size = |name: &str| {
+        let b = std::fs::read(tmp.path().join(name)).unwrap();
+        (u32::from_be_bytes([b[16], b[17], b[18], b[19]]), u32::from_be_bytes([b[20], b[21], b[22], b[23]]))
+    };
+    for (size, want) in [(None, (800, 480)), (Some("1600x960"), (1600, 960)), (Some("400X240"), (400, 240))] {
+        let mut args = vec!["view", "out", "--gif", "r.gif", "--frames", "frames", "--stride", "40"];
+        args.extend(size.iter().flat_map(|s| ["--size", s]));
+        let view = forage(tmp.path(), &args);
+        assert_eq!(view.code(), 0, "{}", view.stderr());
+        assert_eq!(gif_size("r.gif"), want, "{size:?}");
+        assert_eq!(png_size("frames/frame-00002.png"), want, "{size:?}");
+    }
+    for bad in ["399x240", "800x239", "4097x480", "800x5000", "800", "800x480x2", "wide", "-800x480", "0x0"] {
+        let view = forage(tmp.path(), &["view", "out", "--gif", "bad.gif", "--size", bad]);
+        check_error(&view, 2, &["--size", "expected WIDTHxHEIGHT in pixels, from 400x240 to 4096x4096", bad]);
+    }
+    check_error(&forage(tmp.path(), &["view", "out", "--size", "800x480"]), 2, &["--gif", "--frames"]);
+    assert!(!tmp.path().join("bad.gif").exists());
+}
+
 #[test]
 fn bad_recording_requests_exit_2() {
     let tmp = tempfile::tempdir().unwrap();

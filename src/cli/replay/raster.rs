@@ -1,6 +1,7 @@
 //! A small indexed-colour rasteriser for the GIF and PNG export of a replay: discs, rings,
-//! lines, rectangles and a 3×5 digit font, so that no font or system library is needed. The
-//! palette holds a robot colour and a lighter puck colour for each task (up to 8).
+//! lines, rectangles and a 3×5 font of digits, letters (lower case drawn as capitals) and a
+//! few signs, so that no font or system library is needed. The palette holds a robot colour
+//! and a lighter puck colour for each task (up to 8).
 
 use forage::model::scenario::Rgb;
 
@@ -147,8 +148,9 @@ impl Canvas {
         }
     }
 
-    /// Writes `text` (digits, '/', ' ' and '%'; other characters are blank) with its top
-    /// left corner at (x, y), each font pixel `size` pixels wide.
+    /// Writes `text` (digits, letters, ' ', '/', '%', '-', '_', '.', ':'; other characters are
+    /// blank) with its top left corner at (x, y), each font pixel `size` pixels wide; a
+    /// character takes 4 font pixels across, 5 down.
     pub fn text(&mut self, x: f64, y: f64, size: f64, text: &str, colour: u8) {
         for (i, c) in text.chars().enumerate() {
             let glyph = glyph(c);
@@ -165,9 +167,10 @@ impl Canvas {
     }
 }
 
-/// The 3×5 glyph of `c`, one row per entry, the leftmost column in bit 2.
+/// The 3×5 glyph of `c`, one row per entry, the leftmost column in bit 2. Letters are
+/// capitals whatever their case (a task's name and the counters' labels need no more).
 fn glyph(c: char) -> [u8; 5] {
-    match c {
+    match c.to_ascii_uppercase() {
         '0' => [7, 5, 5, 5, 7],
         '1' => [2, 6, 2, 2, 7],
         '2' => [7, 1, 7, 4, 7],
@@ -180,6 +183,36 @@ fn glyph(c: char) -> [u8; 5] {
         '9' => [7, 5, 7, 1, 7],
         '/' => [1, 1, 2, 4, 4],
         '%' => [5, 1, 2, 4, 5],
+        '-' => [0, 0, 7, 0, 0],
+        '_' => [0, 0, 0, 0, 7],
+        '.' => [0, 0, 0, 0, 2],
+        ':' => [0, 2, 0, 2, 0],
+        'A' => [2, 5, 7, 5, 5],
+        'B' => [6, 5, 6, 5, 6],
+        'C' => [3, 4, 4, 4, 3],
+        'D' => [6, 5, 5, 5, 6],
+        'E' => [7, 4, 6, 4, 7],
+        'F' => [7, 4, 6, 4, 4],
+        'G' => [3, 4, 5, 5, 3],
+        'H' => [5, 5, 7, 5, 5],
+        'I' => [7, 2, 2, 2, 7],
+        'J' => [1, 1, 1, 5, 2],
+        'K' => [5, 5, 6, 5, 5],
+        'L' => [4, 4, 4, 4, 7],
+        'M' => [5, 7, 7, 5, 5],
+        'N' => [6, 5, 5, 5, 5],
+        'O' => [2, 5, 5, 5, 2],
+        'P' => [6, 5, 6, 4, 4],
+        'Q' => [2, 5, 5, 6, 3],
+        'R' => [6, 5, 6, 5, 5],
+        'S' => [3, 4, 2, 1, 6],
+        'T' => [7, 2, 2, 2, 2],
+        'U' => [5, 5, 5, 5, 7],
+        'V' => [5, 5, 5, 5, 2],
+        'W' => [5, 5, 7, 7, 5],
+        'X' => [5, 5, 2, 5, 5],
+        'Y' => [5, 5, 2, 2, 2],
+        'Z' => [7, 1, 2, 4, 7],
         _ => [0; 5],
     }
 }
@@ -233,13 +266,19 @@ mod tests {
         assert_eq!(row.iter().filter(|&&p| p == 1).count(), 20);
     }
 
+    /// Every character the font draws has a glyph of its own (O is not 0, S not 5, I not 1, …),
+    /// and a letter looks the same in either case.
     #[test]
-    fn digits_differ() {
-        let glyphs: Vec<[u8; 5]> = "0123456789".chars().map(glyph).collect();
-        for (i, a) in glyphs.iter().enumerate() {
-            for b in &glyphs[i + 1..] {
-                assert_ne!(a, b);
+    fn glyphs_differ() {
+        let drawn = "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZ/%-_.:";
+        let glyphs: Vec<(char, [u8; 5])> = drawn.chars().map(|c| (c, glyph(c))).collect();
+        for (i, (c, a)) in glyphs.iter().enumerate() {
+            assert_ne!(*a, [0; 5], "{c} is blank");
+            for (d, b) in &glyphs[i + 1..] {
+                assert_ne!(a, b, "{c} and {d}");
             }
         }
+        assert!(('a'..='z').all(|c| glyph(c) == glyph(c.to_ascii_uppercase())));
+        assert_eq!(glyph(' '), [0; 5]);
     }
 }

@@ -35,17 +35,18 @@ pub fn execute_view(args: &ViewArgs) -> Result<()> {
         return Ok(());
     }
     let decoded = file.decode()?;
+    let size = args.size.unwrap_or(Size::DEFAULT);
     let n_frames = file.frame_steps.len() as u64;
     let stride = args.stride.unwrap_or_else(|| n_frames.div_ceil(DEFAULT_MAX_FRAMES).max(1));
     let picked: Vec<usize> = (0..n_frames).step_by(stride as usize).map(|f| f as usize).collect();
     if let Some(path) = &args.gif {
-        write_gif(path, &file, &decoded, &picked, args.delay)?;
+        write_gif(path, &file, &decoded, &picked, args.delay, size)?;
         output::claim(&args.dir, std::slice::from_ref(path))?;
         println!("gif: {} ({} frames)", path.display(), picked.len());
     }
     if let Some(dir) = &args.frames {
         fs::create_dir_all(dir).map_err(|e| UsageError(format!("cannot create folder {}: {e}", dir.display())))?;
-        let mut renderer = Renderer::new(&file, &decoded)?;
+        let mut renderer = Renderer::new(&file, &decoded, size)?;
         let mut written = Vec::with_capacity(picked.len());
         for (i, &frame_idx) in picked.iter().enumerate() {
             let canvas = renderer.render(frame_idx);
@@ -80,19 +81,28 @@ pub fn write_html(dir: &Path, file: &RecordingFile) -> Result<PathBuf> {
     })
 }
 
-fn write_gif(path: &Path, file: &RecordingFile, decoded: &Decoded, picked: &[usize], delay: u16) -> Result<()> {
+fn write_gif(
+    path: &Path,
+    file: &RecordingFile,
+    decoded: &Decoded,
+    picked: &[usize],
+    delay: u16,
+    size: Size,
+) -> Result<()> {
     // A temporary name as every output's (`.NAME.tmp`), which an output folder knows as forage's.
     let name = path.file_name().map_or_else(|| "replay.gif".into(), |n| n.to_string_lossy().into_owned());
     let temp = path.with_file_name(format!(".{name}.tmp"));
     let result = (|| -> Result<()> {
         let out = File::create(&temp).map_err(|e| UsageError(format!("cannot create {}: {e}", temp.display())))?;
-        let mut renderer = Renderer::new(file, decoded)?;
+        let mut renderer = Renderer::new(file, decoded, size)?;
         let palette = raster::palette_rgb(&file.task_colours());
-        let mut encoder = gif::Encoder::new(BufWriter::new(out), WIDTH as u16, HEIGHT as u16, &palette)?;
+        // `Size` holds at most `Size::MAX_SIDE` a side, which a GIF's 16-bit sides hold.
+        let (width, height) = (size.width as u16, size.height as u16);
+        let mut encoder = gif::Encoder::new(BufWriter::new(out), width, height, &palette)?;
         encoder.set_repeat(gif::Repeat::Infinite)?;
         for &frame_idx in picked {
             let canvas = renderer.render(frame_idx);
-            let mut frame = gif::Frame::from_indexed_pixels(WIDTH as u16, HEIGHT as u16, canvas.pixels, None);
+            let mut frame = gif::Frame::from_indexed_pixels(width, height, canvas.pixels, None);
             frame.delay = delay;
             encoder.write_frame(&frame)?;
         }
@@ -107,38 +117,126 @@ fn write_gif(path: &Path, file: &RecordingFile, decoded: &Decoded, picked: &[usi
     fs::rename(&temp, path).with_context(|| format!("cannot move {} into place", path.display()))
 }
 
-const ARENA_PX: usize = 480;
-const SIDE_PX: usize = 320;
-const WIDTH: usize = ARENA_PX + SIDE_PX;
-const HEIGHT: usize = ARENA_PX;
+/// The size of the exported images in pixels, `--size WIDTHxHEIGHT`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Size {
+    pub width: usize,
+    pub height: usize,
+}
+
+impl Size {
+    pub const DEFAULT: Size = Size { width: 800, height: 480 };
+    /// Below this the counters' digits would be a single pixel per font pixel and the chart
+    /// too small to read; half the default each way.
+    pub const MIN: Size = Size { width: 400, height: 240 };
+    /// A side's largest size: 4K and a little more (and within a GIF's 16-bit sides); a frame
+    /// is at most 16 MB of palette indices.
+    pub const MAX_SIDE: usize = 4096;
+
+    /// `--size`'s value: `WIDTHxHEIGHT`, each side within the bounds.
+    pub fn parse(text: &str) -> Result<Size, String> {
+        let expected = || {
+            format!(
+                "expected WIDTHxHEIGHT in pixels, from {}x{} to {max}x{max} (default {}x{}), found `{text}`",
+                Size::MIN.width,
+                Size::MIN.height,
+                Size::DEFAULT.width,
+                Size::DEFAULT.height,
+                max = Size::MAX_SIDE
+            )
+        };
+        let (w, h) = text.trim().split_once(['x', 'X']).ok_or_else(expected)?;
+        let side = |t: &str| t.trim().parse::<usize>().ok();
+        let (Some(width), Some(height)) = (side(w), side(h)) else { return Err(expected()) };
+        let fits = |v: usize, min: usize| (min..=Size::MAX_SIDE).contains(&v);
+        if !fits(width, Size::MIN.width) || !fits(height, Size::MIN.height) {
+            return Err(expected());
+        }
+        Ok(Size { width, height })
+    }
+}
+
+/// Where everything goes in an image of a given size. The arena is a square of the image's
+/// height (at most 60 % of its width) on the left; the chart and the counters share the rest,
+/// laid out as in the default 800×480 image and scaled with the arena, so that robots, lines
+/// and text grow with the image.
+#[derive(Clone, Copy, Debug)]
+struct Layout {
+    size: Size,
+    arena_px: f64,
+    /// The arena's side over the default's (480 px).
+    scale: f64,
+    chart_x: f64,
+    chart_y: f64,
+    chart_w: f64,
+    chart_h: f64,
+    /// The step counter's top, and the first task row's.
+    step_y: f64,
+    counters_y: f64,
+    /// The height the task rows share.
+    counters_h: f64,
+    /// A font pixel's side in the counters' numbers, the step's, and the labels, whole pixels
+    /// so that every glyph is drawn alike.
+    number_px: f64,
+    step_px: f64,
+    label_px: f64,
+}
+
+impl Layout {
+    fn new(size: Size) -> Layout {
+        let (width, height) = (size.width as f64, size.height as f64);
+        let arena_px = height.min(0.6 * width);
+        let k = arena_px / 480.0;
+        let font = |px: f64| (px * k).floor().max(1.0);
+        let (chart_x, chart_y, chart_h) = (arena_px + 16.0 * k, 16.0 * k, 200.0 * k);
+        let counters_y = chart_y + chart_h + 60.0 * k;
+        Layout {
+            size,
+            arena_px,
+            scale: k,
+            chart_x,
+            chart_y,
+            chart_w: width - arena_px - 32.0 * k,
+            chart_h,
+            step_y: chart_y + chart_h + 12.0 * k,
+            counters_y,
+            counters_h: height - counters_y - 20.0 * k,
+            number_px: font(3.0),
+            step_px: font(4.0),
+            label_px: font(2.0),
+        }
+    }
+
+    /// The counters' columns, from the chart's left: the task's disc, its name, foraged and
+    /// switches.
+    fn columns(&self) -> [f64; 4] {
+        [8.0, 24.0, 100.0, 190.0].map(|x| self.chart_x + x * self.scale)
+    }
+}
 
 /// Draws frames in order, keeping the pucks' state between them.
 struct Renderer<'a> {
     file: &'a RecordingFile,
+    layout: Layout,
     /// Each task's cumulative foraged pucks and switches to it, per step: the counters under
     /// the chart.
     counters: Vec<(Vec<f64>, Vec<f64>)>,
     decoded: &'a Decoded,
     pucks: Vec<Option<(f64, f64, TaskIdx)>>,
     next_event: usize,
-    chart: Canvas,
+    /// What every frame shares: the chart with its lines, and the counters' labels.
+    background: Canvas,
 }
 
-const CHART_X: f64 = ARENA_PX as f64 + 16.0;
-const CHART_Y: f64 = 16.0;
-const CHART_W: f64 = SIDE_PX as f64 - 32.0;
-const CHART_H: f64 = 200.0;
-/// The counters' first row, and the height they share below it.
-const COUNTERS_Y: f64 = CHART_Y + CHART_H + 60.0;
-const COUNTERS_H: f64 = HEIGHT as f64 - COUNTERS_Y - 20.0;
-
 impl<'a> Renderer<'a> {
-    fn new(file: &'a RecordingFile, decoded: &'a Decoded) -> Result<Renderer<'a>, UsageError> {
-        let mut chart = Canvas::new(WIDTH, HEIGHT, raster::C_BACKGROUND);
-        chart.fill_rect(CHART_X, CHART_Y, CHART_X + CHART_W, CHART_Y + CHART_H, raster::C_WHITE);
+    fn new(file: &'a RecordingFile, decoded: &'a Decoded, size: Size) -> Result<Renderer<'a>, UsageError> {
+        let l = Layout::new(size);
+        let k = l.scale;
+        let mut chart = Canvas::new(size.width, size.height, raster::C_BACKGROUND);
+        chart.fill_rect(l.chart_x, l.chart_y, l.chart_x + l.chart_w, l.chart_y + l.chart_h, raster::C_WHITE);
         for v in [0.0, 0.25, 0.5, 0.75, 1.0] {
-            let y = CHART_Y + (1.0 - v) * CHART_H;
-            chart.line(CHART_X, y, CHART_X + CHART_W, y, 1.0, raster::C_GRID);
+            let y = l.chart_y + (1.0 - v) * l.chart_h;
+            chart.line(l.chart_x, y, l.chart_x + l.chart_w, y, 1.0, raster::C_GRID);
         }
         let m = &file.measures;
         let names: Vec<&str> = file.tasks.iter().map(|t| t.name.as_str()).collect();
@@ -148,18 +246,20 @@ impl<'a> Renderer<'a> {
             .collect::<Result<Vec<_>, UsageError>>()?;
         let total = file.total_steps.max(1) as f64;
         let n_robots = file.robots.max(1) as f64;
-        let point = |step: usize, v: f64| (CHART_X + step as f64 / total * CHART_W, CHART_Y + (1.0 - v) * CHART_H);
+        let point =
+            |step: usize, v: f64| (l.chart_x + step as f64 / total * l.chart_w, l.chart_y + (1.0 - v) * l.chart_h);
         // Two tasks: the first task's robot share against its puck share (the second's are
         // their mirror images). More: each task's robot share, and its puck share dashed.
         let shown = if names.len() == 2 { &names[..1] } else { &names[..] };
         let dashed = names.len() > 2;
+        let (thin, thick) = (k.max(1.0), (2.0 * k).max(1.0));
         let mut lines = Vec::new(); // (values, divisor, width, colour, dashed), drawn in order
         for (task, name) in shown.iter().enumerate() {
             let colour = if dashed { robot_colour(task) } else { raster::C_GREY };
-            lines.push((m.column(&format!("{name}_puck_fraction"))?, 1.0, 1.0, colour, dashed));
+            lines.push((m.column(&format!("{name}_puck_fraction"))?, 1.0, thin, colour, dashed));
         }
         for (task, name) in shown.iter().enumerate() {
-            lines.push((m.column(&format!("{name}_robots"))?, n_robots, 2.0, robot_colour(task), false));
+            lines.push((m.column(&format!("{name}_robots"))?, n_robots, thick, robot_colour(task), false));
         }
         for (values, divisor, width, colour, dashed) in lines {
             let mut travelled = 0.0;
@@ -167,18 +267,28 @@ impl<'a> Renderer<'a> {
                 let (x0, y0) = point(step - 1, values[step - 1] / divisor);
                 let (x1, y1) = point(step, values[step] / divisor);
                 if dashed {
-                    chart.dashed_line(x0, y0, x1, y1, width, 4.0, travelled, colour);
+                    chart.dashed_line(x0, y0, x1, y1, width, 4.0 * k, travelled, colour);
                     travelled += (x1 - x0).hypot(y1 - y0);
                 } else {
                     chart.line(x0, y0, x1, y1, width, colour);
                 }
             }
         }
-        Ok(Renderer { file, counters, decoded, pucks: vec![None; file.pucks], next_event: 0, chart })
+        draw_labels(&mut chart, &l, &names);
+        Ok(Renderer {
+            file,
+            layout: l,
+            counters,
+            decoded,
+            pucks: vec![None; file.pucks],
+            next_event: 0,
+            background: chart,
+        })
     }
 
     fn render(&mut self, frame_idx: usize) -> Canvas {
         let file = self.file;
+        let l = self.layout;
         let step = file.frame_steps[frame_idx];
         let events = &self.decoded.pucks;
         while self.next_event < events.len() && events[self.next_event].step <= step {
@@ -187,11 +297,11 @@ impl<'a> Renderer<'a> {
             self.next_event += 1;
         }
 
-        let mut c = Canvas { width: WIDTH, height: HEIGHT, pixels: self.chart.pixels.clone() };
-        let centre = ARENA_PX as f64 / 2.0;
-        let px = (ARENA_PX as f64 - 8.0) / (2.0 * file.arena_radius_m);
+        let mut c = Canvas { width: l.size.width, height: l.size.height, pixels: self.background.pixels.clone() };
+        let centre = l.arena_px / 2.0;
+        let px = (l.arena_px - 8.0 * l.scale) / (2.0 * file.arena_radius_m);
         let screen = |x: f64, y: f64| (centre + x * px, centre - y * px);
-        c.fill_disc(centre, centre, file.arena_radius_m * px + 2.0, raster::C_INK);
+        c.fill_disc(centre, centre, file.arena_radius_m * px + (2.0 * l.scale).max(1.0), raster::C_INK);
         c.fill_disc(centre, centre, file.arena_radius_m * px, raster::C_FLOOR);
         let puck_px = (0.08 * px).max(3.0);
         for &(x, y, colour) in self.pucks.iter().flatten() {
@@ -200,6 +310,7 @@ impl<'a> Renderer<'a> {
             c.fill_rect(sx - puck_px / 2.0, sy - puck_px / 2.0, sx + puck_px / 2.0, sy + puck_px / 2.0, fill);
         }
         let radius = (file.robot_radius_m * px).max(1.5);
+        let ring_px = (1.5 * l.scale).max(1.5).min(radius / 2.0);
         for robot in &self.decoded.frames[frame_idx] {
             let (sx, sy) = screen(robot.x_m, robot.y_m);
             c.fill_disc(sx, sy, radius, robot_colour(robot.task.index()));
@@ -212,27 +323,59 @@ impl<'a> Renderer<'a> {
                     Behaviour::Start | Behaviour::Wander => None,
                 };
                 if let Some(ring) = ring {
-                    c.ring(sx, sy, radius - 1.5, radius, ring);
+                    c.ring(sx, sy, radius - ring_px, radius, ring);
                 }
                 let (dx, dy) = (robot.heading_rad.cos(), -robot.heading_rad.sin());
                 c.line(sx, sy, sx + dx * radius, sy + dy * radius, (radius / 3.0).max(1.0), raster::C_WHITE);
             }
         }
 
-        let cursor = CHART_X + step as f64 / file.total_steps.max(1) as f64 * CHART_W;
-        c.line(cursor, CHART_Y, cursor, CHART_Y + CHART_H, 1.0, raster::C_INK);
-        // Counters below the chart: step, then foraged and switches by task, one row each.
+        let cursor = l.chart_x + step as f64 / file.total_steps.max(1) as f64 * l.chart_w;
+        c.line(cursor, l.chart_y, cursor, l.chart_y + l.chart_h, l.scale.max(1.0), raster::C_INK);
+        // The numbers beside their labels (drawn once, in the background): the step, then
+        // foraged and switches by task, one row each.
         let s = step as usize;
-        let x = CHART_X;
-        c.text(x, CHART_Y + CHART_H + 16.0, 4.0, &format!("{step}/{}", file.total_steps), raster::C_INK);
-        let row_h = (COUNTERS_H / self.counters.len() as f64).min(40.0);
+        let [_, _, foraged_x, switches_x] = l.columns();
+        let step_x = l.chart_x + text_width("step ", l.label_px);
+        c.text(step_x, l.step_y, l.step_px, &format!("{step}/{}", file.total_steps), raster::C_INK);
         for (task, (foraged, switches)) in self.counters.iter().enumerate() {
-            let y = COUNTERS_Y + task as f64 * row_h;
-            c.fill_disc(x + 8.0, y + 8.0, 8.0, robot_colour(task));
-            c.text(x + 28.0, y, 3.0, &format!("{}", foraged[s]), raster::C_INK);
-            c.text(x + 150.0, y, 3.0, &format!("{}", switches[s]), raster::C_INK);
+            let y = counter_row_y(&l, self.counters.len(), task);
+            c.text(foraged_x, y, l.number_px, &format!("{}", foraged[s]), raster::C_INK);
+            c.text(switches_x, y, l.number_px, &format!("{}", switches[s]), raster::C_INK);
         }
         c
+    }
+}
+
+/// The width of `text` in the font at `font_px` a font pixel (4 font pixels a character).
+fn text_width(text: &str, font_px: f64) -> f64 {
+    text.chars().count() as f64 * 4.0 * font_px
+}
+
+/// The top of task `task`'s counter row, of `n_tasks`.
+fn counter_row_y(l: &Layout, n_tasks: usize, task: usize) -> f64 {
+    let row_h = (l.counters_h / n_tasks as f64).min(40.0 * l.scale);
+    l.counters_y + task as f64 * row_h
+}
+
+/// The counters' labels, which every frame shares: `step` before the step, a heading over the
+/// foraged and switches columns, and each task's row its colour and name (cut to its column).
+fn draw_labels(c: &mut Canvas, l: &Layout, names: &[&str]) {
+    // Labels sit on the baseline of the larger numbers beside or below them.
+    let step_label_y = l.step_y + 5.0 * (l.step_px - l.label_px);
+    c.text(l.chart_x, step_label_y, l.label_px, "step", raster::C_INK);
+    let [disc_x, name_x, foraged_x, switches_x] = l.columns();
+    let heading_y = l.counters_y - 7.0 * l.label_px;
+    c.text(foraged_x, heading_y, l.label_px, "foraged", raster::C_INK);
+    c.text(switches_x, heading_y, l.label_px, "switches to", raster::C_INK);
+    let fits = ((foraged_x - name_x - 4.0 * l.scale) / (4.0 * l.label_px)).floor().max(0.0) as usize;
+    let row_h = 5.0 * l.number_px;
+    for (task, name) in names.iter().enumerate() {
+        let y = counter_row_y(l, names.len(), task);
+        let disc_r = (8.0 * l.scale).min(row_h / 2.0);
+        c.fill_disc(disc_x, y + row_h / 2.0, disc_r, robot_colour(task));
+        let shown: String = name.chars().take(fits).collect();
+        c.text(name_x, y + 5.0 * (l.number_px - l.label_px), l.label_px, &shown, raster::C_INK);
     }
 }
 
@@ -251,12 +394,12 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("replay.gif");
         let picked: Vec<usize> = (0..file.frame_steps.len()).step_by(4).collect();
-        write_gif(&path, &file, &decoded, &picked, 4).unwrap();
+        write_gif(&path, &file, &decoded, &picked, 4, Size::DEFAULT).unwrap();
 
         let mut options = gif::DecodeOptions::new();
         options.set_color_output(gif::ColorOutput::Indexed);
         let mut gif = options.read_info(File::open(&path).unwrap()).unwrap();
-        assert_eq!((gif.width() as usize, gif.height() as usize), (WIDTH, HEIGHT));
+        assert_eq!((gif.width() as usize, gif.height() as usize), (Size::DEFAULT.width, Size::DEFAULT.height));
         let palette = gif.global_palette().unwrap().to_vec();
         let rgb = |idx: u8| palette[3 * idx as usize..3 * idx as usize + 3].to_vec();
         for (task, t) in s.tasks.iter().enumerate() {
@@ -278,5 +421,46 @@ mod tests {
             frames += 1;
         }
         assert_eq!(frames, picked.len());
+    }
+
+    /// Every ink pixel of `word` drawn alone at (x, y) is ink in `frame`: the word is there.
+    fn shows(frame: &Canvas, x: f64, y: f64, px: f64, word: &str) -> bool {
+        let mut alone = Canvas::new(frame.width, frame.height, raster::C_BACKGROUND);
+        alone.text(x, y, px, word, raster::C_INK);
+        let ink: Vec<usize> = (0..alone.pixels.len()).filter(|&i| alone.pixels[i] == raster::C_INK).collect();
+        !ink.is_empty() && ink.iter().all(|&i| frame.pixels[i] == raster::C_INK)
+    }
+
+    /// The counters are labelled in the exported frames, at every size: `step`, the two column
+    /// headings and each task's name; and the layout keeps everything inside the image.
+    #[test]
+    fn the_counters_are_labelled_at_every_size() {
+        let (s, unit, recording) = n_task_recording(8, 5);
+        let file = record::encode(&s, unit, &recording);
+        let decoded = file.decode().unwrap();
+        for size in [Size::DEFAULT, Size::MIN, Size { width: 1600, height: 960 }, Size { width: 400, height: 4096 }] {
+            let l = Layout::new(size);
+            let frame = Renderer::new(&file, &decoded, size).unwrap().render(0);
+            assert_eq!((frame.width, frame.height), (size.width, size.height));
+            let [_, name_x, foraged_x, switches_x] = l.columns();
+            let heading_y = l.counters_y - 7.0 * l.label_px;
+            assert!(
+                shows(&frame, l.chart_x, l.step_y + 5.0 * (l.step_px - l.label_px), l.label_px, "step"),
+                "{size:?}"
+            );
+            assert!(shows(&frame, foraged_x, heading_y, l.label_px, "foraged"), "{size:?}");
+            assert!(shows(&frame, switches_x, heading_y, l.label_px, "switches to"), "{size:?}");
+            for (task, t) in s.tasks.iter().enumerate() {
+                let y = counter_row_y(&l, s.tasks.len(), task) + 5.0 * (l.number_px - l.label_px);
+                assert!(shows(&frame, name_x, y, l.label_px, &t.name), "{size:?}: {}", t.name);
+            }
+            // The last counter row and the longest heading end inside the image.
+            let bottom = counter_row_y(&l, s.tasks.len(), s.tasks.len() - 1) + 5.0 * l.number_px;
+            assert!(bottom <= size.height as f64, "{size:?}: rows end at {bottom}");
+            assert!(switches_x + text_width("switches to", l.label_px) <= size.width as f64, "{size:?}");
+        }
+        // The glyphs are larger in a larger image.
+        let (small, large) = (Layout::new(Size::DEFAULT), Layout::new(Size { width: 1600, height: 960 }));
+        assert_eq!((large.number_px, large.label_px), (2.0 * small.number_px, 2.0 * small.label_px));
     }
 }

@@ -5,9 +5,9 @@
 
 use crate::cli::{SHORT, check_error, forage, read, write};
 
-/// SHORT swept over the history length: a job that draws `fig-sweep`.
-const SWEPT: &str =
-    "runs = 2\n[[phase]]\nsteps = 30\nred_fraction = 0.3\n[sweep]\nkey = \"history_length\"\nvalues = [2, 5]\n";
+/// SHORT swept over the history length: a job that draws `fig-sweep`. It keeps SHORT's name,
+/// so that SHORT run after it is the same scenario with its sweep dropped, which may replace it.
+const SWEPT: &str = "name = \"short\"\nruns = 2\n[[phase]]\nsteps = 30\nred_fraction = 0.3\n[sweep]\nkey = \"history_length\"\nvalues = [2, 5]\n";
 
 fn names(dir: &std::path::Path) -> Vec<String> {
     let mut names: Vec<String> =
@@ -52,6 +52,85 @@ fn a_folder_with_files_forage_did_not_write_is_refused_unless_forced() {
     assert_eq!(again.code(), 0, "{}", again.stderr());
 }
 
+/// A folder holding the finished job of one scenario is not taken over by another (the
+/// default fig3 included) without `--force`; the same scenario rerun there replaces it as
+/// before, with other runs too.
+#[test]
+fn run_refuses_to_replace_another_scenarios_finished_job_without_force() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "short.toml", SHORT);
+    write(tmp.path(), "other.toml", "name = \"other\"\nruns = 1\n[[phase]]\nsteps = 20\nred_fraction = 0.5\n");
+    let first = forage(tmp.path(), &["run", "short.toml", "--out", "d", "--quiet"]);
+    assert_eq!(first.code(), 0, "{}", first.stderr());
+    let summary = read(tmp.path().join("d/summary.json"));
+    for refused in [
+        &["run", "other.toml", "--out", "d"][..],
+        &["run", "--out", "d"],
+        &["run", "other.toml", "--out", "d", "--shard", "1/1"],
+    ] {
+        let run = forage(tmp.path(), refused);
+        let new_name = if refused.len() == 3 { "`fig3`" } else { "`other`" };
+        check_error(&run, 2, &["d holds the finished job of scenario `short`", new_name, "--force"]);
+        assert_eq!(read(tmp.path().join("d/summary.json")), summary, "{refused:?} touched the folder");
+    }
+    let again = forage(tmp.path(), &["run", "short.toml", "--out", "d", "--quiet", "--runs", "2"]);
+    assert_eq!(again.code(), 0, "the same scenario reruns into its own folder: {}", again.stderr());
+    let forced = forage(tmp.path(), &["run", "other.toml", "--out", "d", "--quiet", "--force"]);
+    assert_eq!(forced.code(), 0, "{}", forced.stderr());
+    let summary: serde_json::Value = serde_json::from_str(&read(tmp.path().join("d/summary.json"))).unwrap();
+    assert_eq!(summary["scenario"], "other");
+}
+
+/// A reproduce folder holds exactly the experiments its REPRODUCTION.md reports: a later
+/// reproduction of fewer experiments removes the others, gives the bytes it gives in a fresh
+/// folder, and resumes to the same bytes; an experiment folder holding a file forage did not
+/// write is not removed without `--force`, and with it only forage's files go.
+#[test]
+fn reproduce_leaves_only_the_experiments_its_report_is_about() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let reproduce = |ids: &[&str], out: &str, more: &[&str]| {
+        let args: Vec<&str> = [&["reproduce"][..], ids, &["--runs", "2", "--quiet", "--out", out], more].concat();
+        forage(dir, &args)
+    };
+    let same = |a: &str, b: &str, name: &str| {
+        assert!(
+            std::fs::read(dir.join(a).join(name)).unwrap() == std::fs::read(dir.join(b).join(name)).unwrap(),
+            "{name}"
+        )
+    };
+    let jobs: [(&[&str], &str, &[&str]); 4] = [
+        (&["fig9", "fig12"], "r", &[]),
+        (&["fig12"], "fresh", &[]),
+        (&["fig12"], "r", &[]),
+        // Resumed, it reads its finished experiment back and writes the same bytes again.
+        (&["fig12"], "r", &["--resume"]),
+    ];
+    for (ids, out, more) in jobs {
+        let done = reproduce(ids, out, more);
+        assert_eq!(done.code(), 0, "{ids:?} into {out}: {}", done.stderr());
+    }
+    assert_eq!(names(&dir.join("r")), [".forage", "REPRODUCTION.md", "fig12"]);
+    let manifest = read(dir.join("r/.forage"));
+    assert_eq!(manifest.lines().skip(1).collect::<Vec<_>>(), ["fig12/", "REPRODUCTION.md"], "{manifest}");
+    same("fresh", "r", "REPRODUCTION.md");
+    for name in ["scenario.toml", "timeseries.csv", "robots.csv", "summary.json", "fig-foraging.png"] {
+        same("fresh/fig12", "r/fig12", name);
+    }
+
+    let done = reproduce(&["fig9", "fig12"], "r", &[]);
+    assert_eq!(done.code(), 0, "{}", done.stderr());
+    write(&dir.join("r/fig9"), "notes.txt", "mine\n");
+    check_error(&reproduce(&["fig12"], "r", &[]), 2, &["fig9", "earlier reproduction", "notes.txt", "--force"]);
+    assert!(
+        dir.join("r/REPRODUCTION.md").is_file() && dir.join("r/fig9/summary.json").is_file(),
+        "nothing was removed"
+    );
+    let forced = reproduce(&["fig12"], "r", &["--force"]);
+    assert_eq!(forced.code(), 0, "{}", forced.stderr());
+    assert_eq!(names(&dir.join("r/fig9")), ["notes.txt"], "only forage's files go");
+}
+
 #[test]
 fn runs_csv_lists_every_runs_seed() {
     let tmp = tempfile::tempdir().unwrap();
@@ -83,6 +162,43 @@ fn a_path_the_user_gave_that_cannot_be_used_exits_2_and_a_failed_write_exits_1()
     assert!(!tmp.path().join("broken/summary.json").exists());
     let leftovers: Vec<String> = names(&tmp.path().join("broken")).into_iter().filter(|n| n.contains(".tmp")).collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}
+
+/// A figure that cannot be written (here a folder stands where its temporary file goes, as a
+/// full disk would fail it) exits 1 naming the figure's file, what was kept and that --resume
+/// goes on, with the operating system's words and not plotters' types; and --resume then
+/// writes the job's bytes.
+#[test]
+fn a_figure_that_cannot_be_written_names_its_file_and_the_runs_kept() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "short.toml", SHORT);
+    let clean = forage(tmp.path(), &["run", "short.toml", "--out", "clean", "--quiet"]);
+    assert_eq!(clean.code(), 0, "{}", clean.stderr());
+    std::fs::create_dir_all(tmp.path().join("full/.fig-ratio.tmp.png")).unwrap();
+    let failed = forage(tmp.path(), &["run", "short.toml", "--out", "full", "--quiet"]);
+    check_error(
+        &failed,
+        1,
+        &["cannot write full/fig-ratio.png", "all 6 runs are finished and kept in full/units", "--resume", "os error"],
+    );
+    assert!(!failed.stderr().contains("BackendError"), "{}", failed.stderr());
+    assert!(!tmp.path().join("full/summary.json").exists());
+    let kept: Vec<String> = names(&tmp.path().join("full/units")).into_iter().filter(|n| n.ends_with(".bin")).collect();
+    assert_eq!(kept.len(), 6, "{kept:?}");
+    std::fs::remove_dir(tmp.path().join("full/.fig-ratio.tmp.png")).unwrap();
+    let resumed = forage(tmp.path(), &["run", "short.toml", "--out", "full", "--resume"]);
+    assert_eq!(resumed.code(), 0, "{}", resumed.stderr());
+    assert!(resumed.stderr().contains("resuming: 6 of 6 runs"), "{}", resumed.stderr());
+    for name in ["timeseries.csv", "robots.csv", "summary.json", "fig-ratio.png", "fig-ratio.svg"] {
+        let (a, b) =
+            (std::fs::read(tmp.path().join("clean").join(name)), std::fs::read(tmp.path().join("full").join(name)));
+        assert!(a.unwrap() == b.unwrap(), "{name} differs after --resume");
+    }
+    // reproduce says the same of the experiment it was writing (--force: the folder is new).
+    std::fs::create_dir_all(tmp.path().join("rep/fig12/.fig-ratio.tmp.png")).unwrap();
+    let failed = forage(tmp.path(), &["reproduce", "fig12", "--runs", "2", "--out", "rep", "--quiet", "--force"]);
+    check_error(&failed, 1, &["cannot write rep/fig12/fig-ratio.png", "kept in rep/fig12/units", "--resume"]);
+    assert!(!tmp.path().join("rep/REPRODUCTION.md").exists());
 }
 
 #[test]
@@ -133,6 +249,35 @@ fn summary_json_gives_se_and_a_t_interval_and_the_table_shows_what_interval_asks
     let lo = switches["ci95"][0].as_f64().unwrap();
     let hi = switches["ci95"][1].as_f64().unwrap();
     assert!((hi - mean - 4.3027 * se).abs() < 1e-3 && (mean - lo - 4.3027 * se).abs() < 1e-3, "{switches}");
+}
+
+/// One run has no 95 % interval (summary.json writes `null`): the table says `n/a` there and
+/// explains it below, instead of printing ± 0; two runs have one, and no `n/a`.
+#[test]
+fn a_single_runs_undefined_interval_is_printed_as_n_a() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "short.toml", SHORT);
+    let check = |runs: &str, undefined: bool| {
+        let run = forage(tmp.path(), &["run", "short.toml", "--out", runs, "--runs", runs, "--interval", "ci95"]);
+        assert_eq!(run.code(), 0, "{}", run.stderr());
+        let summary: serde_json::Value =
+            serde_json::from_str(&read(tmp.path().join(runs).join("summary.json"))).unwrap();
+        assert_eq!(summary["variants"][0]["total"]["switches"]["ci95"].is_null(), undefined, "{runs} runs");
+        let table = run.stdout();
+        let rows: Vec<&str> = table.lines().filter(|l| l.starts_with("History1 ")).collect();
+        assert_eq!(rows.len(), 3, "{table}");
+        for row in rows {
+            // A phase's row has four cells `mean ± half` (robots, foraged red and green,
+            // switches), the total row three.
+            let cells = if row.contains("total") { 3 } else { 4 };
+            assert_eq!(row.matches(" ± n/a").count(), if undefined { cells } else { 0 }, "{row}");
+        }
+        let note = "n/a: a single run has no 95 % interval (null in summary.json).";
+        assert_eq!(table.contains(note), undefined, "{table}");
+        assert!(!undefined || !table.contains("± 0."), "an undefined interval printed as 0: {table}");
+    };
+    check("1", true);
+    check("2", false);
 }
 
 #[test]

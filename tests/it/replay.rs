@@ -113,6 +113,40 @@ fn view_writes_the_page_a_gif_and_png_frames() {
     assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"));
 }
 
+/// `--size WxH` sets the GIF's and the PNG frames' size (default 800×480); a size out of its
+/// bounds, or not WxH, or `--size` without `--gif` or `--frames`, exits 2 saying what is expected.
+#[test]
+fn view_size_sets_the_images_size_within_bounds() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "short.toml", SHORT);
+    let run = forage(tmp.path(), &["run", "short.toml", "--out", "out", "--quiet", "--runs", "1", "--record"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    // The GIF's logical screen is 16-bit little-endian after its 6-byte signature; a PNG's
+    // IHDR holds 32-bit big-endian sides from byte 16.
+    let gif_size = |name: &str| {
+        let b = std::fs::read(tmp.path().join(name)).unwrap();
+        (u16::from_le_bytes([b[6], b[7]]) as u32, u16::from_le_bytes([b[8], b[9]]) as u32)
+    };
+    let png_size = |name: &str| {
+        let b = std::fs::read(tmp.path().join(name)).unwrap();
+        (u32::from_be_bytes([b[16], b[17], b[18], b[19]]), u32::from_be_bytes([b[20], b[21], b[22], b[23]]))
+    };
+    for (size, want) in [(None, (800, 480)), (Some("1600x960"), (1600, 960)), (Some("400X240"), (400, 240))] {
+        let mut args = vec!["view", "out", "--gif", "r.gif", "--frames", "frames", "--stride", "40"];
+        args.extend(size.iter().flat_map(|s| ["--size", s]));
+        let view = forage(tmp.path(), &args);
+        assert_eq!(view.code(), 0, "{}", view.stderr());
+        assert_eq!(gif_size("r.gif"), want, "{size:?}");
+        assert_eq!(png_size("frames/frame-00002.png"), want, "{size:?}");
+    }
+    for bad in ["399x240", "800x239", "4097x480", "800x5000", "800", "800x480x2", "wide", "-800x480", "0x0"] {
+        let view = forage(tmp.path(), &["view", "out", "--gif", "bad.gif", "--size", bad]);
+        check_error(&view, 2, &["--size", "expected WIDTHxHEIGHT in pixels, from 400x240 to 4096x4096", bad]);
+    }
+    check_error(&forage(tmp.path(), &["view", "out", "--size", "800x480"]), 2, &["--gif", "--frames"]);
+    assert!(!tmp.path().join("bad.gif").exists());
+}
+
 #[test]
 fn bad_recording_requests_exit_2() {
     let tmp = tempfile::tempdir().unwrap();
@@ -129,6 +163,60 @@ fn bad_recording_requests_exit_2() {
     check_error(&forage(tmp.path(), &["view", "empty"]), 2, &["empty", "recording.json", "--record"]);
     write(tmp.path(), "empty/recording.json", "{\"format\": \"something else\"}");
     check_error(&forage(tmp.path(), &["view", "empty"]), 2, &["not a forage recording"]);
+}
+
+/// A GIF and PNG frames that `forage view` writes into the output folder are forage's: the
+/// manifest lists them, and the next job into the folder removes them instead of refusing the
+/// folder as holding files forage did not write. A GIF written elsewhere is not listed.
+#[test]
+fn a_gif_and_frames_written_into_the_folder_are_forages() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "short.toml", SHORT);
+    let record = ["run", "short.toml", "--out", "out", "--quiet", "--runs", "1", "--record"];
+    let run = forage(tmp.path(), &record);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    let args = ["view", "out", "--gif", "out/r.gif", "--frames", "out/frames", "--stride", "40"];
+    let view = forage(tmp.path(), &args);
+    assert_eq!(view.code(), 0, "{}", view.stderr());
+    let view = forage(tmp.path(), &["view", "out", "--gif", "elsewhere.gif", "--frames", "out", "--stride", "80"]);
+    assert_eq!(view.code(), 0, "{}", view.stderr());
+    let manifest = read(tmp.path().join("out/.forage"));
+    let listed: Vec<&str> = manifest.lines().skip(1).collect();
+    for name in ["replay.html", "r.gif", "frames/frame-00000.png", "frames/frame-00002.png", "frame-00001.png"] {
+        assert!(listed.contains(&name), "{name} is not in the manifest:\n{manifest}");
+    }
+    assert!(!manifest.contains("elsewhere.gif"), "{manifest}");
+    let again = forage(tmp.path(), &["run", "short.toml", "--out", "out", "--quiet", "--runs", "1"]);
+    assert_eq!(again.code(), 0, "{}", again.stderr());
+    for gone in ["r.gif", "frames", "frame-00000.png", "replay.html"] {
+        assert!(!tmp.path().join("out").join(gone).exists(), "{gone} outlived the job that replaced it");
+    }
+    assert!(tmp.path().join("elsewhere.gif").is_file());
+}
+
+/// `forage view` on a finished folder without a recording names the folder's own scenario in
+/// its hint, and the hint, followed as printed, records that job and changes none of its
+/// outputs (it does not run fig3 over them).
+#[test]
+fn view_without_a_recording_hints_at_the_folders_own_scenario() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "short.toml", SHORT);
+    let run = forage(tmp.path(), &["run", "short.toml", "--out", "my run", "--quiet"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    let before: Vec<Vec<u8>> =
+        OUTPUTS.iter().map(|f| std::fs::read(tmp.path().join("my run").join(f)).unwrap()).collect();
+    let view = forage(tmp.path(), &["view", "my run"]);
+    let hint = "`forage run 'my run/scenario.toml' --record --out 'my run'`";
+    check_error(&view, 2, &["my run has no recording.json", "its own scenario", hint]);
+    // The hint as a shell reads it: the quoted words are one argument each.
+    let words = ["run", "my run/scenario.toml", "--record", "--out", "my run", "--quiet"];
+    let followed = forage(tmp.path(), &words);
+    assert_eq!(followed.code(), 0, "{}", followed.stderr());
+    for (file, before) in OUTPUTS.iter().zip(before) {
+        assert!(std::fs::read(tmp.path().join("my run").join(file)).unwrap() == before, "{file} changed");
+    }
+    assert!(tmp.path().join("my run/recording.json").is_file());
+    assert_eq!(forage(tmp.path(), &["view", "my run"]).code(), 0);
 }
 
 /// Standard padded base64, as docs/recording.md specifies the streams (written here apart

@@ -23,6 +23,7 @@
 
 pub mod config;
 pub mod experiment;
+pub mod math;
 pub mod model;
 pub mod policy;
 pub mod record;

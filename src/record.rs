@@ -11,47 +11,11 @@ use crate::model::measure::StepMeasures;
 use crate::model::scenario::{MAX_TASKS, PolicySpec, TaskIdx, Weights};
 use crate::policy::Policy;
 use crate::policy::history::history_estimate;
-use crate::sim::{Action, Sim};
+use crate::sim::Sim;
 use crate::world::geometry::Vec2;
-use crate::world::sensor::Puck;
+pub use crate::world::pucks::Puck;
 
-/// What a robot did in the step that led to a frame.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(u8)]
-pub enum Behaviour {
-    /// The initial state: no step taken yet.
-    Start = 0,
-    /// Standing still after a task switch.
-    Pause = 1,
-    /// Turning away from an obstacle.
-    Avoid = 2,
-    /// Gripping a puck.
-    Grip = 3,
-    /// Moving toward a puck of its own colour.
-    Approach = 4,
-    /// Moving straight on.
-    Wander = 5,
-}
-
-impl Behaviour {
-    pub const NAMES: [&'static str; 6] = ["start", "pause", "avoid", "grip", "approach", "wander"];
-
-    pub fn of(action: &Action) -> Behaviour {
-        match action {
-            Action::Pause => Behaviour::Pause,
-            Action::Turn { .. } => Behaviour::Avoid,
-            Action::Grip { .. } => Behaviour::Grip,
-            Action::Move { wandering: false, .. } => Behaviour::Approach,
-            Action::Move { wandering: true, .. } => Behaviour::Wander,
-        }
-    }
-
-    pub fn from_code(code: u8) -> Option<Behaviour> {
-        [Behaviour::Start, Behaviour::Pause, Behaviour::Avoid, Behaviour::Grip, Behaviour::Approach, Behaviour::Wander]
-            .get(code as usize)
-            .copied()
-    }
-}
+pub use crate::robot::Behaviour;
 
 /// One robot in one frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -157,46 +121,39 @@ impl Recording {
         }
         self.measures.push(*sim.measures());
         if step.is_multiple_of(self.every) || step == self.total_steps {
-            let actions = sim.actions();
             let robots = sim
-                .robot_positions()
-                .iter()
-                .zip(sim.robots())
-                .enumerate()
-                .map(|(robot_idx, (&position, robot))| RobotPose {
-                    position,
+                .robots()
+                .map(|robot| RobotPose {
+                    position: robot.position,
                     heading_rad: robot.heading_rad,
                     task: robot.task,
-                    behaviour: actions.get(robot_idx).map_or(Behaviour::Start, Behaviour::of),
+                    behaviour: robot.behaviour,
                 })
                 .collect();
             // Thresholds change only under adaptation, as the step changes them.
             let thresholds = if sim.variant().rule.adapt.is_some() { sim.thresholds() } else { Vec::new() };
-            let stimuli: Vec<Option<[f64; MAX_TASKS]>> =
-                (0..sim.robots().len()).map(|r| sim.stimuli(r).copied()).collect();
+            let stimuli: Vec<Option<[f64; MAX_TASKS]>> = (0..sim.n_robots()).map(|r| sim.stimuli(r).copied()).collect();
             let stimuli = if stimuli.iter().any(Option::is_some) { stimuli } else { Vec::new() };
             self.frames.push(Frame { step, robots, thresholds, stimuli });
         }
-        for (puck_idx, (puck, last)) in sim.pucks().iter().zip(&mut self.last_pucks).enumerate() {
-            if step == 0 || puck != last {
-                self.puck_events.push(PuckEvent { step, puck_idx, puck: *puck });
-                *last = *puck;
+        for (puck_idx, (puck, last)) in sim.pucks().zip(&mut self.last_pucks).enumerate() {
+            if step == 0 || puck != *last {
+                self.puck_events.push(PuckEvent { step, puck_idx, puck });
+                *last = puck;
             }
         }
         let weights = match sim.variant().policy {
             PolicySpec::History1 { weights } | PolicySpec::History2 { weights, .. } => weights,
             _ => Weights::Uniform,
         };
-        for (robot_idx, &observed) in sim.observed().iter().enumerate() {
-            if observed {
-                let history = &sim.robots()[robot_idx].history;
-                self.histories.push(HistoryEvent {
-                    step,
-                    robot_idx,
-                    history: history.iter().collect(),
-                    estimate: history_estimate(history, weights),
-                });
-            }
+        for &robot_idx in sim.observed() {
+            let history = sim.history(robot_idx as usize);
+            self.histories.push(HistoryEvent {
+                step,
+                robot_idx: robot_idx as usize,
+                history: history.iter().collect(),
+                estimate: history_estimate(history, weights),
+            });
         }
     }
 
@@ -214,7 +171,7 @@ impl Recording {
         self.n_pucks = sim.pucks().len();
         self.n_tasks = sim.n_tasks();
         self.thresholds = sim.thresholds();
-        self.last_pucks = sim.pucks().to_vec();
+        self.last_pucks = sim.pucks().collect();
     }
 }
 
@@ -285,8 +242,8 @@ mod tests {
         let mut final_histories = Vec::new();
         let mut on_step = |sim: &Sim<'_, BuiltinPolicy>| {
             recording.record(sim);
-            final_pucks = sim.pucks().to_vec();
-            final_histories = sim.robots().iter().map(|r| r.history.iter().collect::<Vec<_>>()).collect();
+            final_pucks = sim.pucks().collect();
+            final_histories = (0..sim.n_robots()).map(|r| sim.history(r).iter().collect::<Vec<_>>()).collect();
         };
         run(&s, variant, &policy, RunSeed(4), RunOptions { on_step: Some(&mut on_step), ..RunOptions::default() });
         let initial = recording.puck_events.iter().filter(|e| e.step == 0).count();
@@ -361,7 +318,7 @@ mod tests {
             recording.record(sim);
             let step = sim.step_count();
             if step.is_multiple_of(7) || step == 105 {
-                let stimuli: Vec<_> = (0..sim.robots().len()).map(|r| sim.stimuli(r).copied()).collect();
+                let stimuli: Vec<_> = (0..sim.n_robots()).map(|r| sim.stimuli(r).copied()).collect();
                 seen.push((step, sim.thresholds(), stimuli));
             }
         };

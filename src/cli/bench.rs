@@ -151,8 +151,8 @@ pub fn execute_bench(args: &BenchArgs) -> Result<()> {
         let mut observed = vec![false; memory_robots];
         for _ in 0..MEMORY_MAX_STEPS {
             sim.step();
-            for (seen, &now) in observed.iter_mut().zip(sim.observed()) {
-                *seen |= now;
+            for &robot_idx in sim.observed() {
+                observed[robot_idx as usize] = true;
             }
             if observed.iter().all(|&seen| seen) {
                 break;

@@ -7,6 +7,7 @@
 //! simulated share measures those spatial correlations. The same prediction for any number of
 //! tasks, every fixed-threshold rule and History2 is `allocation::history_allocation`.
 
+use crate::math;
 use crate::model::scenario::{Rule, ThresholdScheme};
 use crate::policy::threshold;
 use crate::rng::RunSeed;
@@ -47,7 +48,7 @@ pub fn binomial_pmf(n: usize, p: f64) -> Vec<f64> {
         if k > 0 {
             coefficient *= (n - k + 1) as f64 / k as f64;
         }
-        *slot = coefficient * p.powi(k as i32) * (1.0 - p).powi((n - k) as i32);
+        *slot = coefficient * math::powi(p, k as u32) * math::powi(1.0 - p, (n - k) as u32);
     }
     pmf
 }

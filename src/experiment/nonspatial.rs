@@ -172,7 +172,7 @@ mod tests {
             assert!((predicted - p).abs() < 0.001, "p {p}: predicted {predicted}");
         }
         let at_01 = history1_red_share(0.1, 20, 20);
-        assert!((at_01 - (0.1 + 0.9f64.powi(20) / 20.0)).abs() < 1e-4, "p 0.1: predicted {at_01}");
+        assert!((at_01 - (0.1 + crate::math::powi(0.9, 20) / 20.0)).abs() < 1e-4, "p 0.1: predicted {at_01}");
     }
 
     /// The reference values for the decision logic alone (docs/model.md §7.2). Tolerances are a few standard

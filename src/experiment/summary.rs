@@ -6,6 +6,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use serde::Serialize;
 
+use crate::math::{self, powi};
 use crate::model::measure::{RunResult, StepMeasures};
 use crate::model::scenario::{MAX_TASKS, Scenario, Sweep, SweepValue};
 
@@ -83,9 +84,9 @@ fn t_975_computed(df: u64) -> f64 {
     if df > 1000 {
         let z = 1.959_963_984_540_054_f64;
         let v = df as f64;
-        let g1 = (z.powi(3) + z) / 4.0;
-        let g2 = (5.0 * z.powi(5) + 16.0 * z.powi(3) + 3.0 * z) / 96.0;
-        let g3 = (3.0 * z.powi(7) + 19.0 * z.powi(5) + 17.0 * z.powi(3) - 15.0 * z) / 384.0;
+        let g1 = (powi(z, 3) + z) / 4.0;
+        let g2 = (5.0 * powi(z, 5) + 16.0 * powi(z, 3) + 3.0 * z) / 96.0;
+        let g3 = (3.0 * powi(z, 7) + 19.0 * powi(z, 5) + 17.0 * powi(z, 3) - 15.0 * z) / 384.0;
         return z + g1 / v + g2 / (v * v) + g3 / (v * v * v);
     }
     // P(|T| < t) rises from 0 to 1 with t; find where it is 0.95.
@@ -103,8 +104,8 @@ fn t_975_computed(df: u64) -> f64 {
 
 /// P(|T| < t) for Student's t with whole `df` (Abramowitz & Stegun 26.7.3 and 26.7.4).
 fn t_central_probability(t: f64, df: u64) -> f64 {
-    let theta = (t / (df as f64).sqrt()).atan();
-    let (sin, cos) = theta.sin_cos();
+    let theta = math::atan(t / (df as f64).sqrt());
+    let (sin, cos) = math::sin_cos(theta);
     let c2 = cos * cos;
     if df % 2 == 1 {
         // (2/π)(θ + sin θ cos θ (1 + 2/3 cos²θ + … + (2·4…(df−3))/(3·5…(df−2)) cos^(df−3) θ))

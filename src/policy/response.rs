@@ -92,8 +92,8 @@ pub fn sigmoid_responses(estimate: &[f64], thresholds: &[f64], steepness: f64, o
         } else if theta <= 0.0 {
             1.0
         } else {
-            let sn = s.powf(steepness);
-            sn / (sn + theta.powf(steepness))
+            let sn = crate::math::pow(s, steepness);
+            sn / (sn + crate::math::pow(theta, steepness))
         };
     }
 }

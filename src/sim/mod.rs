@@ -1,17 +1,20 @@
-//! The simulation of one run: its state, its set-up, and the step.
+//! The simulation of one run: its state, its set-up, and what observers can read of it.
 //!
 //! A step reads as sense → act → observe:
 //! 1. **sense**: every robot reads its sensors from the world as it was at the start of the
-//!    step and picks one action by the behaviour priorities of docs/model.md §2 (a pure function of
-//!    that snapshot and the robot's own random stream);
+//!    step and picks one action and its new heading by the behaviour priorities of
+//!    docs/model.md §2 (a pure function of that snapshot and the robot's own random stream);
 //! 2. **act**: actions are applied in robot order; a move is shortened where it would overlap
 //!    a body or cross the wall, and a puck two robots reach in one step goes to the first;
 //! 3. **observe**: robots whose observation clock ran out record what their camera sees and
 //!    re-evaluate their task; switches take effect together at the end of the step, and
 //!    gripped pucks regenerate.
 //!
-//! The state is plain data addressed by index; scratch buffers live apart from it and are
-//! reused, so a step allocates nothing once the run is set up.
+//! The state is plain data addressed by robot index, one array per field, laid out for what
+//! the step reads (positions, headings, tasks and pauses in sense; positions in act; histories
+//! only in observe); scratch buffers live apart from it and are reused, so a step allocates
+//! nothing once the run is set up. The layout is private: observers read a run through
+//! [`Sim::robot`], [`Sim::pucks`], [`Sim::history`] and the other accessors below.
 
 mod parallel;
 mod run;
@@ -24,25 +27,27 @@ pub use run::{RunOptions, StepObserver, run, simulate};
 
 use std::f64::consts::{PI, TAU};
 
+use crate::math;
 use crate::model::demand;
 use crate::model::measure::{RobotTally, StepMeasures};
 use crate::model::scenario::{MAX_TASKS, Phase, Scenario, TaskIdx, Variant};
 use crate::policy::Policy;
 use crate::policy::history::PuckHistory;
 use crate::policy::threshold;
-use crate::rng::{self, Rng, RunSeed};
-pub use crate::robot::{Action, Robot};
+use crate::rng::{self, RunSeed};
+use crate::robot::{Action, Behaviour};
 use crate::world::geometry::Vec2;
 use crate::world::grid::Grid;
 use crate::world::placement;
-use crate::world::sensor::{Body, Puck, PuckGrid};
+use crate::world::pucks::{Puck, Pucks};
+use crate::world::sensor::Body;
 use parallel::CHUNK_ROBOTS;
 
 /// An observing robot's camera buffers; one set per chunk, so that chunks can run at once.
 #[derive(Debug, Default)]
 struct CameraScratch {
-    pucks_seen: Vec<(f64, usize)>,
-    robots_seen: Vec<(f64, usize)>,
+    pucks_seen: Vec<(f64, u32, TaskIdx)>,
+    robots_seen: Vec<(f64, u32)>,
     colours_seen: Vec<TaskIdx>,
     tasks_seen: Vec<TaskIdx>,
 }
@@ -50,18 +55,47 @@ struct CameraScratch {
 /// Buffers reused from step to step; never part of the state.
 #[derive(Debug, Default)]
 struct Scratch {
+    /// What each robot does in the step (read by observers afterwards).
     actions: Vec<Action>,
-    /// Each robot's random stream for the current step, carried from phase to phase.
-    rngs: Vec<Rng>,
-    due: Vec<bool>,
+    /// The robots whose observation clock ran out in this step, ascending.
+    due: Vec<u32>,
+    /// The task each due robot decided on, by robot index (read only for due robots).
     new_tasks: Vec<TaskIdx>,
-    /// Every robot's task at the start of the observe phase, read by robots that see it.
-    tasks: Vec<TaskIdx>,
+    /// The robots whose grid cell their move changed, for the robot grid's update.
+    moved_cell: Vec<u32>,
     regenerations: Vec<(usize, Vec2)>,
     cameras: Vec<CameraScratch>,
     /// The pucks a new phase takes from the tasks with a surplus, in the order they are taken.
     recolour: Vec<usize>,
     candidates: Vec<usize>,
+}
+
+/// Every robot's state, one array per field, by robot index.
+#[derive(Debug)]
+struct Robots {
+    position: Vec<Vec2>,
+    /// Unit vectors.
+    heading: Vec<Vec2>,
+    task: Vec<TaskIdx>,
+    /// Steps left standing still after a task switch.
+    pause_left: Vec<u32>,
+    /// Ticks of the observation clock since the last observation.
+    vision_clock: Vec<u32>,
+    history: Vec<PuckHistory>,
+}
+
+/// A robot as observers see it after a step.
+#[derive(Clone, Copy, Debug)]
+pub struct RobotView<'s> {
+    pub position: Vec2,
+    /// The heading's unit vector, and its angle in (−π, π].
+    pub heading: Vec2,
+    pub heading_rad: f64,
+    pub task: TaskIdx,
+    /// What it did in the last step (`Start` before the first).
+    pub behaviour: Behaviour,
+    /// Its thresholds, one per task.
+    pub thresholds: &'s [f64],
 }
 
 /// One run of one variant: everything that changes while it runs.
@@ -74,8 +108,7 @@ pub struct Sim<'a, P: Policy> {
     body: Body,
     /// Steps done so far.
     step: u64,
-    robot_positions: Vec<Vec2>,
-    robots: Vec<Robot>,
+    robots: Robots,
     memories: Vec<P::Memory>,
     /// Each robot's thresholds by task, `n_tasks` a robot (robot r's are
     /// `thresholds[r·n_tasks..(r + 1)·n_tasks]`); they change during a run only when the
@@ -86,22 +119,19 @@ pub struct Sim<'a, P: Policy> {
     /// is empty.
     theta_start: Vec<f64>,
     /// Pucks of each task each robot foraged and switches it made to each task, `n_tasks` a
-    /// robot: the tallies' counts, kept compact (a `RobotTally` holds every slot of
-    /// `MAX_TASKS`, four times 64 bytes) and expanded by `tallies`.
+    /// robot: the tallies' counts, kept compact and expanded by `tallies`.
     foraged: Vec<u64>,
     switches_to: Vec<u64>,
-    pucks: Vec<Puck>,
-    /// Present pucks of each colour, kept up to date by every change to the pucks so that the
-    /// puck share costs O(1) instead of a scan of all pucks.
-    present_by_colour: [usize; MAX_TASKS],
+    pucks: Pucks,
     robot_grid: Grid,
-    puck_grid: PuckGrid,
+    /// Robots on each task, kept with every switch.
+    task_robots: [u32; MAX_TASKS],
     measures: StepMeasures,
     scratch: Scratch,
 }
 
-/// Robot grid cells are sized so that the neighbourhood of every per-step query (IR, moves)
-/// spans few cells; puck cells so that a camera query spans few.
+/// Robot grid cells are sized so that the neighbourhood of every per-step query (the gather,
+/// moves) spans few cells; puck cells so that a camera query spans few.
 fn robot_cell_m(body: &Body) -> f64 {
     2.0 * body.robot_radius_m + body.ir_range_m + 2.0 * body.max_step_m
 }
@@ -122,31 +152,17 @@ impl<'a, P: Policy> Sim<'a, P> {
         let n_robots = world.robots;
         let n_tasks = variant.n_tasks();
 
-        let robot_positions = placement::place_robots(&mut rng, n_robots, body.centre_limit_m, body.robot_radius_m);
-        let mut tasks = vec![TaskIdx::RED; n_robots];
+        let position = placement::place_robots(&mut rng, n_robots, body.centre_limit_m, body.robot_radius_m);
+        let mut task = vec![TaskIdx::RED; n_robots];
         let mut order: Vec<usize> = (0..n_robots).collect();
         placement::shuffle(&mut rng, &mut order);
         // Block j of the order, [⌊j·M/N⌋, ⌊(j+1)·M/N⌋), takes task j.
-        for task in 0..n_tasks {
-            let block = &order[task * n_robots / n_tasks..(task + 1) * n_robots / n_tasks];
-            for &robot_idx in block {
-                tasks[robot_idx] = TaskIdx(task as u8);
+        for t in 0..n_tasks {
+            for &robot_idx in &order[t * n_robots / n_tasks..(t + 1) * n_robots / n_tasks] {
+                task[robot_idx] = TaskIdx(t as u8);
             }
         }
-        let robots: Vec<Robot> = tasks
-            .iter()
-            .map(|&task| {
-                let heading_rad = rng::uniform(&mut rng) * TAU - PI;
-                Robot {
-                    heading_rad,
-                    heading_dir: Vec2::from_angle(heading_rad),
-                    task,
-                    pause_left: 0,
-                    vision_clock: 0,
-                    history: PuckHistory::new(variant.history_length),
-                }
-            })
-            .collect();
+        let heading: Vec<Vec2> = (0..n_robots).map(|_| Vec2::from_angle(rng::uniform(&mut rng) * TAU - PI)).collect();
         let thresholds: Vec<[f64; MAX_TASKS]> = (0..n_robots)
             .map(|robot_idx| {
                 threshold::thresholds(variant.thresholds, &variant.rule, robot_idx, n_robots, n_tasks, &mut rng)
@@ -158,45 +174,48 @@ impl<'a, P: Policy> Sim<'a, P> {
         // The first target count of pucks by index take task 0, the next task 1, and so on.
         let targets = demand::target_counts(&variant.phases[0].shares, world.pucks);
         let mut colours = Vec::with_capacity(world.pucks);
-        for (task, &count) in targets[..n_tasks].iter().enumerate() {
-            colours.extend(std::iter::repeat_n(TaskIdx(task as u8), count));
+        for (t, &count) in targets[..n_tasks].iter().enumerate() {
+            colours.extend(std::iter::repeat_n(TaskIdx(t as u8), count));
         }
-        let pucks: Vec<Puck> = colours
-            .into_iter()
-            .map(|colour| Puck {
-                position: placement::puck_position(&mut rng, world.puck_zone_radius_m()),
-                colour,
-                present: true,
-            })
-            .collect();
+        let puck_positions: Vec<Vec2> =
+            colours.iter().map(|_| placement::puck_position(&mut rng, world.puck_zone_radius_m())).collect();
+        let pucks = Pucks::new(puck_positions, colours, body.arena_radius_m, puck_cell_m(&body), n_tasks);
 
+        let mut task_robots = [0u32; MAX_TASKS];
+        for t in &task {
+            task_robots[t.index()] += 1;
+        }
+        let mut robot_grid = Grid::new(body.arena_radius_m, robot_cell_m(&body), n_robots);
+        robot_grid.rebuild(&position, |_| true);
         let mut sim = Sim {
             variant,
             phases: &variant.phases,
             policy,
             seed,
             n_tasks,
-            robot_grid: Grid::new(body.arena_radius_m, robot_cell_m(&body), n_robots),
-            puck_grid: PuckGrid::new(body.arena_radius_m, puck_cell_m(&body), world.pucks),
+            robot_grid,
             body,
             step: 0,
             memories: (0..n_robots).map(|_| policy.memory(variant.history_length)).collect(),
-            robot_positions,
-            robots,
+            robots: Robots {
+                position,
+                heading,
+                task,
+                pause_left: vec![0; n_robots],
+                vision_clock: vec![0; n_robots],
+                history: (0..n_robots).map(|_| PuckHistory::new(variant.history_length)).collect(),
+            },
             thresholds,
             theta_start,
             foraged: vec![0; n_robots * n_tasks],
             switches_to: vec![0; n_robots * n_tasks],
-            present_by_colour: count_present(&pucks),
             pucks,
+            task_robots,
             measures: StepMeasures::default(),
             scratch: Scratch {
                 // Sized once here, so the step never grows a buffer that depends on n_robots.
                 actions: vec![Action::Pause; n_robots],
-                rngs: vec![Rng::new(0); n_robots],
-                due: vec![false; n_robots],
-                new_tasks: vec![TaskIdx::GREEN; n_robots],
-                tasks: vec![TaskIdx::GREEN; n_robots],
+                new_tasks: vec![TaskIdx::RED; n_robots],
                 cameras: (0..n_robots.div_ceil(CHUNK_ROBOTS).max(1)).map(|_| CameraScratch::default()).collect(),
                 ..Scratch::default()
             },
@@ -204,10 +223,9 @@ impl<'a, P: Policy> Sim<'a, P> {
         if world.pucks_are_obstacles {
             sim.move_pucks_off_robots(&mut rng);
         }
-        for robot in &sim.robots {
-            sim.measures.task_robots[robot.task.index()] += 1;
-        }
-        sim.measures.puck_share = sim.puck_share();
+        sim.pucks.refresh();
+        sim.measures.task_robots = sim.task_robots;
+        sim.measures.puck_share = sim.pucks.share();
         sim
     }
 
@@ -218,16 +236,20 @@ impl<'a, P: Policy> Sim<'a, P> {
         fn vec<T>(v: &Vec<T>) -> usize {
             v.capacity() * std::mem::size_of::<T>()
         }
-        let s = &self.scratch;
-        let histories: usize = self.robots.iter().map(|r| r.history.heap_bytes()).sum();
+        let (r, s) = (&self.robots, &self.scratch);
+        let histories: usize = r.history.iter().map(PuckHistory::heap_bytes).sum();
         let memories: usize = self.memories.iter().map(|m| self.policy.memory_heap_bytes(m)).sum();
         let cameras: usize = s
             .cameras
             .iter()
             .map(|c| vec(&c.pucks_seen) + vec(&c.robots_seen) + vec(&c.colours_seen) + vec(&c.tasks_seen))
             .sum();
-        vec(&self.robot_positions)
-            + vec(&self.robots)
+        vec(&r.position)
+            + vec(&r.heading)
+            + vec(&r.task)
+            + vec(&r.pause_left)
+            + vec(&r.vision_clock)
+            + vec(&r.history)
             + histories
             + vec(&self.memories)
             + memories
@@ -235,14 +257,12 @@ impl<'a, P: Policy> Sim<'a, P> {
             + vec(&self.theta_start)
             + vec(&self.foraged)
             + vec(&self.switches_to)
-            + vec(&self.pucks)
+            + self.pucks.heap_bytes()
             + self.robot_grid.heap_bytes()
-            + self.puck_grid.heap_bytes()
             + vec(&s.actions)
-            + vec(&s.rngs)
             + vec(&s.due)
             + vec(&s.new_tasks)
-            + vec(&s.tasks)
+            + vec(&s.moved_cell)
             + vec(&s.regenerations)
             + vec(&s.cameras)
             + cameras
@@ -258,23 +278,50 @@ impl<'a, P: Policy> Sim<'a, P> {
         &self.measures
     }
 
+    /// The number of robots.
+    pub fn n_robots(&self) -> usize {
+        self.robots.position.len()
+    }
+
+    /// Robot `robot_idx` as it is after the last step.
+    pub fn robot(&self, robot_idx: usize) -> RobotView<'_> {
+        let heading = self.robots.heading[robot_idx];
+        let n = self.n_tasks;
+        RobotView {
+            position: self.robots.position[robot_idx],
+            heading,
+            heading_rad: math::atan2(heading.y, heading.x),
+            task: self.robots.task[robot_idx],
+            behaviour: if self.step == 0 { Behaviour::Start } else { Behaviour::of(&self.scratch.actions[robot_idx]) },
+            thresholds: &self.thresholds[robot_idx * n..(robot_idx + 1) * n],
+        }
+    }
+
+    /// Every robot, by index.
+    pub fn robots(&self) -> impl ExactSizeIterator<Item = RobotView<'_>> + '_ {
+        (0..self.n_robots()).map(|robot_idx| self.robot(robot_idx))
+    }
+
+    /// Every robot's position, by index.
     pub fn robot_positions(&self) -> &[Vec2] {
-        &self.robot_positions
+        &self.robots.position
     }
 
-    pub fn robots(&self) -> &[Robot] {
-        &self.robots
+    /// Robot `robot_idx`'s puck history, oldest first.
+    pub fn history(&self, robot_idx: usize) -> &PuckHistory {
+        &self.robots.history[robot_idx]
     }
 
-    pub fn pucks(&self) -> &[Puck] {
-        &self.pucks
+    /// Every puck, by index.
+    pub fn pucks(&self) -> impl ExactSizeIterator<Item = Puck> + '_ {
+        self.pucks.iter()
     }
 
     /// Each robot's tally so far: its thresholds at the start and now, the pucks it foraged and
     /// the switches it made, by task (slots past the scenario's tasks 0).
     pub fn tallies(&self) -> Vec<RobotTally> {
         let n = self.n_tasks;
-        (0..self.robots.len())
+        (0..self.n_robots())
             .map(|robot_idx| {
                 let slots = robot_idx * n..(robot_idx + 1) * n;
                 let mut tally = RobotTally::default();
@@ -327,32 +374,9 @@ impl<'a, P: Policy> Sim<'a, P> {
         self.policy.stimuli(&self.memories[robot_idx])
     }
 
-    /// What each robot did in the last step (empty before the first step).
-    pub fn actions(&self) -> &[Action] {
-        if self.step == 0 { &[] } else { &self.scratch.actions }
-    }
-
-    /// Which robots observed (and so pushed to their history and decided) in the last step
-    /// (empty before the first step).
-    pub fn observed(&self) -> &[bool] {
+    /// The robots that observed (and so pushed to their history and decided) in the last step,
+    /// ascending (none before the first step).
+    pub fn observed(&self) -> &[u32] {
         if self.step == 0 { &[] } else { &self.scratch.due }
     }
-}
-
-/// The number of present pucks of each colour, by a scan.
-fn count_present(pucks: &[Puck]) -> [usize; MAX_TASKS] {
-    let mut counts = [0usize; MAX_TASKS];
-    for puck in pucks.iter().filter(|p| p.present) {
-        counts[puck.colour.index()] += 1;
-    }
-    counts
-}
-
-/// The share of each colour among present pucks, from their counts.
-fn share_of(counts: [usize; MAX_TASKS]) -> [f64; MAX_TASKS] {
-    let total: usize = counts.iter().sum();
-    if total == 0 {
-        return [0.0; MAX_TASKS];
-    }
-    counts.map(|c| c as f64 / total as f64)
 }

@@ -14,8 +14,9 @@ pub enum Parallelism<'p> {
 /// that two workers share the load of a step evenly.
 pub(super) const CHUNK_ROBOTS: usize = 2048;
 
-/// A slice that several threads write at distinct indices. It exists for the sense phase,
-/// which visits robots in grid order and so cannot split the buffers into chunks by index.
+/// A slice that several threads read and write at distinct indices. It exists for the sense
+/// phase, which visits robots in grid order and so cannot split the buffers into chunks by
+/// index.
 pub(super) struct Scatter<'s, T> {
     ptr: *mut T,
     len: usize,
@@ -29,6 +30,20 @@ unsafe impl<T: Send> Sync for Scatter<'_, T> {}
 impl<'s, T> Scatter<'s, T> {
     pub(super) fn new(slice: &'s mut [T]) -> Scatter<'s, T> {
         Scatter { ptr: slice.as_mut_ptr(), len: slice.len(), _borrow: std::marker::PhantomData }
+    }
+
+    /// Reads element `idx`.
+    ///
+    /// # Safety
+    /// No other thread may write element `idx` while the `Scatter` lives.
+    pub(super) unsafe fn read(&self, idx: usize) -> T
+    where
+        T: Copy,
+    {
+        // Invariant: reads stay inside the slice.
+        assert!(idx < self.len, "index {idx} outside a slice of {}", self.len);
+        // SAFETY: in bounds (asserted) and not written meanwhile (the caller's guarantee).
+        unsafe { self.ptr.add(idx).read() }
     }
 
     /// Overwrites element `idx` (without dropping the old value, so only for `Copy`-like `T`).

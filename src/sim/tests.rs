@@ -24,19 +24,22 @@ fn check_invariants<P: Policy>(sim: &Sim<'_, P>, n_pucks: usize, regenerate: boo
             assert!(d >= min_gap - 1e-9, "robots {i} and {j} overlap at step {}: {d}", sim.step_count());
         }
     }
-    for robot in sim.robots() {
-        assert!(robot.history.len() <= robot.history.capacity());
+    for (robot_idx, robot) in sim.robots().enumerate() {
+        let history = sim.history(robot_idx);
+        assert!(history.len() <= history.capacity());
         assert!(robot.heading_rad.is_finite());
+        // Invariant: a heading is a unit vector, kept so by every turn.
+        assert!((robot.heading.length() - 1.0).abs() < 1e-12, "robot {robot_idx}'s heading {:?}", robot.heading);
     }
     let m = sim.measures();
-    let red = sim.robots().iter().filter(|r| r.task == TaskIdx::RED).count();
-    let green = sim.robots().iter().filter(|r| r.task == TaskIdx::GREEN).count();
-    assert_eq!(red + green, sim.robots().len());
+    let red = sim.robots().filter(|r| r.task == TaskIdx::RED).count();
+    let green = sim.robots().filter(|r| r.task == TaskIdx::GREEN).count();
+    assert_eq!(red + green, sim.n_robots());
     assert_eq!(m.task_robots[0] as usize, red);
     if regenerate {
-        assert_eq!(sim.pucks().iter().filter(|p| p.present).count(), n_pucks, "puck count must stay constant");
+        assert_eq!(sim.pucks().filter(|p| p.present).count(), n_pucks, "puck count must stay constant");
     } else {
-        let present = sim.pucks().iter().filter(|p| p.present).count() as u64;
+        let present = sim.pucks().filter(|p| p.present).count() as u64;
         assert_eq!(present + m.foraged_total(), n_pucks as u64);
     }
     assert!(m.puck_share[0].is_finite() && (0.0..=1.0).contains(&m.puck_share[0]));
@@ -159,12 +162,12 @@ fn a_paused_robot_stands_still() {
     let mut sim = Sim::new(&s, variant, &policy, RunSeed(2));
     let mut checked = 0;
     for _ in 0..400 {
-        let before: Vec<(Vec2, u32)> =
-            sim.robot_positions().iter().zip(sim.robots()).map(|(p, r)| (*p, r.pause_left)).collect();
+        let before: Vec<(Vec2, u32)> = (0..sim.n_robots()).map(|r| (sim.robot(r).position, sim.robots.pause_left[r])).collect();
         sim.step();
         for (robot_idx, (position, pause_left)) in before.into_iter().enumerate() {
             if pause_left > 0 {
                 assert_eq!(sim.robot_positions()[robot_idx], position);
+                assert_eq!(sim.robot(robot_idx).behaviour, crate::robot::Behaviour::Pause);
                 checked += 1;
             }
         }
@@ -276,7 +279,7 @@ fn every_policy_and_rule_runs_for_two_to_eight_tasks() {
                             sim.step(); // the recolouring happens at the phase's first step
                         }
                         let mut counts = [0usize; MAX_TASKS];
-                        for puck in sim.pucks().iter().filter(|p| p.present) {
+                        for puck in sim.pucks().filter(|p| p.present) {
                             counts[puck.colour.index()] += 1;
                         }
                         // Regenerated pucks keep their colour, so the step's grips leave the counts.

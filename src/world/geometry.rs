@@ -23,7 +23,7 @@ impl Vec2 {
 
     /// The unit vector at `angle_rad` counter-clockwise from the x axis.
     pub fn from_angle(angle_rad: f64) -> Vec2 {
-        let (sin, cos) = angle_rad.sin_cos();
+        let (sin, cos) = crate::math::sin_cos(angle_rad);
         Vec2 { x: cos, y: sin }
     }
 
@@ -45,7 +45,7 @@ impl Vec2 {
 
     /// The angle of this vector, in (−π, π].
     pub fn angle_rad(self) -> f64 {
-        self.y.atan2(self.x)
+        crate::math::atan2(self.y, self.x)
     }
 
     /// This vector rotated counter-clockwise by the angle whose unit vector is `by`.

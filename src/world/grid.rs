@@ -2,40 +2,94 @@
 //! only a few items changed, brought up to date in two linear passes over its arrays, so that
 //! "which items are near this point" costs the same per query whatever the swarm's size.
 //!
-//! The grid stores indices only; callers keep the positions and filter candidates by exact
-//! distance, which lets a grid built at the start of a step answer queries about positions
-//! that have since moved a bounded distance (the caller widens the radius by that bound).
+//! A grid stores one entry per included item, cell by cell: the item's index alone (`u32`, the
+//! robots', whose positions move every step and are read from the caller's array), or the
+//! index with the position (`Located`, the pucks', which move only when gripped, so that a query
+//! reads the positions it filters in the order it visits them). Callers filter candidates by
+//! exact distance, which lets a grid built at the start of a step answer queries about
+//! positions that have since moved a bounded distance (the caller widens the radius by that
+//! bound).
 
 use crate::world::geometry::Vec2;
 
+/// What a grid stores of an item.
+pub trait Item: Copy + Default + PartialEq + std::fmt::Debug {
+    /// The entry of item `idx` at `position`.
+    fn new(idx: u32, position: Vec2) -> Self;
+    /// The item's index.
+    fn idx(self) -> u32;
+}
+
+/// An index alone.
+impl Item for u32 {
+    #[inline]
+    fn new(idx: u32, _position: Vec2) -> u32 {
+        idx
+    }
+
+    #[inline]
+    fn idx(self) -> u32 {
+        self
+    }
+}
+
+/// An item's index and its position, as of the grid's last update.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Located {
+    pub position: Vec2,
+    pub idx: u32,
+}
+
+impl Item for Located {
+    #[inline]
+    fn new(idx: u32, position: Vec2) -> Located {
+        Located { position, idx }
+    }
+
+    #[inline]
+    fn idx(self) -> u32 {
+        self.idx
+    }
+}
+
 #[derive(Clone, Debug)]
-pub struct Grid {
+pub struct Grid<T: Item = u32> {
     origin_m: f64,
     /// 1 / `cell_m`: a multiplication in the hot loop instead of a division.
     inv_cell_m: f64,
     /// cols − 1, as a float, for the clamp in `coord`.
     last_coord: f64,
     cols: usize,
-    /// `cell_start[c]..cell_start[c + 1]` is cell `c`'s range in `entries`.
+    /// Cells of a layer: cols².
+    n_cells: usize,
+    /// `cell_start[k]..cell_start[k + 1]` is the range in `entries` of key k, the cell of a
+    /// layer (`layer · n_cells + cell`): a grid of several layers is one grid per layer, laid
+    /// end to end (the pucks of each task, so that a robot's query reads only its own task's).
     cell_start: Vec<u32>,
-    entries: Vec<u32>,
-    /// Each item's cell, `u32::MAX` for an item left out: written by a build, kept up to date
-    /// by `update`.
+    entries: Vec<T>,
+    /// Each item's key (its layer's cell), `u32::MAX` for an item left out: written by a build,
+    /// kept up to date by `update`.
     item_cell: Vec<u32>,
     /// Scratch for `update`: the slots of the items leaving, and the (cell, index) of the
     /// items arriving.
     leaving: Vec<u32>,
-    arriving: Vec<(u32, u32)>,
+    arriving: Vec<(u32, T)>,
     /// Scratch for `follow`: the items whose cell changed.
     moved: Vec<u32>,
 }
 
-impl Grid {
+impl<T: Item> Grid<T> {
     /// A grid covering the square [−half_width, half_width]² with cells of at least `cell_m`,
     /// and no more than about four cells per item, so that a sparse swarm in a huge arena does
     /// not cost memory for empty cells. Invariant: half_width_m > 0 and cell_m > 0.
-    pub fn new(half_width_m: f64, cell_m: f64, n_items: usize) -> Grid {
-        assert!(half_width_m > 0.0 && cell_m > 0.0, "grid needs positive sizes");
+    pub fn new(half_width_m: f64, cell_m: f64, n_items: usize) -> Grid<T> {
+        Grid::layered(half_width_m, cell_m, n_items, 1)
+    }
+
+    /// A grid of `layers` layers over the same cells (see `new`); an item lies in one layer.
+    /// Invariant: layers ≥ 1.
+    pub fn layered(half_width_m: f64, cell_m: f64, n_items: usize, layers: usize) -> Grid<T> {
+        assert!(half_width_m > 0.0 && cell_m > 0.0 && layers >= 1, "grid needs positive sizes");
         let max_cols = 2.0 * (n_items.max(1) as f64).sqrt() + 1.0;
         let cols = (2.0 * half_width_m / cell_m).ceil().clamp(1.0, max_cols) as usize;
         let cell_m = 2.0 * half_width_m / cols as f64;
@@ -44,7 +98,8 @@ impl Grid {
             inv_cell_m: 1.0 / cell_m,
             last_coord: (cols - 1) as f64,
             cols,
-            cell_start: vec![0; cols * cols + 1],
+            n_cells: cols * cols,
+            cell_start: vec![0; layers * cols * cols + 1],
             entries: Vec::new(),
             item_cell: Vec::new(),
             leaving: Vec::new(),
@@ -67,10 +122,10 @@ impl Grid {
         (unsafe { c.to_int_unchecked::<i32>() }) as usize
     }
 
-    /// The included items' indices, cell by cell (row-major), ascending within a cell after a
+    /// The included items' entries, cell by cell (row-major), ascending within a cell after a
     /// build (an `update` puts arriving items at their cells' ends): a permutation of the
     /// included items that puts neighbours near each other.
-    pub fn entries(&self) -> &[u32] {
+    pub fn entries(&self) -> &[T] {
         &self.entries
     }
 
@@ -82,12 +137,19 @@ impl Grid {
             + self.leaving.capacity()
             + self.moved.capacity())
             * std::mem::size_of::<u32>()
-            + self.arriving.capacity() * std::mem::size_of::<(u32, u32)>()
+            + self.entries.capacity() * (std::mem::size_of::<T>() - std::mem::size_of::<u32>())
+            + self.arriving.capacity() * std::mem::size_of::<(u32, T)>()
     }
 
     #[inline]
     fn cell_of(&self, position: Vec2) -> usize {
         self.coord(position.y) * self.cols + self.coord(position.x)
+    }
+
+    /// The key of a position in a layer.
+    #[inline]
+    fn key_of(&self, (layer, position): (usize, Vec2)) -> usize {
+        layer * self.n_cells + self.cell_of(position)
     }
 
     /// Rebuilds the grid from the positions of the items `include` accepts.
@@ -99,15 +161,21 @@ impl Grid {
     /// `None` to leave it out. This lets callers index items stored in their own records
     /// without copying the positions out first.
     pub fn rebuild_with(&mut self, n_items: usize, position: impl Fn(usize) -> Option<Vec2>) {
-        let n_cells = self.cols * self.cols;
+        self.rebuild_placed(n_items, |idx| position(idx).map(|p| (0, p)));
+    }
+
+    /// Rebuilds the grid over items `0..n_items`; `place(idx)` is the item's layer and position,
+    /// or `None` to leave it out.
+    pub fn rebuild_placed(&mut self, n_items: usize, place: impl Fn(usize) -> Option<(usize, Vec2)>) {
+        let n_keys = self.cell_start.len() - 1;
         self.cell_start.fill(0);
         self.item_cell.clear();
         let mut n_included = 0;
         // Count each cell's items in its own slot, ...
         for idx in 0..n_items {
-            let cell = if let Some(position) = position(idx) {
+            let cell = if let Some(placed) = place(idx) {
                 n_included += 1;
-                let cell = self.cell_of(position);
+                let cell = self.key_of(placed);
                 self.cell_start[cell] += 1;
                 cell as u32
             } else {
@@ -116,19 +184,21 @@ impl Grid {
             self.item_cell.push(cell);
         }
         // ... sum them into each cell's end, ...
-        for c in 1..n_cells {
+        for c in 1..n_keys {
             self.cell_start[c] += self.cell_start[c - 1];
         }
-        self.cell_start[n_cells] = n_included;
+        self.cell_start[n_keys] = n_included;
         self.entries.clear();
-        self.entries.resize(n_included as usize, 0);
+        self.entries.resize(n_included as usize, T::default());
         // ... and fill each cell from its end down, last item first, which leaves the slot at
         // each cell's start and the cell listing its items ascending (no cursor array needed).
         for (idx, &cell) in self.item_cell.iter().enumerate().rev() {
             if cell != u32::MAX {
                 let slot = &mut self.cell_start[cell as usize];
                 *slot -= 1;
-                self.entries[*slot as usize] = idx as u32;
+                // Invariant: an item with a cell has a position (it was given one above).
+                let (_, position) = place(idx).expect("an included item has a position");
+                self.entries[*slot as usize] = T::new(idx as u32, position);
             }
         }
         // Invariant: every cell's range starts where the previous one ends.
@@ -165,6 +235,27 @@ impl Grid {
         self.moved = moved;
     }
 
+    /// Whether item `idx` of a built grid of one layer, now at `position`, lies in another cell
+    /// than the grid has it in.
+    #[inline]
+    pub fn cell_changes(&self, idx: usize, position: Vec2) -> bool {
+        self.cell_of(position) as u32 != self.item_cell[idx]
+    }
+
+    /// Brings a built grid of one layer, every item included, up to date after the items in
+    /// `moved` changed cell (those `cell_changes` named): moving them, or building afresh when
+    /// they are most of the items (past about half, an update moves more than a build
+    /// scatters). `position` is as in `rebuild_with`.
+    pub fn moved(&mut self, moved: &mut Vec<u32>, position: impl Fn(usize) -> Option<Vec2>) {
+        if moved.len() * 2 > self.item_cell.len() {
+            let n_items = self.item_cell.len();
+            self.rebuild_with(n_items, position);
+            moved.clear();
+        } else if !moved.is_empty() {
+            self.update(moved, position);
+        }
+    }
+
     /// Brings a built grid up to date after the items in `changed` (indices, in any order,
     /// repeats allowed) changed: left, arrived or moved. `position` is as in `rebuild_with`,
     /// over the same items. The other items keep their order and the arriving ones go at the
@@ -175,6 +266,12 @@ impl Grid {
     /// closed up from left to right, then the arriving items opened up from right to left, so
     /// that every entry moves once, to a place no later entry still has to be read from.
     pub fn update(&mut self, changed: &mut Vec<u32>, position: impl Fn(usize) -> Option<Vec2>) {
+        self.update_placed(changed, |idx| position(idx).map(|p| (0, p)));
+    }
+
+    /// `update` for a grid of layers: `place` is as in `rebuild_placed`. An item may change
+    /// layer.
+    pub fn update_placed(&mut self, changed: &mut Vec<u32>, place: impl Fn(usize) -> Option<(usize, Vec2)>) {
         changed.sort_unstable();
         changed.dedup();
         // Taken out for the update (and put back at its end) so that the loops can read `self`.
@@ -187,14 +284,17 @@ impl Grid {
                 let range =
                     self.cell_start[old_cell as usize] as usize..self.cell_start[old_cell as usize + 1] as usize;
                 // Invariant: an item's recorded cell lists it.
-                let offset =
-                    self.entries[range.clone()].iter().position(|&e| e == idx).expect("an item missing from its cell");
+                let offset = self.entries[range.clone()]
+                    .iter()
+                    .position(|e| e.idx() == idx)
+                    .expect("an item missing from its cell");
                 leaving.push((range.start + offset) as u32);
             }
-            let new_cell = position(idx as usize).map_or(u32::MAX, |p| self.cell_of(p) as u32);
+            let new_place = place(idx as usize);
+            let new_cell = new_place.map_or(u32::MAX, |p| self.key_of(p) as u32);
             self.item_cell[idx as usize] = new_cell;
-            if new_cell != u32::MAX {
-                arriving.push((new_cell, idx));
+            if let Some((_, p)) = new_place {
+                arriving.push((new_cell, T::new(idx, p)));
             }
         }
         // Close up the leaving slots, left to right: each run between two of them moves left by
@@ -223,9 +323,9 @@ impl Grid {
         // Open up the arriving items, right to left: arrival `i` (by cell) goes to the end of
         // its cell plus the `i` arrivals before it, and everything from there to the next
         // arrival's place moves right by `i + 1`.
-        arriving.sort_unstable();
+        arriving.sort_unstable_by_key(|&(cell, item)| (cell, item.idx()));
         let n_after = n_kept + arriving.len();
-        self.entries.resize(n_after, 0);
+        self.entries.resize(n_after, T::default());
         let mut run_end = n_kept;
         for (i, &(cell, idx)) in arriving.iter().enumerate().rev() {
             let place = self.cell_start[cell as usize + 1] as usize;
@@ -244,19 +344,19 @@ impl Grid {
         changed.clear();
         (self.leaving, self.arriving) = (leaving, arriving);
         // Invariant: the update leaves the grid a full build would (up to the order in a cell).
-        debug_assert!(self.matches_build(&position), "an updated grid differs from a fresh build");
+        debug_assert!(self.matches_build(&place), "an updated grid differs from a fresh build");
     }
 
     /// Whether the grid holds, cell by cell, the items a fresh build over the same items
     /// would (the check behind `update`, for debug builds): every item's recorded cell is
     /// where its position puts it, and every cell lists exactly the items recorded in it.
-    fn matches_build(&self, position: &impl Fn(usize) -> Option<Vec2>) -> bool {
-        let n_cells = self.cols * self.cols;
+    fn matches_build(&self, place: &impl Fn(usize) -> Option<(usize, Vec2)>) -> bool {
+        let n_cells = self.cell_start.len() - 1;
         let cells_right = self
             .item_cell
             .iter()
             .enumerate()
-            .all(|(idx, &cell)| cell == position(idx).map_or(u32::MAX, |p| self.cell_of(p) as u32));
+            .all(|(idx, &cell)| cell == place(idx).map_or(u32::MAX, |p| self.key_of(p) as u32));
         let n_included = self.item_cell.iter().filter(|&&cell| cell != u32::MAX).count();
         let ranges_right = self.cell_start[0] == 0
             && self.cell_start.windows(2).all(|w| w[0] <= w[1])
@@ -266,9 +366,12 @@ impl Grid {
         ranges_right
             && cells_right
             && (0..n_cells).all(|cell| {
-                self.entries[self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize].iter().all(|&idx| {
-                    let first_time = !std::mem::replace(&mut listed[idx as usize], true);
-                    first_time && self.item_cell[idx as usize] == cell as u32
+                self.entries[self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize].iter().all(|e| {
+                    let idx = e.idx() as usize;
+                    let first_time = !std::mem::replace(&mut listed[idx], true);
+                    // A located entry holds its item's position as of the update.
+                    let placed = place(idx).is_some_and(|(_, p)| T::new(e.idx(), p) == *e);
+                    first_time && placed && self.item_cell[idx] == cell as u32
                 })
             })
     }
@@ -276,7 +379,7 @@ impl Grid {
     /// Calls `visit` with every item whose cell overlaps the square of half-width `radius_m`
     /// around `centre`: a superset of the items within `radius_m`, in a fixed order.
     #[inline]
-    pub fn for_each_near(&self, centre: Vec2, radius_m: f64, visit: impl FnMut(usize)) {
+    pub fn for_each_near(&self, centre: Vec2, radius_m: f64, visit: impl FnMut(T)) {
         let min = Vec2::new(centre.x - radius_m, centre.y - radius_m);
         let max = Vec2::new(centre.x + radius_m, centre.y + radius_m);
         self.for_each_in_box(min, max, visit);
@@ -285,16 +388,23 @@ impl Grid {
     /// Calls `visit` with every item whose cell overlaps the box from `min` to `max`: a
     /// superset of the items inside the box, in a fixed order. Invariant: min ≤ max.
     #[inline]
-    pub fn for_each_in_box(&self, min: Vec2, max: Vec2, mut visit: impl FnMut(usize)) {
+    pub fn for_each_in_box(&self, min: Vec2, max: Vec2, visit: impl FnMut(T)) {
+        self.for_each_in_layer_box(0, min, max, visit);
+    }
+
+    /// `for_each_in_box` over the items of layer `layer` alone.
+    #[inline]
+    pub fn for_each_in_layer_box(&self, layer: usize, min: Vec2, max: Vec2, mut visit: impl FnMut(T)) {
         debug_assert!(min.x <= max.x && min.y <= max.y, "an empty box: {min:?} to {max:?}");
         let (x0, x1) = (self.coord(min.x), self.coord(max.x));
         let (y0, y1) = (self.coord(min.y), self.coord(max.y));
+        let base = layer * self.n_cells;
         for row in y0..=y1 {
-            let first = row * self.cols + x0;
-            let last = row * self.cols + x1;
+            let first = base + row * self.cols + x0;
+            let last = base + row * self.cols + x1;
             let span = self.cell_start[first] as usize..self.cell_start[last + 1] as usize;
-            for &idx in &self.entries[span] {
-                visit(idx as usize);
+            for &entry in &self.entries[span] {
+                visit(entry);
             }
         }
     }
@@ -316,10 +426,11 @@ mod tests {
         ) {
             let positions: Vec<Vec2> = points.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
             let centre = Vec2::new(centre.0, centre.1);
-            let mut grid = Grid::new(10.0, cell, positions.len());
+            let mut grid: Grid = Grid::new(10.0, cell, positions.len());
             grid.rebuild(&positions, |idx| idx % 7 != 3);
             let mut found = Vec::new();
-            grid.for_each_near(centre, radius, |idx| {
+            grid.for_each_near(centre, radius, |idx: u32| {
+                let idx = idx as usize;
                 if positions[idx].distance_squared(centre) <= radius * radius {
                     found.push(idx);
                 }
@@ -347,7 +458,7 @@ mod tests {
         ) {
             let mut items: Vec<(Vec2, bool)> = points.iter().map(|&(x, y, inc)| (Vec2::new(x, y), inc)).collect();
             let position = |items: &[(Vec2, bool)], idx: usize| items[idx].1.then_some(items[idx].0);
-            let mut grid = Grid::new(10.0, cell, items.len());
+            let mut grid: Grid = Grid::new(10.0, cell, items.len());
             grid.rebuild_with(items.len(), |idx| position(&items, idx));
             let centre = Vec2::new(centre.0, centre.1);
             for changes in rounds {
@@ -361,9 +472,10 @@ mod tests {
                 changed.reverse();
                 grid.update(&mut changed, |idx| position(&items, idx));
                 prop_assert!(changed.is_empty());
-                prop_assert!(grid.matches_build(&|idx| position(&items, idx)));
+                prop_assert!(grid.matches_build(&|idx| position(&items, idx).map(|p| (0, p))));
                 let mut found = Vec::new();
-                grid.for_each_near(centre, radius, |idx| {
+                grid.for_each_near(centre, radius, |idx: u32| {
+                let idx = idx as usize;
                     if items[idx].0.distance_squared(centre) <= radius * radius {
                         found.push(idx);
                     }
@@ -376,6 +488,54 @@ mod tests {
             }
         }
 
+        /// A grid of three layers whose entries carry their positions, updated through rounds
+        /// of random changes (items leaving, arriving, moving and changing layer), answers every
+        /// layer's box query as a brute-force scan of that layer does, with each entry's
+        /// position its item's, and holds what a fresh build holds.
+        #[test]
+        fn a_layered_located_grid_matches_a_fresh_build(
+            points in prop::collection::vec((-10.0f64..10.0, -10.0f64..10.0, 0usize..4), 1..120),
+            rounds in prop::collection::vec(
+                prop::collection::vec((any::<prop::sample::Index>(), -10.0f64..10.0, -10.0f64..10.0, 0usize..4), 0..12),
+                1..6,
+            ),
+            corner in (-12.0f64..12.0, -12.0f64..12.0),
+            size in (0.0f64..8.0, 0.0f64..8.0),
+            cell in 0.2f64..5.0,
+        ) {
+            // Layer 3 stands for "left out".
+            let mut items: Vec<(Vec2, usize)> = points.iter().map(|&(x, y, layer)| (Vec2::new(x, y), layer)).collect();
+            let place = |items: &[(Vec2, usize)], idx: usize| (items[idx].1 < 3).then_some((items[idx].1, items[idx].0));
+            let mut grid: Grid<Located> = Grid::layered(10.0, cell, items.len(), 3);
+            grid.rebuild_placed(items.len(), |idx| place(&items, idx));
+            let (min, max) = (Vec2::new(corner.0, corner.1), Vec2::new(corner.0 + size.0, corner.1 + size.1));
+            let inside = |p: Vec2| p.x >= min.x && p.x <= max.x && p.y >= min.y && p.y <= max.y;
+            for changes in rounds {
+                let mut changed = Vec::new();
+                for (which, x, y, layer) in changes {
+                    let idx = which.index(items.len());
+                    items[idx] = (Vec2::new(x, y), layer);
+                    changed.push(idx as u32);
+                }
+                grid.update_placed(&mut changed, |idx| place(&items, idx));
+                prop_assert!(grid.matches_build(&|idx| place(&items, idx)));
+                for layer in 0..3 {
+                    let mut found = Vec::new();
+                    grid.for_each_in_layer_box(layer, min, max, |e| {
+                        // A panic fails the case as a failed assertion would.
+                        assert_eq!(e.position, items[e.idx as usize].0);
+                        if inside(e.position) {
+                            found.push(e.idx as usize);
+                        }
+                    });
+                    found.sort_unstable();
+                    let brute: Vec<usize> =
+                        (0..items.len()).filter(|&idx| items[idx].1 == layer && inside(items[idx].0)).collect();
+                    prop_assert_eq!(found, brute);
+                }
+            }
+        }
+
         /// A grid that follows items through rounds of moves, small (within or across a cell)
         /// and large, holds what a fresh build over their positions holds.
         #[test]
@@ -385,17 +545,17 @@ mod tests {
             cell in 0.2f64..5.0,
         ) {
             let mut positions: Vec<Vec2> = points.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
-            let mut grid = Grid::new(10.0, cell, positions.len());
+            let mut grid: Grid = Grid::new(10.0, cell, positions.len());
             for (dx, dy, every) in rounds {
                 grid.follow(&positions);
-                prop_assert!(grid.matches_build(&|idx| Some(positions[idx])));
+                prop_assert!(grid.matches_build(&|idx| Some((0, positions[idx]))));
                 // Every `every + 1`-th item moves; with `every` 0 all of them, past the update's limit.
                 for position in positions.iter_mut().step_by(every + 1) {
                     *position = Vec2::new((position.x + dx * cell * 3.0).clamp(-10.0, 10.0), (position.y + dy).clamp(-10.0, 10.0));
                 }
             }
             grid.follow(&positions);
-            prop_assert!(grid.matches_build(&|idx| Some(positions[idx])));
+            prop_assert!(grid.matches_build(&|idx| Some((0, positions[idx]))));
         }
 
         /// A box query's candidates, filtered to the box, are exactly the included items in it.
@@ -410,10 +570,11 @@ mod tests {
             let min = Vec2::new(corner.0, corner.1);
             let max = Vec2::new(corner.0 + size.0, corner.1 + size.1);
             let inside = |p: Vec2| p.x >= min.x && p.x <= max.x && p.y >= min.y && p.y <= max.y;
-            let mut grid = Grid::new(10.0, cell, positions.len());
+            let mut grid: Grid = Grid::new(10.0, cell, positions.len());
             grid.rebuild(&positions, |idx| idx % 5 != 1);
             let mut found = Vec::new();
-            grid.for_each_in_box(min, max, |idx| {
+            grid.for_each_in_box(min, max, |idx: u32| {
+                let idx = idx as usize;
                 if inside(positions[idx]) {
                     found.push(idx);
                 }

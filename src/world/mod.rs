@@ -4,4 +4,5 @@
 pub mod geometry;
 pub mod grid;
 pub mod placement;
+pub mod pucks;
 pub mod sensor;

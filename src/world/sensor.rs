@@ -1,10 +1,13 @@
-//! The robot's sensors as pure functions of a read-only view of the world: the eight IR
-//! rays of obstacle avoidance and the forward camera (docs/model.md §2).
+//! The robot's sensors as pure functions of a read-only view of the world: the gather of a
+//! robot's neighbours, the eight IR rays of obstacle avoidance that read them, the one pass
+//! over the pucks of its task that finds what it can grip and what it can approach, and the
+//! forward camera's whole view at an observation (docs/model.md §2).
 
 use crate::model::scenario::{RobotParams, TaskIdx, WorldParams};
 use crate::rng::{self, Rng};
 use crate::world::geometry::{self, Vec2};
 use crate::world::grid::Grid;
+use crate::world::pucks::Pucks;
 
 /// The number of IR sensors; the first half look right of the heading, the second half left.
 pub const N_IR: usize = 8;
@@ -38,6 +41,16 @@ pub struct Body {
     /// A robot whose centre is within this distance of the arena's centre cannot see the
     /// wall with any IR ray (negative when every robot might).
     pub ir_wall_free_m: f64,
+    /// How far a robot's neighbour gather reaches: as far as its IR can see a body, and as far
+    /// as a robot can be that might come in the way of its move.
+    pub gather_m: f64,
+    /// The unit vectors of the avoidance turns: left (counter-clockwise) by the avoid angle,
+    /// right by it, and the half turn.
+    pub turn_left: Vec2,
+    pub turn_right: Vec2,
+    pub turn_back: Vec2,
+    pub turn_noise_sd_rad: f64,
+    pub heading_noise_sd_rad: f64,
 }
 
 impl Body {
@@ -51,7 +64,7 @@ impl Body {
             ir_noise_sd_m: robot.ir_noise_sd_m,
             grip_distance_m: robot.grip_distance_m,
             camera_range_m: robot.camera_range_m,
-            camera_cos_half: robot.camera_half_angle_deg.to_radians().cos(),
+            camera_cos_half: crate::math::cos(robot.camera_half_angle_deg.to_radians()),
             camera_edge_dirs: [
                 Vec2::from_angle(-robot.camera_half_angle_deg.to_radians()),
                 Vec2::from_angle(robot.camera_half_angle_deg.to_radians()),
@@ -65,9 +78,27 @@ impl Body {
                 - robot.radius_m()
                 - ir_horizon_m(robot.ir_range_m, robot.ir_noise_sd_m)
                 - WALL_MARGIN_M,
+            gather_m: (2.0 * robot.radius_m() + ir_horizon_m(robot.ir_range_m, robot.ir_noise_sd_m))
+                .max(clear_m(robot.radius_m(), robot.max_step_m(), robot.max_step_m())),
+            turn_left: Vec2::from_angle(robot.avoid_turn_deg.to_radians()),
+            turn_right: Vec2::from_angle(-robot.avoid_turn_deg.to_radians()),
+            turn_back: Vec2::from_angle(std::f64::consts::PI),
+            turn_noise_sd_rad: robot.turn_noise_sd_deg.to_radians(),
+            heading_noise_sd_rad: robot.heading_noise_sd_deg.to_radians(),
         }
     }
 }
+
+/// How far from a robot's start another robot must be for the move of `distance_m` to be
+/// clear of it whatever that robot does in the same step (moving up to `max_step_m` first):
+/// farther than this, the other's `move_fraction_disc` is a clamped root well above 1, that is
+/// exactly 1.0; the margin absorbs rounding.
+pub fn clear_m(robot_radius_m: f64, distance_m: f64, max_step_m: f64) -> f64 {
+    2.0 * robot_radius_m + distance_m + max_step_m + MOVE_CLEAR_MARGIN_M
+}
+
+/// The slack of `clear_m`: far more than rounding, far less than a body.
+const MOVE_CLEAR_MARGIN_M: f64 = 1e-6;
 
 /// Hits farther than this along an IR ray cannot fire even with noise of a few σ; they are
 /// not read.
@@ -78,65 +109,51 @@ fn ir_horizon_m(ir_range_m: f64, ir_noise_sd_m: f64) -> f64 {
 /// The slack kept by the shortcuts that skip work which provably cannot change a reading.
 const WALL_MARGIN_M: f64 = 1e-6;
 
-/// A puck: a point (or a small disc when pucks are obstacles) of one colour.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Puck {
-    pub position: Vec2,
-    pub colour: TaskIdx,
-    /// False once gripped, until it regenerates (for good when pucks do not regenerate).
-    pub present: bool,
+/// The most neighbours a robot's gather keeps; past them it says so, and the sensors ask the
+/// grid again (only in swarms packed far denser than any the paper runs).
+pub const MAX_NEIGHBOURS: usize = 16;
+
+/// The robots within `Body::gather_m` of a robot at the start of a step, as (position, squared
+/// distance), gathered once and read by the IR and by the clearance of the robot's move.
+#[derive(Clone, Copy, Debug)]
+pub struct Neighbours {
+    near: [(Vec2, f64); MAX_NEIGHBOURS],
+    count: usize,
+    /// More robots were within reach than `near` holds.
+    pub overflow: bool,
 }
 
-/// The present pucks by cell, kept up to date between steps from the pucks that changed: a
-/// step grips and regenerates a few pucks, so catching up costs two linear passes where a
-/// fresh build scattered every puck into its cell (at a million robots that build was a
-/// quarter of the step).
-#[derive(Clone, Debug)]
-pub struct PuckGrid {
-    grid: Grid,
-    /// The pucks changed since the grid last caught up.
-    changed: Vec<u32>,
+impl Neighbours {
+    /// The neighbours kept, nearest or not (in the grid's order).
+    pub fn iter(&self) -> impl Iterator<Item = (Vec2, f64)> + '_ {
+        self.near[..self.count].iter().copied()
+    }
+
+    /// Whether no robot is within `distance_m`. Invariant: distance_m ≤ `Body::gather_m`, or
+    /// the answer would miss robots the gather left out.
+    pub fn none_within(&self, distance_m: f64) -> bool {
+        !self.overflow && self.iter().all(|(_, d2)| d2 > distance_m * distance_m)
+    }
 }
 
-impl PuckGrid {
-    /// An empty grid (see `Grid::new`); the first `refresh` builds it.
-    pub fn new(half_width_m: f64, cell_m: f64, n_pucks: usize) -> PuckGrid {
-        PuckGrid { grid: Grid::new(half_width_m, cell_m, n_pucks), changed: Vec::new() }
-    }
-
-    /// Notes that puck `puck_idx` was gripped, placed or moved. Every such change must be
-    /// noted before the next `refresh` (checked against a fresh build in debug builds).
-    pub fn note_change(&mut self, puck_idx: usize) {
-        self.changed.push(puck_idx as u32);
-    }
-
-    /// Brings the grid up to date with `pucks`: afterwards it holds exactly the present ones.
-    pub fn refresh(&mut self, pucks: &[Puck]) {
-        let position = |puck_idx: usize| pucks[puck_idx].present.then(|| pucks[puck_idx].position);
-        if !self.grid.is_built_over(pucks.len()) {
-            self.grid.rebuild_with(pucks.len(), position);
-            self.changed.clear();
-        } else if !self.changed.is_empty() {
-            self.grid.update(&mut self.changed, position);
+/// The robots other than `robot_idx` within `Body::gather_m` of `position`.
+pub fn gather(view: &WorldView<'_>, robot_idx: usize, position: Vec2) -> Neighbours {
+    let radius_m = view.body.gather_m + view.robot_drift_m;
+    let mut out = Neighbours { near: [(Vec2::ZERO, 0.0); MAX_NEIGHBOURS], count: 0, overflow: false };
+    view.robot_grid.for_each_near(position, radius_m, |other| {
+        let other = other as usize;
+        let centre = view.robot_positions[other];
+        let d2 = centre.distance_squared(position);
+        if other != robot_idx && d2 <= radius_m * radius_m {
+            if out.count < MAX_NEIGHBOURS {
+                out.near[out.count] = (centre, d2);
+                out.count += 1;
+            } else {
+                out.overflow = true;
+            }
         }
-    }
-
-    /// See `Grid::for_each_near`.
-    #[inline]
-    pub fn for_each_near(&self, centre: Vec2, radius_m: f64, visit: impl FnMut(usize)) {
-        self.grid.for_each_near(centre, radius_m, visit);
-    }
-
-    /// See `Grid::for_each_in_box`.
-    #[inline]
-    pub fn for_each_in_box(&self, min: Vec2, max: Vec2, visit: impl FnMut(usize)) {
-        self.grid.for_each_in_box(min, max, visit);
-    }
-
-    /// Bytes of heap the grid's buffers hold.
-    pub fn heap_bytes(&self) -> usize {
-        self.grid.heap_bytes() + self.changed.capacity() * std::mem::size_of::<u32>()
-    }
+    });
+    out
 }
 
 /// What sensors read: positions of robots and pucks, with grids built over them. Robot
@@ -146,34 +163,24 @@ pub struct WorldView<'a> {
     pub robot_positions: &'a [Vec2],
     pub robot_grid: &'a Grid,
     pub robot_drift_m: f64,
-    pub pucks: &'a [Puck],
-    pub puck_grid: &'a PuckGrid,
+    pub pucks: &'a Pucks,
 }
 
-/// Which sides' IR sensors fire. Each ray starts at the robot's rim and sees other robots'
-/// bodies, the wall, and (when pucks are obstacles) pucks not of the robot's own task. A
-/// reading is the distance to the nearest hit plus Gaussian noise; it fires when below range.
+/// Which sides' IR sensors fire for robot `robot_idx` at `position` heading along the unit
+/// vector `heading`, whose `near` robots were gathered. Each ray starts at the robot's rim and
+/// sees other robots' bodies, the wall, and (when pucks are obstacles) pucks not of the robot's
+/// own task. A reading is the distance to the nearest hit plus Gaussian noise; it fires when
+/// below range.
 pub fn ir_sides(
     view: &WorldView<'_>,
     robot_idx: usize,
-    heading_rad: f64,
+    position: Vec2,
+    heading: Vec2,
     task: TaskIdx,
-    rng: &mut Rng,
-) -> (bool, bool) {
-    ir_sides_dir(view, robot_idx, Vec2::from_angle(heading_rad), task, rng)
-}
-
-/// `ir_sides` with the heading given as its unit vector, which the caller computes once for
-/// all of a robot's sensors.
-pub fn ir_sides_dir(
-    view: &WorldView<'_>,
-    robot_idx: usize,
-    heading_dir: Vec2,
-    task: TaskIdx,
+    near: &Neighbours,
     rng: &mut Rng,
 ) -> (bool, bool) {
     let body = view.body;
-    let position = view.robot_positions[robot_idx];
     let horizon_m = ir_horizon_m(body.ir_range_m, body.ir_noise_sd_m);
     let reach_m = body.robot_radius_m + horizon_m;
     let mut rays = [(Vec2::ZERO, Vec2::ZERO); N_IR];
@@ -183,7 +190,7 @@ pub fn ir_sides_dir(
     let mut rays_ready = false;
     let lay_out = |rays: &mut [(Vec2, Vec2); N_IR]| {
         for (k, ray) in rays.iter_mut().enumerate() {
-            let dir = body.ir_dirs[k].rotate(heading_dir);
+            let dir = body.ir_dirs[k].rotate(heading);
             *ray = (position + dir * body.robot_radius_m, dir);
         }
     };
@@ -198,7 +205,6 @@ pub fn ir_sides_dir(
             *nearest = geometry::ray_wall_distance(origin, dir, body.arena_radius_m);
         }
     }
-    // One neighbour query serves all eight rays.
     let mut hit = |centre: Vec2, radius_m: f64| {
         if !rays_ready {
             lay_out(&mut rays);
@@ -211,19 +217,30 @@ pub fn ir_sides_dir(
         }
     };
     let robot_reach_m = reach_m + body.robot_radius_m + view.robot_drift_m;
-    view.robot_grid.for_each_near(position, robot_reach_m, |other| {
-        let centre = view.robot_positions[other];
-        if other != robot_idx && centre.distance_squared(position) <= robot_reach_m * robot_reach_m {
-            hit(centre, body.robot_radius_m);
-        }
-    });
-    if let Some(puck_radius_m) = body.obstacle_puck_radius_m {
-        view.puck_grid.for_each_near(position, reach_m + puck_radius_m, |puck_idx| {
-            let puck = &view.pucks[puck_idx];
-            if puck.present && puck.colour != task {
-                hit(puck.position, puck_radius_m);
+    if near.overflow {
+        view.robot_grid.for_each_near(position, robot_reach_m, |other| {
+            let centre = view.robot_positions[other as usize];
+            if other as usize != robot_idx && centre.distance_squared(position) <= robot_reach_m * robot_reach_m {
+                hit(centre, body.robot_radius_m);
             }
         });
+    } else {
+        for (centre, d2) in near.iter() {
+            if d2 <= robot_reach_m * robot_reach_m {
+                hit(centre, body.robot_radius_m);
+            }
+        }
+    }
+    if let Some(puck_radius_m) = body.obstacle_puck_radius_m {
+        let r = reach_m + puck_radius_m;
+        let (min, max) = (position - Vec2::new(r, r), position + Vec2::new(r, r));
+        for layer in (0..view.pucks.n_layers()).filter(|&layer| layer != task.index()) {
+            view.pucks.grid().for_each_in_layer_box(layer, min, max, |puck| {
+                if view.pucks.is_present(puck.idx as usize) {
+                    hit(puck.position, puck_radius_m);
+                }
+            });
+        }
     }
     let mut right = false;
     let mut left = false;
@@ -244,6 +261,7 @@ pub fn ir_sides_dir(
 }
 
 /// Whether a point at `offset` from a robot's centre lies in its camera sector.
+#[inline]
 pub fn in_camera(body: &Body, heading_dir: Vec2, offset: Vec2) -> bool {
     let d2 = offset.length_squared();
     if d2 > body.camera_range_m * body.camera_range_m {
@@ -291,101 +309,84 @@ pub fn camera_box(body: &Body, position: Vec2, heading_dir: Vec2, pad_m: f64) ->
     (min - Vec2::new(pad_m, pad_m), max + Vec2::new(pad_m, pad_m))
 }
 
-/// The nearest present puck of `colour` within `radius_m` of `position` in any direction
-/// (gripping), as (index, squared distance). Ties go to the lower index.
-pub fn nearest_puck_within(
-    view: &WorldView<'_>,
-    position: Vec2,
-    colour: TaskIdx,
-    radius_m: f64,
-) -> Option<(usize, f64)> {
-    let mut best: Option<(usize, f64)> = None;
-    view.puck_grid.for_each_near(position, radius_m, |puck_idx| {
-        let puck = &view.pucks[puck_idx];
-        if puck.present && puck.colour == colour {
-            let d2 = puck.position.distance_squared(position);
-            if d2 < radius_m * radius_m && is_nearer(d2, puck_idx, best) {
-                best = Some((puck_idx, d2));
-            }
+/// The pucks of a robot's own task it could act on: the nearest present one within the grip
+/// distance in any direction, and the nearest in the camera sector, each as (index, squared
+/// distance, offset from the robot). Ties go to the lower index.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Targets {
+    pub grip: Option<(u32, f64)>,
+    pub approach: Option<(u32, f64, Vec2)>,
+}
+
+/// One pass over the pucks of colour `task` that the camera sector or the grip disc can hold:
+/// the grid's cells under the camera's box widened to take in the grip disc, in the colour's
+/// layer alone, positions read from the grid's entries.
+pub fn targets(view: &WorldView<'_>, position: Vec2, heading: Vec2, task: TaskIdx) -> Targets {
+    let body = view.body;
+    let grip_m = body.grip_distance_m;
+    let (cam_min, cam_max) = camera_box(body, position, heading, 0.0);
+    let reach = Vec2::new(grip_m + WALL_MARGIN_M, grip_m + WALL_MARGIN_M);
+    let (grip_min, grip_max) = (position - reach, position + reach);
+    let min = Vec2::new(cam_min.x.min(grip_min.x), cam_min.y.min(grip_min.y));
+    let max = Vec2::new(cam_max.x.max(grip_max.x), cam_max.y.max(grip_max.y));
+    let mut found = Targets::default();
+    view.pucks.grid().for_each_in_layer_box(task.index(), min, max, |puck| {
+        let offset = puck.position - position;
+        let d2 = offset.length_squared();
+        if d2 < grip_m * grip_m && is_nearer(d2, puck.idx, found.grip.map(|(i, d)| (i, d))) {
+            found.grip = Some((puck.idx, d2));
+        }
+        if in_camera(body, heading, offset) && is_nearer(d2, puck.idx, found.approach.map(|(i, d, _)| (i, d))) {
+            found.approach = Some((puck.idx, d2, offset));
         }
     });
-    best
+    found
 }
 
-/// The nearest present puck of `colour` in the camera sector, as (index, squared distance).
-pub fn nearest_puck_in_view(
-    view: &WorldView<'_>,
-    position: Vec2,
-    heading_rad: f64,
-    colour: TaskIdx,
-) -> Option<(usize, f64)> {
-    nearest_puck_in_view_dir(view, position, Vec2::from_angle(heading_rad), colour)
-}
-
-/// `nearest_puck_in_view` with the heading given as its unit vector.
-pub fn nearest_puck_in_view_dir(
-    view: &WorldView<'_>,
-    position: Vec2,
-    heading_dir: Vec2,
-    colour: TaskIdx,
-) -> Option<(usize, f64)> {
-    let mut best: Option<(usize, f64)> = None;
-    let (min, max) = camera_box(view.body, position, heading_dir, 0.0);
-    view.puck_grid.for_each_in_box(min, max, |puck_idx| {
-        let puck = &view.pucks[puck_idx];
-        if puck.present && puck.colour == colour {
-            let offset = puck.position - position;
-            let d2 = offset.length_squared();
-            if in_camera(view.body, heading_dir, offset) && is_nearer(d2, puck_idx, best) {
-                best = Some((puck_idx, d2));
-            }
-        }
-    });
-    best
-}
-
-fn is_nearer(d2: f64, idx: usize, best: Option<(usize, f64)>) -> bool {
+#[inline]
+fn is_nearer(d2: f64, idx: u32, best: Option<(u32, f64)>) -> bool {
     match best {
         None => true,
         Some((best_idx, best_d2)) => d2 < best_d2 || (d2 == best_d2 && idx < best_idx),
     }
 }
 
-/// Everything in the camera sector, for an observation: pucks as (squared distance, index,
-/// colour) and, when `with_robots`, other robots as (squared distance, index). The lists are
-/// sorted farthest first, so that appending them in order puts the nearest last.
+/// Everything in the camera sector of robot `robot_idx`, for an observation: pucks as
+/// (squared distance, index, colour) and, when `with_robots`, other robots as (squared
+/// distance, index). The lists are sorted farthest first, so that appending them in order puts
+/// the nearest last. Pucks gripped earlier in the step are gone.
 pub fn camera_view(
     view: &WorldView<'_>,
     robot_idx: usize,
     heading_dir: Vec2,
     with_robots: bool,
-    pucks_out: &mut Vec<(f64, usize)>,
-    robots_out: &mut Vec<(f64, usize)>,
+    pucks_out: &mut Vec<(f64, u32, TaskIdx)>,
+    robots_out: &mut Vec<(f64, u32)>,
 ) {
     pucks_out.clear();
     robots_out.clear();
     let position = view.robot_positions[robot_idx];
     let body = view.body;
     let (min, max) = camera_box(body, position, heading_dir, 0.0);
-    view.puck_grid.for_each_in_box(min, max, |puck_idx| {
-        let puck = &view.pucks[puck_idx];
-        let offset = puck.position - position;
-        if puck.present && in_camera(body, heading_dir, offset) {
-            pucks_out.push((offset.length_squared(), puck_idx));
-        }
-    });
+    for layer in 0..view.pucks.n_layers() {
+        view.pucks.grid().for_each_in_layer_box(layer, min, max, |puck| {
+            let offset = puck.position - position;
+            if in_camera(body, heading_dir, offset) && view.pucks.is_present(puck.idx as usize) {
+                pucks_out.push((offset.length_squared(), puck.idx, TaskIdx(layer as u8)));
+            }
+        });
+    }
     if with_robots {
         let (min, max) = camera_box(body, position, heading_dir, view.robot_drift_m);
         view.robot_grid.for_each_in_box(min, max, |other| {
-            let offset = view.robot_positions[other] - position;
-            if other != robot_idx && in_camera(body, heading_dir, offset) {
+            let offset = view.robot_positions[other as usize] - position;
+            if other as usize != robot_idx && in_camera(body, heading_dir, offset) {
                 robots_out.push((offset.length_squared(), other));
             }
         });
     }
-    let farthest_first = |a: &(f64, usize), b: &(f64, usize)| b.0.total_cmp(&a.0).then(b.1.cmp(&a.1));
-    pucks_out.sort_unstable_by(farthest_first);
-    robots_out.sort_unstable_by(farthest_first);
+    pucks_out.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(b.1.cmp(&a.1)));
+    robots_out.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(b.1.cmp(&a.1)));
 }
 
 #[cfg(test)]
@@ -393,28 +394,28 @@ mod tests {
     use super::*;
     use crate::config;
 
-    fn scene(robots: &[(f64, f64)], pucks: &[(f64, f64, TaskIdx)]) -> (Body, Vec<Vec2>, Grid, Vec<Puck>, PuckGrid) {
+    type Scene = (Body, Vec<Vec2>, Grid, Pucks);
+
+    fn scene(robots: &[(f64, f64)], pucks: &[(f64, f64, TaskIdx)]) -> Scene {
         let scenario = config::defaults();
         let body = Body::new(&scenario.world, &scenario.robot);
         let positions: Vec<Vec2> = robots.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
         let mut robot_grid = Grid::new(body.arena_radius_m, 1.0, 1000);
         robot_grid.rebuild(&positions, |_| true);
-        let pucks: Vec<Puck> =
-            pucks.iter().map(|&(x, y, colour)| Puck { position: Vec2::new(x, y), colour, present: true }).collect();
-        let mut puck_grid = PuckGrid::new(body.arena_radius_m, 2.5, 1000);
-        puck_grid.refresh(&pucks);
-        (body, positions, robot_grid, pucks, puck_grid)
+        let (puck_positions, colours) = pucks.iter().map(|&(x, y, colour)| (Vec2::new(x, y), colour)).unzip();
+        let pucks = Pucks::new(puck_positions, colours, body.arena_radius_m, 2.5, 2);
+        (body, positions, robot_grid, pucks)
     }
 
-    fn view<'a>(s: &'a (Body, Vec<Vec2>, Grid, Vec<Puck>, PuckGrid)) -> WorldView<'a> {
-        WorldView {
-            body: &s.0,
-            robot_positions: &s.1,
-            robot_grid: &s.2,
-            robot_drift_m: 0.0,
-            pucks: &s.3,
-            puck_grid: &s.4,
-        }
+    fn view(s: &Scene) -> WorldView<'_> {
+        WorldView { body: &s.0, robot_positions: &s.1, robot_grid: &s.2, robot_drift_m: 0.0, pucks: &s.3 }
+    }
+
+    /// Robot `robot_idx`'s IR sides, heading `heading_rad`, after its neighbour gather.
+    fn ir(view: &WorldView<'_>, robot_idx: usize, heading_rad: f64, rng: &mut Rng) -> (bool, bool) {
+        let position = view.robot_positions[robot_idx];
+        let near = gather(view, robot_idx, position);
+        ir_sides(view, robot_idx, position, Vec2::from_angle(heading_rad), TaskIdx::RED, &near, rng)
     }
 
     #[test]
@@ -445,7 +446,7 @@ mod tests {
             robots.extend_from_slice(others);
             let s = scene(&robots, &[]);
             let mut rng = Rng::new(1);
-            let got = ir_sides(&view(&s), 0, heading, TaskIdx::RED, &mut rng);
+            let got = ir(&view(&s), 0, heading, &mut rng);
             assert_eq!(got, want, "others {others:?}");
         }
     }
@@ -455,13 +456,13 @@ mod tests {
         // Directly ahead at 0.6 m centre to centre: the sensors at ±12.9° both hit it.
         let s = scene(&[(0.0, 0.0), (0.6, 0.0)], &[]);
         let mut rng = Rng::new(2);
-        assert_eq!(ir_sides(&view(&s), 0, 0.0, TaskIdx::RED, &mut rng), (true, true));
+        assert_eq!(ir(&view(&s), 0, 0.0, &mut rng), (true, true));
         // Facing the wall from 0.4 m inside it: both sides fire.
         let r = s.0.arena_radius_m;
         let s = scene(&[(r - 0.4, 0.0)], &[]);
-        assert_eq!(ir_sides(&view(&s), 0, 0.0, TaskIdx::RED, &mut rng), (true, true));
+        assert_eq!(ir(&view(&s), 0, 0.0, &mut rng), (true, true));
         // Facing the centre from the same place: nothing.
-        assert_eq!(ir_sides(&view(&s), 0, std::f64::consts::PI, TaskIdx::RED, &mut rng), (false, false));
+        assert_eq!(ir(&view(&s), 0, std::f64::consts::PI, &mut rng), (false, false));
     }
 
     #[test]
@@ -481,9 +482,9 @@ mod tests {
             assert_eq!(in_camera(body, east, Vec2::new(offset.0, offset.1)), want, "{offset:?}");
         }
         let mut wide = body.clone();
-        wide.camera_cos_half = 180f64.to_radians().cos();
+        wide.camera_cos_half = crate::math::cos(180f64.to_radians());
         assert!(in_camera(&wide, east, Vec2::new(-2.0, 0.1)));
-        wide.camera_cos_half = 100f64.to_radians().cos();
+        wide.camera_cos_half = crate::math::cos(100f64.to_radians());
         assert!(in_camera(&wide, east, Vec2::new(-0.1, 2.0)));
         assert!(!in_camera(&wide, east, Vec2::new(-2.0, 0.1)));
     }
@@ -494,12 +495,49 @@ mod tests {
         let s = scene(&[(0.0, 0.0), (3.0, 0.2)], &[(1.0, 0.0, r), (4.0, 0.5, g), (2.0, 0.1, g), (-1.0, 0.0, r)]);
         let (mut pucks, mut robots) = (Vec::new(), Vec::new());
         camera_view(&view(&s), 0, Vec2::from_angle(0.0), true, &mut pucks, &mut robots);
-        let order: Vec<usize> = pucks.iter().map(|p| p.1).collect();
-        assert_eq!(order, vec![1, 2, 0]);
+        let order: Vec<(u32, TaskIdx)> = pucks.iter().map(|p| (p.1, p.2)).collect();
+        assert_eq!(order, vec![(1, g), (2, g), (0, r)]);
         assert_eq!(robots.iter().map(|r| r.1).collect::<Vec<_>>(), vec![1]);
-        let nearest_green = nearest_puck_in_view(&view(&s), Vec2::ZERO, 0.0, g).map(|n| n.0);
-        assert_eq!(nearest_green, Some(2));
-        let grip = nearest_puck_within(&view(&s), Vec2::new(-0.8, 0.0), r, 0.3).map(|n| n.0);
-        assert_eq!(grip, Some(3));
+        let east = Vec2::from_angle(0.0);
+        let green = targets(&view(&s), Vec2::ZERO, east, g);
+        assert_eq!(green.approach.map(|n| n.0), Some(2), "the nearest green puck in view");
+        assert_eq!(green.grip, None);
+        // From (−0.8, 0) facing east: puck 3 lies 0.2 m behind, within the grip distance (which
+        // sees in every direction), and puck 0 is the nearest red one in view.
+        let red = targets(&view(&s), Vec2::new(-0.8, 0.0), east, r);
+        assert_eq!(red.grip.map(|n| n.0), Some(3));
+        assert_eq!(red.approach.map(|n| n.0), Some(0));
+        // Facing west, the grip still finds puck 3 and the camera sees it too.
+        let west = targets(&view(&s), Vec2::new(-0.8, 0.0), Vec2::from_angle(std::f64::consts::PI), r);
+        assert_eq!((west.grip.map(|n| n.0), west.approach.map(|n| n.0)), (Some(3), Some(3)));
+    }
+
+    /// The one pass over a task's pucks finds what a scan of every puck finds: the nearest
+    /// within the grip distance, and the nearest in the camera sector, ties to the lower index.
+    #[test]
+    fn targets_match_a_scan_of_every_puck() {
+        let mut rng = Rng::new(11);
+        for case in 0..300 {
+            let n = 1 + case % 60;
+            let pucks: Vec<(f64, f64, TaskIdx)> = (0..n)
+                .map(|_| (rng::uniform(&mut rng) * 12.0 - 6.0, rng::uniform(&mut rng) * 12.0 - 6.0, TaskIdx((rng::index(&mut rng, 2)) as u8)))
+                .collect();
+            let s = scene(&[(0.0, 0.0)], &pucks);
+            let position = Vec2::new(rng::uniform(&mut rng) * 2.0 - 1.0, rng::uniform(&mut rng) * 2.0 - 1.0);
+            let heading = Vec2::from_angle(rng::uniform(&mut rng) * 6.3);
+            let task = TaskIdx(case as u8 % 2);
+            let found = targets(&view(&s), position, heading, task);
+            let nearest = |keep: &dyn Fn(Vec2) -> bool| {
+                (0..n)
+                    .filter(|&i| pucks[i].2 == task)
+                    .map(|i| (Vec2::new(pucks[i].0, pucks[i].1) - position, i))
+                    .filter(|&(offset, _)| keep(offset))
+                    .min_by(|a, b| a.0.length_squared().total_cmp(&b.0.length_squared()).then(a.1.cmp(&b.1)))
+                    .map(|(_, i)| i as u32)
+            };
+            let grip_m = s.0.grip_distance_m;
+            assert_eq!(found.grip.map(|g| g.0), nearest(&|o| o.length_squared() < grip_m * grip_m), "case {case}");
+            assert_eq!(found.approach.map(|a| a.0), nearest(&|o| in_camera(&s.0, heading, o)), "case {case}");
+        }
     }
 }

@@ -20,7 +20,7 @@ fn check_step<P: Policy>(sim: &Sim<'_, P>, previous: &forage::StepMeasures) {
         }
     }
     let m = sim.measures();
-    let red = sim.robots().iter().filter(|r| r.task == TaskIdx::RED).count();
+    let red = sim.robots().filter(|r| r.task == TaskIdx::RED).count();
     assert_eq!(m.task_robots[0] as usize, red);
     assert!(m.puck_share[0].is_finite() && (0.0..=1.0).contains(&m.puck_share[0]));
     assert_eq!(m.step, previous.step + 1);
@@ -29,8 +29,9 @@ fn check_step<P: Policy>(sim: &Sim<'_, P>, previous: &forage::StepMeasures) {
     }
     let foraged: u64 = sim.tallies().iter().map(|t| t.foraged.iter().sum::<u64>()).sum();
     assert_eq!(foraged, m.foraged_total());
-    for robot in sim.robots() {
-        assert!(robot.heading_rad.is_finite() && robot.history.len() <= robot.history.capacity());
+    for (robot_idx, robot) in sim.robots().enumerate() {
+        let history = sim.history(robot_idx);
+        assert!(robot.heading_rad.is_finite() && history.len() <= history.capacity());
     }
     for threshold in sim.thresholds() {
         assert!(threshold.iter().all(|t| t.is_finite()));

@@ -15,6 +15,7 @@
 //! within a band), where a jackknife's standard error can come out zero.
 
 use crate::experiment::summary::Stat;
+use crate::math;
 use crate::rng::{self, Rng};
 
 /// A margin decides a check when it lies this many standard errors from zero.
@@ -69,12 +70,12 @@ impl Estimate {
 
     /// `self − other` for independent estimates (Welch's standard error of a difference).
     pub fn minus(self, other: Estimate) -> Estimate {
-        Estimate { value: self.value - other.value, se: self.se.hypot(other.se) }
+        Estimate { value: self.value - other.value, se: math::hypot(self.se, other.se) }
     }
 
     /// `self + other` for independent estimates.
     pub fn plus(self, other: Estimate) -> Estimate {
-        Estimate { value: self.value + other.value, se: self.se.hypot(other.se) }
+        Estimate { value: self.value + other.value, se: math::hypot(self.se, other.se) }
     }
 
     /// `k × self`.
@@ -87,7 +88,7 @@ impl Estimate {
     pub fn ratio(self, other: Estimate) -> Estimate {
         let r = self.value / other.value.max(1e-9);
         let rel = |e: Estimate| if e.value == 0.0 { 0.0 } else { e.se / e.value };
-        Estimate { value: r, se: (r * rel(self).hypot(rel(other))).abs() }
+        Estimate { value: r, se: (r * math::hypot(rel(self), rel(other))).abs() }
     }
 
     /// How many standard errors the value lies from zero (±∞ for an exact non-zero value, 0
@@ -121,7 +122,7 @@ impl Estimate {
         if self.value == 0.0 {
             return None;
         }
-        let needed = runs as f64 * (DECIDING_SE * self.se / self.value.abs()).powi(2);
+        let needed = runs as f64 * math::powi(DECIDING_SE * self.se / self.value.abs(), 2);
         Some((needed.ceil() as u64).max(runs + 1))
     }
 
@@ -129,7 +130,7 @@ impl Estimate {
     /// the value's third, when it is exact).
     pub fn text(self) -> String {
         let scale = if self.se > 0.0 { self.se } else { self.value.abs() / 10.0 };
-        let decimals = if scale > 0.0 { (1.0 - scale.log10().floor()).clamp(0.0, 4.0) as usize } else { 0 };
+        let decimals = if scale > 0.0 { (1.0 - math::log10(scale).floor()).clamp(0.0, 4.0) as usize } else { 0 };
         format!("{} ± {:.decimals$}", super::numbers::signed(self.value, decimals), self.se)
     }
 }

@@ -67,7 +67,7 @@ pub(super) fn factor_text(more: Stat, less: Stat) -> String {
 pub(super) fn ratio_text(a: Stat, b: Stat) -> String {
     let r = a.mean / b.mean.max(1e-9);
     let rel = |s: Stat| if s.mean == 0.0 { 0.0 } else { s.se / s.mean };
-    format!("{r:.1}× ± {:.1} se", r * (rel(a).powi(2) + rel(b).powi(2)).sqrt())
+    format!("{r:.1}× ± {:.1} se", r * crate::math::hypot(rel(a), rel(b)))
 }
 
 /// Pucks foraged (both colours) in each run of variant `idx`, over runs.
@@ -137,7 +137,7 @@ mod tests {
     fn differences_carry_welch_standard_errors_and_a_true_minus() {
         let a = Stat::from_moments(45.5, 7.2, 20);
         let b = Stat::from_moments(129.1, 10.4, 20);
-        let se = (7.2f64.powi(2) / 20.0 + 10.4f64.powi(2) / 20.0).sqrt();
+        let se = (7.2 * 7.2 / 20.0 + 10.4 * 10.4 / 20.0f64).sqrt();
         assert!((welch_se(a, b) - se).abs() < 1e-12);
         assert_eq!(vs(a, b), "45.5 ± 7.2 vs 129.1 ± 10.4 (difference −83.6 ± 2.8 se)");
         assert_eq!(signed(-0.04, 1), "0.0");

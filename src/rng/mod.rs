@@ -1,16 +1,21 @@
 //! The random number generator and how a run's randomness is divided into streams.
 //!
 //! A run owns one seed. Every random draw of the run comes from a stream derived from that
-//! seed and a fixed label: the set-up stream, one stream per (step, robot) and one per
-//! (step, world event). A robot's draws in a step therefore do not depend on how many draws
+//! seed and a fixed label: the set-up stream, and per step one stream per robot for what it
+//! senses and does, one per robot for where the puck it grips reappears, one per robot for its
+//! policy's decision, and one for the step's world event (a phase's recolouring). A robot's draws in a step therefore do not depend on how many draws
 //! other robots made, nor on the order in which threads visit robots, which is what lets a
 //! step be computed in parallel and still give the same bytes as a sequential one.
 //!
 //! The generator is PCG-64 MCG (`rand_pcg::Pcg64Mcg`), whose output for a given state is fixed
-//! by its specification on every platform. Gaussian draws use `rand_distr::StandardNormal`.
+//! by its specification on every platform. Gaussian draws are the library's own ziggurat
+//! (`normal`), whose few transcendental functions are the portable ones of `crate::math`.
+
+mod normal;
+
+pub use normal::standard_normal;
 
 use rand::RngExt;
-use rand_distr::{Distribution, StandardNormal};
 
 /// The generator every draw comes from.
 pub type Rng = rand_pcg::Pcg64Mcg;
@@ -25,6 +30,8 @@ const LABEL_ROBOT_STEP: u64 = 2;
 const LABEL_WORLD_STEP: u64 = 3;
 const LABEL_PUCK_PLACEMENT: u64 = 4;
 const LABEL_RESAMPLING: u64 = 5;
+const LABEL_REGENERATION: u64 = 6;
+const LABEL_OBSERVATION: u64 = 7;
 
 impl RunSeed {
     /// The seed of run `run_idx` of a job seeded with `job_seed`. Variants share run seeds, so
@@ -48,6 +55,16 @@ impl RunSeed {
     /// deriving the part that depends on the run alone once per robot.
     pub fn robot_steps(self) -> RobotSteps {
         RobotSteps { high: self.high(LABEL_ROBOT_STEP) }
+    }
+
+    /// The stream for the new place of the puck robot `robot_idx` grips in step `step`.
+    pub fn regeneration(self, step: u64, robot_idx: u64) -> Rng {
+        self.stream(LABEL_REGENERATION, step, robot_idx)
+    }
+
+    /// The stream robot `robot_idx`'s policy draws from when it decides in step `step`.
+    pub fn observation(self, step: u64, robot_idx: u64) -> Rng {
+        self.stream(LABEL_OBSERVATION, step, robot_idx)
     }
 
     /// The stream for world events in step `step` (the recolouring at a phase change).
@@ -112,8 +129,7 @@ pub fn gaussian(rng: &mut Rng, sd: f64) -> f64 {
     if sd == 0.0 {
         return 0.0;
     }
-    let z: f64 = StandardNormal.sample(rng);
-    z * sd
+    standard_normal(rng) * sd
 }
 
 /// A uniform draw in [0, 1).

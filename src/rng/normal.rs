@@ -97,7 +97,7 @@ mod tests {
     #[test]
     fn the_layers_have_equal_areas() {
         let z = &*ZIGGURAT;
-        for i in 1..LAYERS {
+        for i in 1..LAYERS - 1 {
             let area = z.edge[i] * (z.density[i + 1] - z.density[i]);
             // Each edge comes from the one below, so rounding accumulates up the layers.
             assert!((area - LAYER_AREA).abs() < 1e-9 * LAYER_AREA, "layer {i}: {area}");

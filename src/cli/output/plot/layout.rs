@@ -156,8 +156,9 @@ impl Layout {
 }
 
 /// What a drawing put where, in pixels: the plotting rectangle of every chart in order, with
-/// its panel letter, the legend's box with each entry's sample rectangle and label, and the
-/// centre of each variant's marker in a sweep's first panel.
+/// its panel letter, the legend's box with each entry's sample rectangle and label, the
+/// centre of each variant's marker in a sweep's first panel, and in a heatmap the centre of
+/// every cell (with its panel's index and its value) and every colour scale's bar.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub(super) struct Drawn {
     pub plotting: Vec<Rect>,
@@ -165,6 +166,8 @@ pub(super) struct Drawn {
     pub legend: Option<Rect>,
     pub samples: Vec<(String, Rect)>,
     pub markers: Vec<(String, (i32, i32))>,
+    pub cells: Vec<(usize, f64, (i32, i32))>,
+    pub scales: Vec<Rect>,
 }
 
 impl Drawn {
@@ -245,10 +248,10 @@ pub(super) fn draw_legend<DB: DrawingBackend>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cli::output::plot::style::base_style;
+    use crate::cli::output::plot::style::{PALETTE, base_style};
 
     fn entries(n: usize) -> Vec<LegendEntry> {
-        (0..n).map(|i| LegendEntry::line(format!("History{i} red=0.{i}"), base_style(i))).collect()
+        (0..n).map(|i| LegendEntry::line(format!("History{i} red=0.{i}"), base_style(&PALETTE, i))).collect()
     }
 
     #[test]
@@ -287,7 +290,7 @@ mod tests {
         let mut list = entries(7);
         list.insert(
             3,
-            LegendEntry::line("a reference entry whose label is much longer than the others", base_style(0)),
+            LegendEntry::line("a reference entry whose label is much longer than the others", base_style(&PALETTE, 0)),
         );
         let layout = grid(1500, 1, (2, 3), 300, &list);
         let long = layout.sample_rect(3).unwrap();

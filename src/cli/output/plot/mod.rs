@@ -4,15 +4,19 @@
 //! the legend sits in a strip below the panels, never over data:
 //! - `fig-foraging`: cumulative foraged red and green, cumulative switches to red and to
 //!   green, the red-robot share and the cumulative red share of foraged pucks, both against
-//!   the demand (the paper's Figs. 3, 6, 12);
+//!   the demand (the paper's Figs. 3, 6, 12); with more than two tasks, the pucks foraged and
+//!   the switches to each task (`tasks`);
 //! - `fig-ratio`: the red-robot share of each variant against the red puck share, with the
-//!   mean-field prediction for History1 (Figs. 5, 8a, 9a, 10a);
-//! - `fig-robots`: per-robot pucks and switches (Fig. 4);
+//!   mean-field prediction for History1 (Figs. 5, 8a, 9a, 10a); two tasks only;
+//! - `fig-robots`: per-robot pucks and switches (Fig. 4), by task;
 //! - `fig-sweep`: for a numeric sweep, each measure against the swept value (Figs. 7, 8, 11);
-//! - `fig-tasks`, instead of the three red/green figures when a scenario has more than two
-//!   tasks: each variant's share of robots on every task against that task's demand;
+//! - `fig-sweep-grid`: for a grid of sweeps, the allocation error and the switches as heatmaps
+//!   over the first two sweeps' values;
+//! - `fig-tasks`, when a scenario has more than two tasks: each variant's share of robots on
+//!   every task against that task's demand;
 //! - `fig-specialisation`, when some variant's thresholds adapt or its stimulus is its own:
-//!   specialists, the spread of the robots' time on red and saturated thresholds over time.
+//!   specialists, the spread of the robots' time on the first task and saturated thresholds
+//!   over time.
 //!
 //! The tasks' colours belong to the tasks only; each variant's colour and dash pattern come
 //! from `style::assign_styles`, once per job, so a variant looks the same in every figure.
@@ -38,6 +42,7 @@ mod specialisation;
 pub use specialisation::mean_windows;
 mod style;
 mod sweep;
+mod sweep_grid;
 mod tasks;
 #[cfg(test)]
 mod tests;
@@ -89,18 +94,27 @@ impl Format {
 fn figures(scenario: &Scenario, results: &[Vec<RunResult>], summary: &Summary) -> Vec<(&'static str, Figure)> {
     let styles = style::assign_styles(scenario);
     let mut figures = Vec::new();
+    let robots_fit = scenario.variants.iter().all(|v| v.world.robots <= 100);
     if scenario.tasks.len() > 2 {
-        figures.push(("fig-tasks", Figure::Tasks(tasks::TaskData::new(scenario, results))));
+        let data = Arc::new(tasks::TaskData::new(scenario, results, &styles));
+        figures.push(("fig-tasks", Figure::Tasks(data.clone())));
+        figures.push(("fig-foraging", Figure::TaskForaging(data.clone())));
+        if robots_fit {
+            figures.push(("fig-robots", Figure::TaskRobots(data)));
+        }
     } else {
         let data = Arc::new(FigureData::new(scenario, results, &styles));
         figures.push(("fig-foraging", Figure::Foraging(data.clone())));
         figures.push(("fig-ratio", Figure::Ratio(data.clone())));
-        if scenario.variants.iter().all(|v| v.world.robots <= 100) {
+        if robots_fit {
             figures.push(("fig-robots", Figure::Robots(data)));
         }
     }
     if let Some(sweep) = SweepData::new(scenario, results, summary, &styles) {
         figures.push(("fig-sweep", Figure::Sweep(sweep)));
+    }
+    if let Some(grid) = sweep_grid::GridData::new(scenario, results, summary) {
+        figures.push(("fig-sweep-grid", Figure::SweepGrid(grid)));
     }
     if let Some(data) = specialisation::SpecialisationData::new(scenario, &styles) {
         figures.push(("fig-specialisation", Figure::Specialisation(data)));
@@ -114,7 +128,10 @@ enum Figure {
     Ratio(Arc<FigureData>),
     Robots(Arc<FigureData>),
     Sweep(SweepData),
-    Tasks(tasks::TaskData),
+    SweepGrid(sweep_grid::GridData),
+    Tasks(Arc<tasks::TaskData>),
+    TaskForaging(Arc<tasks::TaskData>),
+    TaskRobots(Arc<tasks::TaskData>),
     Specialisation(specialisation::SpecialisationData),
 }
 
@@ -126,7 +143,10 @@ impl Figure {
             Figure::Ratio(data) => time::ratio_layout(data),
             Figure::Robots(data) => robots::layout(data),
             Figure::Sweep(data) => sweep::layout(data),
+            Figure::SweepGrid(data) => sweep_grid::layout(data),
             Figure::Tasks(data) => tasks::layout(data),
+            Figure::TaskForaging(data) => tasks::foraging_layout(data),
+            Figure::TaskRobots(data) => robots::layout_tasks(data),
             Figure::Specialisation(data) => specialisation::layout(data),
         }
     }
@@ -139,7 +159,10 @@ impl Figure {
             Figure::Ratio(data) => time::draw_ratio(root, layout, data, &mut drawn)?,
             Figure::Robots(data) => robots::draw(root, layout, data, &mut drawn)?,
             Figure::Sweep(data) => sweep::draw(root, layout, data, &mut drawn)?,
+            Figure::SweepGrid(data) => sweep_grid::draw(root, layout, data, &mut drawn)?,
             Figure::Tasks(data) => tasks::draw(root, layout, data, &mut drawn)?,
+            Figure::TaskForaging(data) => tasks::draw_foraging(root, layout, data, &mut drawn)?,
+            Figure::TaskRobots(data) => robots::draw_tasks(root, layout, data, &mut drawn)?,
             Figure::Specialisation(data) => specialisation::draw(root, layout, data, &mut drawn)?,
         }
         Ok(drawn)
@@ -237,6 +260,8 @@ struct FigureData {
     scenario: String,
     runs: usize,
     variants: Vec<VariantSeries>,
+    /// The variants `fig-robots` draws, by index (`robot_rows`).
+    robot_rows: Vec<usize>,
     phase_starts: Vec<f64>,
     /// Whether every variant faces the same demand, so that one target line serves them all.
     shared_target: bool,
@@ -283,6 +308,7 @@ impl FigureData {
             scenario: scenario.name.clone(),
             runs: results.first().map_or(0, Vec::len),
             variants,
+            robot_rows: robot_rows(scenario),
             phase_starts,
             shared_target,
             total_steps: total_steps as f64,
@@ -290,10 +316,30 @@ impl FigureData {
     }
 }
 
-/// The mean-field steady state per phase, for History1 with uniform weights and even thresholds.
+/// The variants `fig-robots` draws, by index in job order: every variant of a job without a
+/// sweep; in a swept job, the first and the last variant of each base (its first and last
+/// swept values, or the first and last point of a grid) and every variant no sweep applies to.
+fn robot_rows(scenario: &Scenario) -> Vec<usize> {
+    let bases: Vec<Option<&str>> =
+        scenario.variants.iter().map(|v| v.sweep.as_ref().map(|p| p.base.as_str())).collect();
+    (0..bases.len())
+        .filter(|&idx| match bases[idx] {
+            None => true,
+            Some(_) => {
+                let first = bases.iter().position(|b| *b == bases[idx]) == Some(idx);
+                let last = bases.iter().rposition(|b| *b == bases[idx]) == Some(idx);
+                first || last
+            }
+        })
+        .collect()
+}
+
+/// The mean-field steady state per phase, for History1 with uniform weights and even
+/// thresholds on two tasks (the model of `meanfield` is the two-task one).
 fn prediction(variant: &Variant) -> Vec<(f64, f64, f64)> {
     let applies = matches!(variant.policy, PolicySpec::History1 { weights: Weights::Uniform })
         && variant.thresholds == ThresholdScheme::Even
+        && variant.n_tasks() == 2
         && variant.world.regenerate;
     if !applies {
         return Vec::new();

@@ -1,8 +1,9 @@
 //! `fig-specialisation`, drawn for a job in which some variant's thresholds adapt or whose
 //! stimulus is its own: per variant over windows of the run, the share of robots that spent at
-//! least 95 % of the window on one task, the spread over robots of their time on red, and the
-//! share of robots with a threshold at 0. The windows come from `experiment::specialisation`,
-//! which runs the job's runs again, observed (the same seeds give the same steps).
+//! least 95 % of the window on one task, the spread over robots of their time on the first task
+//! (red, with two tasks; the figure names it), and the share of robots with a threshold at 0.
+//! The windows come from `experiment::specialisation`, which runs the job's runs again,
+//! observed (the same seeds give the same steps).
 
 use anyhow::Result;
 use plotters::coord::Shift;
@@ -27,6 +28,9 @@ const MAX_ROBOT_STEPS: u64 = 50_000_000;
 pub(super) struct SpecialisationData {
     scenario: String,
     runs: u64,
+    /// The task whose share the spread is of (`Window::spread`: the first task's), as the
+    /// figure names it: `red` with two tasks, `task a` with more, as the other N-task figures do.
+    first_task: String,
     variants: Vec<(String, VariantStyle, Vec<Window>)>,
     total_steps: f64,
 }
@@ -68,6 +72,11 @@ impl SpecialisationData {
         Some(SpecialisationData {
             scenario: scenario.name.clone(),
             runs: scenario.runs,
+            first_task: if scenario.tasks.len() > 2 {
+                format!("task {}", scenario.tasks[0].name)
+            } else {
+                scenario.tasks[0].name.clone()
+            },
             variants,
             total_steps: total_steps as f64,
         })
@@ -92,10 +101,17 @@ pub(super) fn draw<DB: DrawingBackend>(
     let subtitle = format!("each point: one window, mean over {} runs; x: the window's last step", data.runs);
     layout::draw_title(root, layout, &title, &[subtitle])?;
     type Pick = fn(&Window) -> f64;
-    let panels: [(&str, &str, Pick); 3] = [
-        ("robots ≥ 95 % of the window on one task", "specialists / all robots (share)", |w| w.specialists),
-        ("spread over robots of their time on red", "sd over robots of the share on red", |w| w.spread),
-        ("robots with a threshold at 0", "saturated robots / all robots (share)", |w| w.saturated),
+    let task = &data.first_task;
+    let panels: [(String, String, Pick); 3] = [
+        ("robots ≥ 95 % of the window on one task".into(), "specialists / all robots (share)".into(), |w| {
+            w.specialists
+        }),
+        (
+            format!("spread over robots of their time on {task}"),
+            format!("sd over robots of the share on {task}"),
+            |w| w.spread,
+        ),
+        ("robots with a threshold at 0".into(), "saturated robots / all robots (share)".into(), |w| w.saturated),
     ];
     for ((caption, y_label, pick), rect) in panels.iter().zip(&layout.panels) {
         let area = layout::area(root, *rect);
@@ -105,7 +121,7 @@ pub(super) fn draw<DB: DrawingBackend>(
             drawn,
             caption,
             (0.0..data.total_steps, 0.0..1.0),
-            ("time (steps)", y_label),
+            ("time (steps)", y_label.as_str()),
             &|x: &f64| format!("{x:.0}"),
             &y_format,
             (40, 62),

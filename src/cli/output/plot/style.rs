@@ -1,6 +1,7 @@
-//! The colours and line styles of a job's figures: red and green belong to the two tasks and
-//! nothing else; each variant gets one style, assigned once per job by `assign_styles`, and
-//! every figure of the job draws that variant with it.
+//! The colours and line styles of a job's figures: the tasks' colours (red and green for two
+//! tasks) belong to the tasks and nothing else; each variant gets one style, assigned once per
+//! job by `assign_styles` from the palette colours that do not look like any of the job's
+//! tasks, and every figure of the job draws that variant with it.
 
 use plotters::prelude::*;
 
@@ -26,6 +27,26 @@ pub(super) const PALETTE: [RGBColor; 6] = [
     RGBColor(140, 81, 10),
 ];
 
+/// Colours that stand in for palette colours a job's tasks wear (a blue or an orange task
+/// takes the palette's blue and sky blue, or its orange and brown, away from the variants):
+/// a violet, in a hue the default task colours leave free. The yellow-greens and teals that
+/// are also free read as green, and a sweep's shades of a dark grey pass through the demand's
+/// grey, so past it the dash patterns take over.
+const RESERVE: [RGBColor; 1] = [RGBColor(150, 90, 210)];
+
+/// Hues closer than this, in degrees, read as the same colour; the shades of a palette colour
+/// keep its hue, so they stay as far from every task.
+const SAME_HUE_DEG: f64 = 30.0;
+
+/// Two greys that differ by less than this Euclidean RGB distance read as the same.
+const SAME_RGB: f64 = 64.0;
+
+/// Below this chroma (max − min channel, of 255) a colour has no hue to speak of.
+const CHROMATIC: u8 = 38;
+
+/// The shades of a colour checked against the tasks: the lightest, the darkest and seven between.
+const SHADES: usize = 9;
+
 /// How a line is stroked: solid, or dashes of `on` pixels with `off` pixels between.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Dash {
@@ -43,12 +64,61 @@ pub(super) struct VariantStyle {
     pub dash: Dash,
 }
 
+/// The variants' colours for `scenario`: the palette without the colours that look like one of
+/// its tasks (or like the two-task figures' red and green, or the demand's grey and the mean
+/// field's black), topped up from `RESERVE`, in order, to the palette's length. With the
+/// default red and green this is the palette itself. If every colour looked like a task (six
+/// or more tasks of the user's colours can cover every hue), the one with the fewest shades
+/// that do, so that there is always one.
+pub(super) fn variant_palette(scenario: &Scenario) -> Vec<RGBColor> {
+    let mut tasks: Vec<RGBColor> =
+        scenario.tasks.iter().map(|t| RGBColor(t.colour.0, t.colour.1, t.colour.2)).collect();
+    tasks.extend([TASK_RED, TASK_GREEN, TARGET, MEAN_FIELD]);
+    // A sweep shades its bases' colours from light to dark: every shade must stay clear.
+    let clashes = |colour: RGBColor| {
+        (0..SHADES).filter(|&rank| tasks.iter().any(|&task| looks_like(shade(colour, rank, SHADES), task))).count()
+    };
+    let mut palette: Vec<RGBColor> = PALETTE.iter().copied().filter(|&c| clashes(c) == 0).collect();
+    for colour in RESERVE.iter().copied().filter(|&c| clashes(c) == 0) {
+        if palette.len() < PALETTE.len() {
+            palette.push(colour);
+        }
+    }
+    if palette.is_empty() {
+        // `min_by_key` keeps the first of equals, so the choice follows the palette's order.
+        palette.extend(PALETTE.iter().chain(&RESERVE).copied().min_by_key(|&c| clashes(c)));
+    }
+    palette
+}
+
+/// Whether `colour` could be read as `task`: the same hue when both have one, nearly the same
+/// lightness when both are greys (whose hues mean nothing); a colour and a grey never do.
+pub(super) fn looks_like(colour: RGBColor, task: RGBColor) -> bool {
+    let chromatic = |RGBColor(r, g, b): RGBColor| r.max(g).max(b) - r.min(g).min(b) >= CHROMATIC;
+    match (chromatic(colour), chromatic(task)) {
+        (true, true) => return hue_distance(hue(colour), hue(task)) < SAME_HUE_DEG,
+        (false, false) => {}
+        _ => return false,
+    }
+    let (RGBColor(r0, g0, b0), RGBColor(r1, g1, b1)) = (colour, task);
+    let d = |a: u8, b: u8| f64::from(a) - f64::from(b);
+    (d(r0, r1).powi(2) + d(g0, g1).powi(2) + d(b0, b1).powi(2)).sqrt() < SAME_RGB
+}
+
+/// The angular distance between two hues, in degrees.
+pub(super) fn hue_distance(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(360.0);
+    d.min(360.0 - d)
+}
+
 /// The style of every variant of `scenario`, by index. A variant made by a sweep takes the
 /// palette colour of its base variant, shaded from light (first swept value) to dark (last),
 /// so that the figures show both the policy and the order of the values; any other variant
-/// takes the palette colour of its index. Past the palette's six colours the dash pattern
-/// changes, so styles repeat only after eighteen bases or variants.
+/// takes the palette colour of its index. The palette is `variant_palette`'s: the job's own,
+/// without its tasks' colours. Past its colours (six, unless tasks take some) the dash pattern
+/// changes, so styles repeat only after three times as many bases or variants.
 pub(super) fn assign_styles(scenario: &Scenario) -> Vec<VariantStyle> {
+    let palette = variant_palette(scenario);
     // A grid's points are ranked in its order, the first sweep outermost.
     let n_values: usize = scenario.sweeps.iter().map(|s| s.values.len()).product::<usize>().max(1);
     let rank = |point: &forage::model::scenario::SweepPoint| {
@@ -68,17 +138,19 @@ pub(super) fn assign_styles(scenario: &Scenario) -> Vec<VariantStyle> {
                     bases.push(&point.base);
                     bases.len() - 1
                 });
-                let base = base_style(base_idx);
+                let base = base_style(&palette, base_idx);
                 VariantStyle { colour: shade(base.colour, rank(point), n_values), dash: base.dash }
             }
-            None => base_style(idx),
+            None => base_style(&palette, idx),
         })
         .collect()
 }
 
-/// The style of the `idx`-th base variant of a sweep (or of the `idx`-th variant otherwise).
-pub(super) fn base_style(idx: usize) -> VariantStyle {
-    VariantStyle { colour: PALETTE[idx % PALETTE.len()], dash: DASHES[(idx / PALETTE.len()) % DASHES.len()] }
+/// The style of the `idx`-th base variant of a sweep (or of the `idx`-th variant otherwise),
+/// from a job's `palette` (never empty: `variant_palette` gives at least one colour).
+pub(super) fn base_style(palette: &[RGBColor], idx: usize) -> VariantStyle {
+    let n = palette.len().max(1);
+    VariantStyle { colour: palette[idx % n], dash: DASHES[(idx / n) % DASHES.len()] }
 }
 
 /// `colour` shaded for the `rank`-th of `n` ordered values: half-way to white for the first,
@@ -98,7 +170,6 @@ fn shade(colour: RGBColor, rank: usize, n: usize) -> RGBColor {
 }
 
 /// The hue of `colour` in degrees, 0..360 (0 for greys).
-#[cfg(test)]
 pub(super) fn hue(colour: RGBColor) -> f64 {
     let RGBColor(r, g, b) = colour;
     let (r, g, b) = (f64::from(r) / 255.0, f64::from(g) / 255.0, f64::from(b) / 255.0);
@@ -128,24 +199,87 @@ pub(super) fn hex(colour: RGBColor) -> String {
 mod tests {
     use super::*;
 
-    /// The angular distance between two hues, in degrees.
-    fn hue_distance(a: f64, b: f64) -> f64 {
-        let d = (a - b).rem_euclid(360.0);
-        d.min(360.0 - d)
-    }
-
     #[test]
     fn no_palette_colour_or_shade_looks_like_a_task() {
         let (red, green) = (hue(TASK_RED), hue(TASK_GREEN));
-        for colour in PALETTE {
+        for colour in PALETTE.into_iter().chain(RESERVE) {
             for rank in 0..9 {
                 let c = shade(colour, rank, 9);
-                assert_ne!(c, TASK_RED);
-                assert_ne!(c, TASK_GREEN);
+                assert!(!looks_like(c, TASK_RED) && !looks_like(c, TASK_GREEN), "{} looks like a task", hex(c));
                 assert!(hue_distance(hue(c), red) > 25.0, "{} is too close to red", hex(c));
                 assert!(hue_distance(hue(c), green) > 25.0, "{} is too close to green", hex(c));
             }
         }
+    }
+
+    /// A scenario with `n` tasks of the default names and colours, or of `colours`.
+    fn tasks_scenario(n: usize, colours: &[&str]) -> Scenario {
+        let mut text = String::new();
+        for idx in 0..n {
+            text.push_str(&format!("[[task]]\nname = \"t{idx}\"\n"));
+            if let Some(colour) = colours.get(idx) {
+                text.push_str(&format!("colour = \"{colour}\"\n"));
+            }
+        }
+        text.push_str(&format!(
+            "[[phase]]\nsteps = 10\nshares = [{}]\n",
+            vec![format!("{}", 1.0 / n as f64); n].join(", ")
+        ));
+        forage::config::parse(&text, "test scenario").expect("the test scenario parses")
+    }
+
+    #[test]
+    fn the_two_default_tasks_leave_the_palette_whole() {
+        // Two-task figures keep every colour they had.
+        let fig3 = forage::experiment::builtin::load("fig3").unwrap().unwrap();
+        assert_eq!(variant_palette(&fig3), PALETTE);
+        assert_eq!(assign_styles(&fig3), (0..3).map(|idx| base_style(&PALETTE, idx)).collect::<Vec<_>>());
+    }
+
+    /// Every colour a variant can take, shades included, stands apart from every task of its
+    /// job, for 3 to 8 tasks of the default colours and for tasks3's colours.
+    #[test]
+    fn no_variant_colour_or_shade_looks_like_a_task_of_its_job() {
+        let mut cases: Vec<Scenario> = (3..=8).map(|n| tasks_scenario(n, &[])).collect();
+        cases.push(tasks_scenario(3, &["#c83232", "#28963c", "#1f6fc8"]));
+        for scenario in &cases {
+            let palette = variant_palette(scenario);
+            assert!(!palette.is_empty());
+            for colour in &palette {
+                for task in &scenario.tasks {
+                    let task = RGBColor(task.colour.0, task.colour.1, task.colour.2);
+                    for rank in 0..9 {
+                        let c = shade(*colour, rank, 9);
+                        assert!(
+                            !looks_like(c, task),
+                            "{} tasks: {} looks like {}",
+                            scenario.tasks.len(),
+                            hex(c),
+                            hex(task)
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn tasks_in_palette_colours_take_those_colours_from_the_variants() {
+        // Five default tasks wear red, green, the palette's blue, its orange and a pink: by hue
+        // (within 30°) blue and sky blue go with the blue task, orange and brown with the
+        // orange one, purple with the pink; indigo stays, and the reserve's violet tops it up.
+        assert_eq!(variant_palette(&tasks_scenario(5, &[])), [PALETTE[4], RESERVE[0]]);
+        // tasks3's blue (#1f6fc8) takes blue and sky blue only.
+        let tasks3 = tasks_scenario(3, &["#c83232", "#28963c", "#1f6fc8"]);
+        assert_eq!(variant_palette(&tasks3), [PALETTE[1], PALETTE[2], PALETTE[4], PALETTE[5], RESERVE[0]]);
+    }
+
+    #[test]
+    fn a_job_whose_tasks_cover_every_hue_still_has_a_variant_colour() {
+        let every_hue = ["#ff0000", "#ffaa00", "#aaff00", "#00ff55", "#00ffff", "#0055ff", "#aa00ff", "#ff00aa"];
+        let scenario = tasks_scenario(8, &every_hue);
+        assert_eq!(variant_palette(&scenario).len(), 1);
+        assert_eq!(assign_styles(&scenario).len(), scenario.variants.len());
     }
 
     #[test]
@@ -159,7 +293,7 @@ mod tests {
 
     #[test]
     fn styles_repeat_only_after_eighteen() {
-        let styles: Vec<VariantStyle> = (0..18).map(base_style).collect();
+        let styles: Vec<VariantStyle> = (0..18).map(|idx| base_style(&PALETTE, idx)).collect();
         for (i, a) in styles.iter().enumerate() {
             assert!(styles[i + 1..].iter().all(|b| b != a), "style {i} repeats");
         }

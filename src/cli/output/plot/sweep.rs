@@ -1,6 +1,7 @@
 //! `fig-sweep`: for a numeric sweep, each measure of every base variant against the swept
-//! value, with the mean-field error of History1 where it applies. A base variant's line takes
-//! its palette colour; each point takes its swept variant's colour, as in the other figures.
+//! value, with the mean-field error of History1 where it applies and depends on the swept
+//! value. A base variant's line takes its palette colour; each point takes its swept variant's
+//! colour, as in the other figures.
 
 use anyhow::Result;
 use plotters::coord::Shift;
@@ -21,7 +22,12 @@ pub(super) struct SweepData {
     runs: usize,
     /// The swept key as the x axis names it.
     axis: String,
+    /// Whether the scenario has more than two tasks, so that the error is the allocation's.
+    many_tasks: bool,
     bases: Vec<Base>,
+    /// The mean-field error of the bases whose prediction is left out because it is the same
+    /// at every swept value (the mean field does not take the swept key), by base name.
+    flat_predictions: Vec<(String, f64)>,
 }
 
 struct Base {
@@ -39,6 +45,8 @@ struct SweepPointStats {
     error: Stat,
     /// The mean-field prediction of that error, for History1.
     predicted_error: Option<f64>,
+    /// What the mean field is a function of: each phase's red share, the robots and L.
+    mean_field_inputs: (Vec<f64>, usize, usize),
     switches: Stat,
     foraged: Stat,
     wandering: Stat,
@@ -46,12 +54,19 @@ struct SweepPointStats {
 
 /// One run's error: the mean over phases of |the red-robot share averaged over the second
 /// half of the phase − the red puck share averaged over the phase|, with the phase halves of
-/// `summary.json` (so the absolute value is taken per run, before averaging over runs).
-fn run_error(variant: &Variant, run: &RunResult) -> f64 {
+/// `summary.json` (so the absolute value is taken per run, before averaging over runs). With
+/// more than two tasks, the mean over tasks of the same difference for each task (for two
+/// tasks both differences are the red one, so the two definitions agree).
+pub(super) fn run_error(variant: &Variant, run: &RunResult) -> f64 {
     let bounds = variant.phase_bounds();
+    let n_tasks = variant.n_tasks();
     let per_phase = bounds.iter().map(|&(start, end)| {
-        let shares = phase_shares(&run.steps, variant.world.robots, variant.n_tasks(), start, end);
-        (shares.red_robot() - shares.red_puck()).abs()
+        let shares = phase_shares(&run.steps, variant.world.robots, n_tasks, start, end);
+        if n_tasks == 2 {
+            (shares.red_robot() - shares.red_puck()).abs()
+        } else {
+            (0..n_tasks).map(|t| (shares.robot[t] - shares.puck[t]).abs()).sum::<f64>() / n_tasks as f64
+        }
     });
     per_phase.sum::<f64>() / bounds.len().max(1) as f64
 }
@@ -68,6 +83,7 @@ impl SweepData {
         if sweep.values.iter().any(|v| v.as_f64().is_none()) {
             return None;
         }
+        let palette = style::variant_palette(scenario);
         let mut bases: Vec<Base> = Vec::new();
         for (((variant, vs), runs), &variant_style) in
             scenario.variants.iter().zip(&summary.variants).zip(results).zip(styles)
@@ -76,7 +92,7 @@ impl SweepData {
             let Some(point) = variant.sweep.as_ref() else { continue };
             if !bases.iter().any(|b| b.name == point.base) {
                 // The same order of first appearance as `style::assign_styles`.
-                let style = style::base_style(bases.len());
+                let style = style::base_style(&palette, bases.len());
                 bases.push(Base { name: point.base.clone(), style, points: Vec::new() });
             }
             let n_phases = variant.phases.len() as f64;
@@ -95,6 +111,11 @@ impl SweepData {
                 value: point.value_of(0)?.as_f64()?,
                 error: Stat::of(runs.iter().map(|r| run_error(variant, r))),
                 predicted_error,
+                mean_field_inputs: (
+                    variant.phases.iter().map(|p| p.red_fraction()).collect(),
+                    variant.world.robots,
+                    variant.history_length,
+                ),
                 switches: vs.total.switches,
                 // Per run, so that the sd is that of the total and not a sum of two sds.
                 foraged: Stat::of(runs.iter().map(|r| r.last().foraged_total() as f64)),
@@ -104,11 +125,56 @@ impl SweepData {
         }
         let axis =
             if sweep.label == sweep.key { sweep.key.clone() } else { format!("{} ({})", sweep.label, sweep.key) };
+        // A prediction that the swept key does not enter is one value at every point (the mean
+        // field has no clock, so a vision-period sweep leaves it where it is): it says nothing
+        // about the sweep, and is left out, named in the subtitle.
+        let mut flat_predictions = Vec::new();
+        for base in &mut bases {
+            let first = base.points.first().map(|p| &p.mean_field_inputs);
+            let flat = base.points.len() > 1 && base.points.iter().all(|p| Some(&p.mean_field_inputs) == first);
+            if let (true, Some(predicted)) = (flat, base.points.first().and_then(|p| p.predicted_error)) {
+                flat_predictions.push((base.name.clone(), predicted));
+                base.points.iter_mut().for_each(|p| p.predicted_error = None);
+            }
+        }
         let runs = results.first().map_or(0, Vec::len);
-        Some(SweepData { scenario: scenario.name.clone(), runs, axis, bases })
+        Some(SweepData {
+            scenario: scenario.name.clone(),
+            runs,
+            axis,
+            many_tasks: scenario.tasks.len() > 2,
+            bases,
+            flat_predictions,
+        })
     }
 
-    fn has_prediction(&self) -> bool {
+    /// The subtitle: what points and bars are, how the error is defined, and which mean-field
+    /// predictions are left out and what they are.
+    fn subtitle(&self) -> Vec<String> {
+        let mut lines = vec![
+            format!(
+                "points: mean over {} runs; bars: ± 1 sd over runs, cut at 0 where a bar meets the axis without a cap (no measure is negative)",
+                self.runs
+            ),
+            String::from(if self.many_tasks {
+                "(a) error of a run = mean over phases and tasks of |robot share over the phase's second half − puck share over the phase|; points average it over runs"
+            } else {
+                "(a) error of a run = mean over phases of |red-robot share over the phase's second half − red puck share over the phase|; points average it over runs"
+            }),
+        ];
+        if !self.flat_predictions.is_empty() {
+            let values: Vec<String> =
+                self.flat_predictions.iter().map(|(name, error)| format!("{error:.4} for {name}")).collect();
+            lines.push(format!(
+                "no mean-field line: the mean field does not depend on {}; it predicts the same error at every value, {}",
+                self.axis,
+                values.join(", ")
+            ));
+        }
+        lines
+    }
+
+    pub(super) fn has_prediction(&self) -> bool {
         self.bases.iter().any(|b| b.points.iter().all(|p| p.predicted_error.is_some()))
     }
 }
@@ -131,7 +197,7 @@ fn entries(data: &SweepData) -> Vec<LegendEntry> {
 }
 
 pub(super) fn layout(data: &SweepData) -> Layout {
-    layout::grid(1500, 2, (2, 2), 470, &entries(data))
+    layout::grid(1500, data.subtitle().len(), (2, 2), 470, &entries(data))
 }
 
 pub(super) fn draw<DB: DrawingBackend>(
@@ -141,19 +207,15 @@ pub(super) fn draw<DB: DrawingBackend>(
     drawn: &mut Drawn,
 ) -> Result<()> {
     let title = format!("{}: each measure against {}", data.scenario, data.axis);
-    let subtitle = [
-        format!(
-            "points: mean over {} runs; bars: ± 1 sd over runs, cut at 0 where a bar meets the axis without a cap (no measure is negative)",
-            data.runs
-        ),
-        String::from(
-            "(a) error of a run = mean over phases of |red-robot share over the phase's second half − red puck share over the phase|; points average it over runs",
-        ),
-    ];
-    layout::draw_title(root, layout, &title, &subtitle)?;
+    layout::draw_title(root, layout, &title, &data.subtitle())?;
     type Measure = (&'static str, &'static str, fn(&SweepPointStats) -> Stat);
+    let error: (&str, &str) = if data.many_tasks {
+        ("allocation error", "mean over runs of mean over phases and tasks |robot − puck|")
+    } else {
+        ("error of the red-robot share", "mean over runs of mean over phases |robot − puck red|")
+    };
     let measures: [Measure; 4] = [
-        ("error of the red-robot share", "mean over runs of mean over phases |robot − puck red|", |p| p.error),
+        (error.0, error.1, |p| p.error),
         ("task switches", "switches per run (count)", |p| p.switches),
         ("pucks foraged", "pucks per run (count)", |p| p.foraged),
         ("wandering", "robot-steps wandering per run (count)", |p| p.wandering),

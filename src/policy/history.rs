@@ -198,6 +198,16 @@ pub fn history_estimate(history: &PuckHistory, weights: Weights) -> Option<Estim
     if history.is_empty() {
         return None;
     }
+    if weights == Weights::Uniform {
+        // Each weight is 1, so the weighted sums are the counts, which f64 holds exactly: the
+        // same bits as the weighted loop below, for a count and a division.
+        let mut counts = [0u32; MAX_TASKS];
+        for colour in history.iter() {
+            counts[colour.index()] += 1;
+        }
+        let total = history.len() as f64;
+        return Some(counts.map(|c| f64::from(c) / total));
+    }
     let mut weighted = [0.0; MAX_TASKS];
     let mut total = 0.0;
     for (age, colour) in history.iter().rev().enumerate() {

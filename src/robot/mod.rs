@@ -7,7 +7,7 @@ use crate::math;
 use crate::model::scenario::{RobotParams, TaskIdx};
 use crate::rng::{self, Rng};
 use crate::world::geometry::Vec2;
-use crate::world::sensor::{self, WorldView};
+use crate::world::sensor::{self, Neighbours, WorldView};
 
 /// What a robot's behaviour reads of its own state at the start of a step.
 #[derive(Clone, Copy, Debug)]
@@ -93,20 +93,22 @@ fn noise_turn(rng: &mut Rng, sd_rad: f64) -> Vec2 {
 }
 
 /// The behaviour priorities (docs/model.md §2) for robot `robot_idx` in `pose`: pause, avoid,
-/// grip, approach, wander. Returns the action and the heading the robot turns to.
+/// grip, approach, wander. Returns the action and the heading the robot turns to; `near` is the
+/// caller's buffer for the robot's neighbours.
 pub fn choose_action(
     view: &WorldView<'_>,
     params: &RobotParams,
     robot_idx: usize,
     pose: &Pose,
+    near: &mut Neighbours,
     rng: &mut Rng,
 ) -> (Action, Vec2) {
     if pose.pause_left > 0 {
         return (Action::Pause, pose.heading);
     }
     let body = view.body;
-    let near = sensor::gather(view, robot_idx, pose.position);
-    let (right, left) = sensor::ir_sides(view, robot_idx, pose.position, pose.heading, pose.task, &near, rng);
+    sensor::gather(view, robot_idx, pose.position, near);
+    let (right, left) = sensor::ir_sides(view, robot_idx, pose.position, pose.heading, pose.task, near, rng);
     if right || left {
         let turn = match (right, left) {
             (true, true) => body.turn_back,

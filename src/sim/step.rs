@@ -15,7 +15,7 @@ use crate::robot::{Action, Pose, choose_action};
 use crate::rng::Rng;
 use crate::world::geometry::{self, Vec2};
 use crate::world::placement;
-use crate::world::sensor::{self, WorldView};
+use crate::world::sensor::{self, Neighbours, WorldView};
 
 impl<P: Policy> Sim<'_, P> {
     /// Advances the run by one step.
@@ -114,17 +114,22 @@ impl<P: Policy> Sim<'_, P> {
         // the robot indices.
         assert!(actions.len() == task.len() && order.len() == task.len());
         debug_assert!(is_permutation(order), "the robot grid's order is not a permutation");
-        let sense_one = |robot_idx: usize, heading: Vec2| {
+        let sense_one = |robot_idx: usize, heading: Vec2, near: &mut Neighbours| {
             let mut rng = streams.stream(step, robot_idx as u64);
-            let pose =
-                Pose { position: view.robot_positions[robot_idx], heading, task: task[robot_idx], pause_left: pause_left[robot_idx] };
-            choose_action(&view, params, robot_idx, &pose, &mut rng)
+            let pose = Pose {
+                position: view.robot_positions[robot_idx],
+                heading,
+                task: task[robot_idx],
+                pause_left: pause_left[robot_idx],
+            };
+            choose_action(&view, params, robot_idx, &pose, near, &mut rng)
         };
         match parallelism {
             Parallelism::Sequential => {
+                let mut near = Neighbours::default();
                 for &robot_idx in order {
                     let robot_idx = robot_idx as usize;
-                    (actions[robot_idx], headings[robot_idx]) = sense_one(robot_idx, headings[robot_idx]);
+                    (actions[robot_idx], headings[robot_idx]) = sense_one(robot_idx, headings[robot_idx], &mut near);
                 }
             }
             Parallelism::Pool(pool) => {
@@ -132,13 +137,14 @@ impl<P: Policy> Sim<'_, P> {
                 let headings = Scatter::new(headings);
                 pool.install(|| {
                     order.par_chunks(CHUNK_ROBOTS).for_each(|chunk| {
+                        let mut near = Neighbours::default();
                         for &robot_idx in chunk {
                             let robot_idx = robot_idx as usize;
                             // SAFETY: `order` is a permutation (asserted above), so each index is
                             // read and written by exactly one chunk, and nothing else touches the
                             // buffers until `pool.install` returns.
                             unsafe {
-                                let (action, heading) = sense_one(robot_idx, headings.read(robot_idx));
+                                let (action, heading) = sense_one(robot_idx, headings.read(robot_idx), &mut near);
                                 actions.write(robot_idx, action);
                                 headings.write(robot_idx, heading);
                             }

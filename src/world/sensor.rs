@@ -114,13 +114,21 @@ const WALL_MARGIN_M: f64 = 1e-6;
 pub const MAX_NEIGHBOURS: usize = 16;
 
 /// The robots within `Body::gather_m` of a robot at the start of a step, as (position, squared
-/// distance), gathered once and read by the IR and by the clearance of the robot's move.
-#[derive(Clone, Copy, Debug)]
+/// distance), gathered once and read by the IR and by the clearance of the robot's move. One
+/// buffer serves every robot a worker senses (`gather` refills it), so that a step does not
+/// lay out a fresh one per robot.
+#[derive(Clone, Debug)]
 pub struct Neighbours {
     near: [(Vec2, f64); MAX_NEIGHBOURS],
     count: usize,
     /// More robots were within reach than `near` holds.
     pub overflow: bool,
+}
+
+impl Default for Neighbours {
+    fn default() -> Neighbours {
+        Neighbours { near: [(Vec2::ZERO, 0.0); MAX_NEIGHBOURS], count: 0, overflow: false }
+    }
 }
 
 impl Neighbours {
@@ -136,10 +144,11 @@ impl Neighbours {
     }
 }
 
-/// The robots other than `robot_idx` within `Body::gather_m` of `position`.
-pub fn gather(view: &WorldView<'_>, robot_idx: usize, position: Vec2) -> Neighbours {
+/// Gathers into `out` the robots other than `robot_idx` within `Body::gather_m` of `position`.
+pub fn gather(view: &WorldView<'_>, robot_idx: usize, position: Vec2, out: &mut Neighbours) {
     let radius_m = view.body.gather_m + view.robot_drift_m;
-    let mut out = Neighbours { near: [(Vec2::ZERO, 0.0); MAX_NEIGHBOURS], count: 0, overflow: false };
+    out.count = 0;
+    out.overflow = false;
     view.robot_grid.for_each_near(position, radius_m, |other| {
         let other = other as usize;
         let centre = view.robot_positions[other];
@@ -153,7 +162,6 @@ pub fn gather(view: &WorldView<'_>, robot_idx: usize, position: Vec2) -> Neighbo
             }
         }
     });
-    out
 }
 
 /// What sensors read: positions of robots and pucks, with grids built over them. Robot
@@ -414,7 +422,8 @@ mod tests {
     /// Robot `robot_idx`'s IR sides, heading `heading_rad`, after its neighbour gather.
     fn ir(view: &WorldView<'_>, robot_idx: usize, heading_rad: f64, rng: &mut Rng) -> (bool, bool) {
         let position = view.robot_positions[robot_idx];
-        let near = gather(view, robot_idx, position);
+        let mut near = Neighbours::default();
+        gather(view, robot_idx, position, &mut near);
         ir_sides(view, robot_idx, position, Vec2::from_angle(heading_rad), TaskIdx::RED, &near, rng)
     }
 

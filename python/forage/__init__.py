@@ -11,7 +11,11 @@ TOML text, a dict with the file's structure, or a :class:`Scenario`. A scenario 
 be run raises :class:`ScenarioError` with the command line's message.
 
 A policy written in Python is any object with a ``decide(self, observation)`` method that
-returns a task index; ``policies={"History1": MyPolicy()}`` makes it decide for that variant.
+returns a task index; ``policies={"History1": MyPolicy()}`` makes it decide for that variant
+(in a swept scenario, for every variant swept from ``History1``, unless one is named itself).
+
+``Table.to_pandas()`` needs pandas and numpy (the extra ``pandas``), ``Table.to_polars()``
+needs polars (the extra ``polars``): ``pip install './python[pandas,polars]'``.
 """
 
 from ._forage import (

@@ -67,7 +67,8 @@ impl JobHooks for Hooks<'_> {
 
 /// Runs a scenario's job: `runs` and `seed` override the scenario's, `threads` sets the
 /// workers (default: one per core; the results do not depend on it), and `policies` maps
-/// variant names to Python policy objects that replace those variants' built-ins.
+/// variant names to Python policy objects that replace those variants' built-ins (a swept
+/// variant's base name stands for all the variants swept from it).
 #[pyfunction]
 #[pyo3(signature = (scenario, runs = None, seed = None, threads = None, policies = None))]
 pub fn run(
@@ -158,7 +159,9 @@ pub fn run(
     })
 }
 
-/// Each variant's Python policy, if `policies` names it; a name that is no variant is an error.
+/// Each variant's Python policy, if `policies` names it: by the variant's own name, or by the
+/// name of the base variant it was swept from, which stands for all the variants swept from
+/// it (a variant's own name wins over its base's). A name that is neither is an error.
 fn python_policies(
     scenario: &forage::Scenario,
     policies: Option<&Bound<'_, PyDict>>,
@@ -166,18 +169,48 @@ fn python_policies(
     let mut out: Vec<Option<PyPolicy>> = scenario.variants.iter().map(|_| None).collect();
     let Some(policies) = policies else { return Ok(out) };
     let n_tasks = scenario.tasks.len();
+    let mut by_base: Vec<(String, Bound<'_, PyAny>)> = Vec::new();
     for (name, object) in policies.iter() {
         let name: String = name.extract().map_err(|_| PyValueError::new_err("policies: the keys are variant names"))?;
-        let Some(variant_idx) = scenario.variants.iter().position(|v| v.name == name) else {
-            let names: Vec<&str> = scenario.variants.iter().map(|v| v.name.as_str()).collect();
-            return Err(PyValueError::new_err(format!(
-                "policies: the scenario has no variant `{name}`; its variants are: {}",
-                names.join(", ")
-            )));
-        };
-        out[variant_idx] = Some(PyPolicy::new(&object, &name, n_tasks)?);
+        if let Some(variant_idx) = scenario.variants.iter().position(|v| v.name == name) {
+            out[variant_idx] = Some(PyPolicy::new(&object, &name, n_tasks)?);
+        } else if scenario.variants.iter().any(|v| base_of(v) == Some(name.as_str())) {
+            by_base.push((name, object));
+        } else {
+            return Err(PyValueError::new_err(unknown_variant(scenario, &name)));
+        }
+    }
+    // After every exact name, so that a variant named itself keeps its own policy.
+    for (name, object) in &by_base {
+        for (variant, slot) in scenario.variants.iter().zip(out.iter_mut()) {
+            if slot.is_none() && base_of(variant) == Some(name.as_str()) {
+                *slot = Some(PyPolicy::new(object, name, n_tasks)?);
+            }
+        }
     }
     Ok(out)
+}
+
+/// The name of the base variant `variant` was swept from, if a sweep applies to it.
+fn base_of(variant: &forage::model::scenario::Variant) -> Option<&str> {
+    variant.sweep.as_ref().map(|point| point.base.as_str())
+}
+
+/// The error of a `policies` key that names no variant: the valid names, the variants' own and,
+/// in a swept scenario, their bases'.
+fn unknown_variant(scenario: &forage::Scenario, name: &str) -> String {
+    let names: Vec<&str> = scenario.variants.iter().map(|v| v.name.as_str()).collect();
+    let mut bases: Vec<&str> = Vec::new();
+    for base in scenario.variants.iter().filter_map(base_of) {
+        if !bases.contains(&base) {
+            bases.push(base);
+        }
+    }
+    let mut message = format!("policies: the scenario has no variant `{name}`; its variants are: {}", names.join(", "));
+    if !bases.is_empty() {
+        message += &format!("; or the base of swept variants, for all of them: {}", bases.join(", "));
+    }
+    message
 }
 
 /// A Python thread state for each worker of a job with Python policies, made when the worker

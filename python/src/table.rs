@@ -9,11 +9,14 @@ use arrow_array::types::{Float64Type, UInt32Type, UInt64Type};
 use arrow_array::{Array, RecordBatch, RecordBatchIterator};
 use arrow_schema::DataType;
 use arrow_schema::ffi::FFI_ArrowSchema;
-use pyo3::exceptions::PyIndexError;
+use pyo3::exceptions::{PyImportError, PyIndexError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyCapsule};
 
 use forage::experiment::table::arrow;
+
+/// What `Table.to_pandas` imports: the packages of the extra `pandas`.
+const PANDAS: &[&str] = &["pandas", "numpy"];
 
 /// One of a job's result tables (`timeseries` or `robots`): the columns of the CSV file of
 /// that name, one Arrow record batch per run.
@@ -110,16 +113,18 @@ impl Table {
         Ok((field.name().clone(), type_name(field.data_type()), values))
     }
 
-    /// The table as a polars DataFrame (`polars.DataFrame(table)`, without a copy).
+    /// The table as a polars DataFrame (`polars.DataFrame(table)`, without a copy). Needs
+    /// polars (the extra `polars`).
     fn to_polars<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
-        slf.py().import("polars")?.call_method1("DataFrame", (slf,))
+        import_for(slf.py(), "polars", "to_polars", "polars", &["polars"])?.call_method1("DataFrame", (slf,))
     }
 
     /// The table as a pandas DataFrame, built with numpy alone (no pyarrow): numeric
-    /// columns keep their unsigned and float types, text columns are objects.
+    /// columns keep their unsigned and float types, text columns are objects. Needs pandas
+    /// and numpy (the extra `pandas`).
     fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let numpy = py.import("numpy")?;
-        let pandas = py.import("pandas")?;
+        let numpy = import_for(py, "numpy", "to_pandas", "pandas", PANDAS)?;
+        let pandas = import_for(py, "pandas", "to_pandas", "pandas", PANDAS)?;
         let columns = pyo3::types::PyDict::new(py);
         for index in 0..self.table.schema.fields().len() {
             let (name, type_name, values) = self._column(py, index)?;
@@ -147,6 +152,33 @@ impl Table {
             self.table.schema.fields().len()
         )
     }
+}
+
+/// `module` imported for `Table.{method}`, or an `ImportError` that names the packages the
+/// method needs and the extra that installs them (forage itself depends on none of them), with
+/// the import's own error as its cause.
+fn import_for<'py>(
+    py: Python<'py>,
+    module: &str,
+    method: &str,
+    extra: &str,
+    packages: &[&str],
+) -> PyResult<Bound<'py, PyModule>> {
+    py.import(module).map_err(|err| {
+        if !err.is_instance_of::<PyImportError>(py) {
+            return err;
+        }
+        let clear = PyImportError::new_err(format!(
+            "Table.{method}() needs {}, which forage does not install by itself: install the extra \
+             `{extra}` (`pip install './python[{extra}]'` in forage's repository) or `pip install {}`; \
+             importing {module} failed: {}",
+            packages.join(" and "),
+            packages.join(" "),
+            err.value(py)
+        ));
+        clear.set_cause(py, Some(err));
+        clear
+    })
 }
 
 fn type_name(data_type: &DataType) -> &'static str {

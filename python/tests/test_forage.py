@@ -1,12 +1,14 @@
 """The Python package against the command line: same numbers, same columns, same errors.
 
-The CLI is the release binary the CI builds (``FORAGE_BIN``, default ``target/release/forage``
-at the repository's root), built with the ``parquet`` feature.
+The CLI is ``FORAGE_BIN`` (default ``target/release/forage`` at the repository's root), built
+with the ``parquet`` feature; CI's is ``target/debug/forage``. The package is installed with its
+extras ``pandas`` and ``polars``.
 """
 
 import json
 import os
 import pathlib
+import re
 import signal
 import subprocess
 import sys
@@ -309,3 +311,138 @@ def test_ctrl_c_stops_a_job_with_keyboard_interrupt():
     out, _ = child.communicate(timeout=60)
     assert child.returncode == 0, out
     assert "interrupted: the job was stopped after" in out and "nothing was kept" in out
+
+
+
+class AlwaysFirst:
+    def decide(self, observation):
+        return 0
+
+
+def by_name(result):
+    return {v["name"]: v for v in result.summary["variants"]}
+
+
+def test_a_base_variant_name_stands_for_all_its_swept_variants(tmp_path):
+    path = tmp_path / "sweep.toml"
+    path.write_text(SWEEP)
+    builtin = forage.run(path)
+    swept = [f"history1 L={L}" for L in (2, 10, 20)]
+    assert "history1" not in by_name(builtin) and set(swept) <= set(by_name(builtin))
+    # "history1" (an unnamed variant is named after its policy), the base of the variants
+    # "history1 L=2", "history1 L=10" and "history1 L=20", gives the Python policy to all three.
+    python = forage.run(path, policies={"history1": History1()})
+    assert python.summary_json == builtin.summary_json
+    everyone_first = by_name(forage.run(path, policies={"history1": AlwaysFirst()}))
+    for name in swept:
+        assert everyone_first[name]["total"] != by_name(builtin)[name]["total"], name
+    assert everyone_first["history2 L=10"] == by_name(builtin)["history2 L=10"]
+
+
+def test_a_swept_variants_own_name_wins_over_its_base(tmp_path):
+    path = tmp_path / "sweep.toml"
+    path.write_text(SWEEP)
+    builtin = by_name(forage.run(path))
+    # In either order of the keys, L=10 has its own policy and the other two the base's.
+    for policies in [
+        {"history1": AlwaysFirst(), "history1 L=10": History1()},
+        {"history1 L=10": History1(), "history1": AlwaysFirst()},
+    ]:
+        mixed = by_name(forage.run(path, policies=policies))
+        assert mixed["history1 L=10"] == builtin["history1 L=10"]
+        assert mixed["history1 L=2"]["total"] != builtin["history1 L=2"]["total"]
+        assert mixed["history1 L=20"]["total"] != builtin["history1 L=20"]["total"]
+
+
+def test_an_unknown_policy_name_on_a_sweep_lists_the_variants_and_their_bases(tmp_path):
+    path = tmp_path / "sweep.toml"
+    path.write_text(SWEEP)
+    with pytest.raises(ValueError) as caught:
+        forage.run(path, policies={"History3": History1()})
+    message = str(caught.value)
+    assert "no variant `History3`" in message
+    assert "history1 L=2, history1 L=10, history1 L=20, history2 L=2" in message
+    assert message.endswith("the base of swept variants, for all of them: history1, history2")
+
+
+TINY = {"runs": 1, "phase": [{"steps": 10, "red_fraction": 0.5}]}
+
+
+def run_without(modules, code):
+    """`code` run in a fresh interpreter in which importing any of `modules` fails."""
+    blocked = "".join(f"sys.modules[{m!r}] = None\n" for m in modules)
+    script = "import sys\n" + blocked + "import forage\n" + code
+    return subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+
+
+@pytest.mark.parametrize("missing", [["numpy"], ["pandas"], ["numpy", "pandas"]])
+def test_to_pandas_without_numpy_or_pandas_names_the_extra(missing):
+    done = run_without(
+        missing,
+        f"table = forage.run({TINY!r}).timeseries\n"
+        "try:\n"
+        "    table.to_pandas()\n"
+        "except ImportError as e:\n"
+        "    print(type(e).__name__, e.__cause__ is not None)\n"
+        "    print(e)\n",
+    )
+    assert done.returncode == 0, done.stderr
+    kind, message = done.stdout.split("\n", 1)
+    # A plain ImportError, not the ModuleNotFoundError of the failed import (kept as its cause).
+    assert kind == "ImportError True"
+    assert message.startswith("Table.to_pandas() needs pandas and numpy, which forage does not install by itself")
+    assert "pip install './python[pandas]'" in message and "pip install pandas numpy" in message
+    assert f"importing {missing[0]} failed" in message
+
+
+def test_to_polars_without_polars_names_the_extra():
+    done = run_without(
+        ["polars"],
+        "try:\n"
+        f"    forage.run({TINY!r}).timeseries.to_polars()\n"
+        "except ImportError as e:\n"
+        "    print(type(e).__name__, e)\n",
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith("ImportError Table.to_polars() needs polars, which forage does not")
+    assert "pip install './python[polars]'" in done.stdout
+
+
+def test_the_extras_are_declared():
+    from importlib import metadata
+
+    meta = metadata.metadata("forage")
+    assert sorted(meta.get_all("Provides-Extra")) == ["pandas", "polars"]
+    requires = [r.replace(" ", "") for r in meta.get_all("Requires-Dist")]
+    assert "pandas;extra=='pandas'" in [r.replace('"', "'") for r in requires]
+    assert "numpy;extra=='pandas'" in [r.replace('"', "'") for r in requires]
+    assert any(r.replace('"', "'").startswith("polars>=1;extra=='polars'") for r in requires)
+
+
+
+def from_python_section():
+    """The README's section "From Python"."""
+    text = (ROOT / "README.md").read_text()
+    return text.split("\n## From Python\n", 1)[1].split("\n## ", 1)[0]
+
+
+def test_the_readme_fig8_example_prints_what_the_readme_shows():
+    section = from_python_section()
+    # The fenced blocks, in order, as (language, text).
+    blocks = [tuple(p.split("\n", 1)) for p in section.split("```")[1::2]]
+    at = next(i for i, (lang, code) in enumerate(blocks) if lang == "python" and 'forage.run("fig8"' in code)
+    code, shown = blocks[at][1], blocks[at + 1][1]
+    printed = []
+    exec(code, {"forage": forage, "pl": pl, "print": printed.append})
+    [frame] = printed
+    # The columns in a fixed order (the pivot's, History1 first) and the numbers shown.
+    cells = [
+        [cell.strip() for cell in line.strip("│").split("┆")] for line in shown.splitlines() if line.startswith("│")
+    ]
+    header, rows = cells[0], cells[3:]
+    assert frame.columns == header == ["L", "History1", "History2"]
+    assert frame.rows() == [(int(L), float(h1), float(h2)) for L, h1, h2 in rows]
+    # The text itself, with the polars version the README names (others may draw it otherwise).
+    version = re.search(r"prints \(polars (\d+\.\d+)", section).group(1)
+    if pl.__version__.startswith(version + "."):
+        assert str(frame) + "\n" == shown

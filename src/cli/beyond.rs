@@ -48,9 +48,10 @@ pub fn section(out: &mut String, id: &str, scenario: &Scenario, summary: &Summar
     let _ = writeln!(out, "**{title}** {}\n", scenario.description);
     let _ = writeln!(
         out,
-        "*Beyond the paper:* the paper runs two tasks and one rule; this experiment is forage's ({} runs per variant, \
+        "*Beyond the paper:* the paper runs two tasks and one rule; this experiment is forage's ({} per variant, \
          seed {}). What is measured is reported as it comes out, with no verdict.\n",
-        scenario.runs, scenario.seed
+        crate::cli::count(scenario.runs, "run", "runs"),
+        scenario.seed
     );
     match id {
         "specialisation" => specialisation_section(out, scenario, summary, results),

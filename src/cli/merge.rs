@@ -122,6 +122,7 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf], quiet: bool, force: bool, forma
             })?;
         results[v].push(result);
     }
+    crate::cli::run::refuse_another_finished_job(out, &scenario, force)?;
     output::prepare_dir(out, force)?;
     let Ok((_, written)) = output::write_job(out, &scenario, &results, format, &[], &interrupt::keep_going)? else {
         return Err(Interrupted(format!(

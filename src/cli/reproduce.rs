@@ -128,9 +128,11 @@ pub fn execute_reproduce(args: &ReproduceArgs) -> Result<()> {
     if !args.job.quiet {
         println!("{}", verdict_lines(&done)?);
         println!(
-            "ran {} experiments ({total} runs) in {:.1} s on {threads} threads; wrote {}",
-            done.len(),
+            "ran {} ({}) in {:.1} s on {}; wrote {}",
+            crate::cli::count(done.len() as u64, "experiment", "experiments"),
+            crate::cli::count(total, "run", "runs"),
             started.elapsed().as_secs_f64(),
+            crate::cli::count(threads as u64, "thread", "threads"),
             report_path.display()
         );
     }
@@ -418,7 +420,8 @@ fn report(done: &[Done], provenance: &Provenance) -> Result<String, ClaimError> 
         let _ = writeln!(out, "**{}.** {}\n", experiment.title, d.scenario.description);
         let _ = writeln!(out, "*The paper:* {}\n", experiment.claim);
         let (verdict, runs, seed) = (a.verdict.label(), d.scenario.runs, d.scenario.seed);
-        let _ = writeln!(out, "*Verdict:* **{verdict}** ({runs} runs per variant, seed {seed})\n");
+        let runs_per_variant = crate::cli::count(runs, "run", "runs");
+        let _ = writeln!(out, "*Verdict:* **{verdict}** ({runs_per_variant} per variant, seed {seed})\n");
         if let Some(rules) = claims::rules(&d.id) {
             let _ = writeln!(out, "*Rules:* {rules}\n");
         }
@@ -520,12 +523,13 @@ fn ablation_section(out: &mut String, d: &Done) {
     let _ = writeln!(
         out,
         "The choices forage made where the paper leaves one open (docs/model.md, \"Choices the paper leaves open\"), \
-         each undone in turn and rerun on fig3's schedule ({} runs per variant, seed {}). Switches and foraged pucks \
+         each undone in turn and rerun on fig3's schedule ({} per variant, seed {}). Switches and foraged pucks \
          are mean ± sd over runs. Switches per decision (mean switches ÷ mean decisions) normalise for options that \
          observe more often. \"error\" is the share error of the mean shares, as in the sections above. The last \
          columns say whether fig3's two switch claims hold under the option, by the same rule as fig3's checks \
          (holds, fails or inconclusive by 2 standard errors of the margin).\n",
-        d.scenario.runs, d.scenario.seed
+        crate::cli::count(d.scenario.runs, "run", "runs"),
+        d.scenario.seed
     );
     let summary = &d.summary;
     let find = |name: &str| summary.variants.iter().find(|v| v.name == name);

@@ -17,7 +17,7 @@ use crate::cli::job::shard::{self, ShardInfo};
 use crate::cli::job::{self as runtime, guard, store};
 use crate::cli::output::{self, table};
 use crate::cli::replay::{record, view};
-use crate::cli::{UsageError, source};
+use crate::cli::{UsageError, count, source};
 
 pub fn execute_run(args: &RunArgs) -> Result<()> {
     let mut scenario = source::load(&args.scenario)?;
@@ -71,9 +71,9 @@ fn run_whole(args: &RunArgs, scenario: &Scenario, threads: usize, default_out: P
     let resumed = runtime::open_store(&store, scenario, args.resume, args.job.quiet)?;
     if let (Some(done), false) = (resumed, args.job.quiet) {
         eprintln!(
-            "resuming: {} of {} runs are already finished in {}",
+            "resuming: {} of {} already finished in {}",
             done.min(units.len()),
-            units.len(),
+            count(units.len() as u64, "run", "runs"),
             store.display()
         );
     }
@@ -87,9 +87,9 @@ fn run_whole(args: &RunArgs, scenario: &Scenario, threads: usize, default_out: P
     // (a full disk) loses none, and says so.
     let kept = || {
         format!(
-            "the outputs were not written: all {} runs are finished and kept in {}; fix the cause that follows \
+            "the outputs were not written: all {} finished and kept in {}; fix the cause that follows \
              (a full disk: free some space) and run the same command with --resume to write them",
-            units.len(),
+            count(units.len() as u64, "run is", "runs are"),
             store.display()
         )
     };
@@ -111,9 +111,9 @@ fn run_whole(args: &RunArgs, scenario: &Scenario, threads: usize, default_out: P
         .with_context(kept)?;
     let Ok((summary, job_files)) = job_written else {
         return Err(Interrupted(format!(
-            "interrupted while writing the outputs: all {} runs are finished and kept in {}; no output was put in \
+            "interrupted while writing the outputs: all {} finished and kept in {}; no output was put in \
              place and no summary.json was written; run the same command with --resume to write them",
-            units.len(),
+            count(units.len() as u64, "run is", "runs are"),
             store.display()
         ))
         .into());
@@ -136,7 +136,8 @@ fn run_shard(args: &RunArgs, scenario: &Scenario, spec: &str, threads: usize) ->
     let shard = shard::parse_shard(spec)?;
     let n_units = scenario.runs * scenario.variants.len() as u64;
     if shard.count as u64 > n_units {
-        return Err(UsageError(format!("--shard {spec}: the job has only {n_units} runs to share out")).into());
+        let n_units = count(n_units, "run", "runs");
+        return Err(UsageError(format!("--shard {spec}: the job has only {n_units} to share out")).into());
     }
     let dir = args.job.out.clone().unwrap_or_else(|| {
         PathBuf::from("forage-out").join(format!("{}-shard-{}-of-{}", scenario.name, shard.index, shard.count))
@@ -166,7 +167,12 @@ fn run_shard(args: &RunArgs, scenario: &Scenario, spec: &str, threads: usize) ->
     progress.finish_and_clear();
     ran?;
     if !args.job.quiet {
-        println!("{label} of {}: {} runs written to {}", scenario.name, units.len(), dir.display());
+        println!(
+            "{label} of {}: {} written to {}",
+            scenario.name,
+            count(units.len() as u64, "run", "runs"),
+            dir.display()
+        );
     }
     Ok(())
 }
@@ -176,7 +182,7 @@ fn run_shard(args: &RunArgs, scenario: &Scenario, spec: &str, threads: usize) ->
 /// named by mistake (a hint followed without its scenario runs fig3). The same scenario's
 /// folder is its own, so rerunning it there replaces it as before. The scenario is told by
 /// name, as the default folder `forage-out/<name>/` is.
-fn refuse_another_finished_job(dir: &Path, scenario: &Scenario, force: bool) -> Result<(), UsageError> {
+pub(crate) fn refuse_another_finished_job(dir: &Path, scenario: &Scenario, force: bool) -> Result<(), UsageError> {
     let summary = dir.join(output::SUMMARY_FILE);
     let Ok(text) = std::fs::read_to_string(&summary) else { return Ok(()) };
     let finished: Option<String> = serde_json::from_str::<serde_json::Value>(&text)
@@ -196,7 +202,7 @@ fn refuse_another_finished_job(dir: &Path, scenario: &Scenario, force: bool) -> 
 
 /// The time guard and the estimate of a long job, as the arguments ask.
 fn announce_time(args: &RunArgs, scenario: &Scenario, units: &[job::Unit], threads: usize) -> Result<()> {
-    let what = format!("{} runs of `{}`", units.len(), scenario.name);
+    let what = format!("{} of `{}`", count(units.len() as u64, "run", "runs"), scenario.name);
     let (max_hours, announce) = (args.guards.max_hours_in_force(), args.guards.announces(args.job.quiet));
     if let Some(notice) = guard::time_notice(&[(scenario, units)], &scenario.name, &what, threads, max_hours, announce)?
     {
@@ -222,13 +228,14 @@ fn print_report(
     interval: table::Interval,
 ) {
     println!(
-        "{}: {} variants × {} runs × {} steps, seed {} ({:.2} s on {threads} threads)\n",
+        "{}: {} × {} × {}, seed {} ({:.2} s on {})\n",
         scenario.name,
-        scenario.variants.len(),
-        scenario.runs,
-        scenario.variants.iter().map(|v| v.total_steps()).max().unwrap_or(0),
+        count(scenario.variants.len() as u64, "variant", "variants"),
+        count(scenario.runs, "run", "runs"),
+        count(scenario.variants.iter().map(|v| v.total_steps()).max().unwrap_or(0), "step", "steps"),
         scenario.seed,
-        seconds
+        seconds,
+        count(threads as u64, "thread", "threads")
     );
     print!("{}", table::summary_table(scenario, summary, interval));
     println!();

@@ -336,6 +336,8 @@ const ARGS: &[(&[&str], i32, &[&str])] = &[
     (&["show", "missing.toml"], 2, &["cannot read scenario file missing.toml"]),
     (&["plot", "nowhere"], 2, &["no finished job"]),
     (&["view", "nowhere"], 2, &["no recording.json"]),
+    (&["view", "nowhere", "--gif", "x.gif", "--size", "10x10"], 2, &["--size", "from 400x240 to 4096x4096", "`10x10`"]),
+    (&["view", "nowhere", "--gif", "x.gif", "--size", "800by480"], 2, &["--size", "WIDTHxHEIGHT", "`800by480`"]),
     (&["reproduce", "fig99"], 2, &["no experiment is named `fig99`"]),
 ];
 

@@ -94,7 +94,19 @@ fn a_sum_of_shares_reads_as_a_decimal() {
 
 /// Whether `text` counts one of something in the plural: " 1 runs", not "21 runs".
 fn one_in_the_plural(text: &str) -> Option<String> {
-    let nouns = ["runs", "threads", "shards", "shares", "tasks", "robots", "workers", "cores"];
+    let nouns = [
+        "runs",
+        "threads",
+        "shards",
+        "shares",
+        "tasks",
+        "robots",
+        "workers",
+        "cores",
+        "variants",
+        "steps",
+        "experiments",
+    ];
     text.match_indices("1 ").find_map(|(i, _)| {
         let after_a_digit = text[..i].chars().next_back().is_some_and(|c| c.is_ascii_digit() || c == '.');
         let rest = &text[i + 2..];
@@ -123,8 +135,11 @@ fn one_of_a_thing_is_singular() {
         ["bench", "--sizes", "20", "--steps", "1", "--policies", "history1", "--threads", "1", "--no-fig3"];
     let bench = forage(dir, &[&bench_args[..], &["--repeat", "1", "--memory-robots", "1"]].concat());
     assert_eq!(bench.code(), 0, "{}", bench.stderr());
+    let run = forage(dir, &["run", "one.toml", "--threads", "1", "--out", "single"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
     let refused = |args: &[&str]| forage(dir, args).stderr();
     for (what, text, words) in [
+        ("run", run.stdout(), &["one: 1 variant × 1 run × 5 steps, seed", " on 1 thread)"][..]),
         ("merge", merged.stdout(), &["merged 1 shard of"][..]),
         ("bench", bench.stdout(), &["1 thread for the parallel columns", "at 1 robot, L = 20"]),
         ("slurm", refused(&["slurm", "one.toml", "--tasks", "2"]), &["--tasks 2 is more than the job's 1 run ("]),

@@ -56,7 +56,7 @@ fn a_folder_with_files_forage_did_not_write_is_refused_unless_forced() {
 /// default fig3 included) without `--force`; the same scenario rerun there replaces it as
 /// before, with other runs too.
 #[test]
-fn run_refuses_to_replace_another_scenarios_finished_job_without_force() {
+fn run_and_merge_refuse_to_replace_another_scenarios_finished_job_without_force() {
     let tmp = tempfile::tempdir().unwrap();
     write(tmp.path(), "short.toml", SHORT);
     write(tmp.path(), "other.toml", "name = \"other\"\nruns = 1\n[[phase]]\nsteps = 20\nred_fraction = 0.5\n");
@@ -73,6 +73,15 @@ fn run_refuses_to_replace_another_scenarios_finished_job_without_force() {
         check_error(&run, 2, &["d holds the finished job of scenario `short`", new_name, "--force"]);
         assert_eq!(read(tmp.path().join("d/summary.json")), summary, "{refused:?} touched the folder");
     }
+    // A merge into the folder is refused the same way.
+    let shard = forage(tmp.path(), &["run", "other.toml", "--shard", "1/1", "--out", "s", "--quiet"]);
+    assert_eq!(shard.code(), 0, "{}", shard.stderr());
+    check_error(
+        &forage(tmp.path(), &["merge", "d", "s"]),
+        2,
+        &["d holds the finished job of scenario `short`", "`other`", "--force"],
+    );
+    assert_eq!(read(tmp.path().join("d/summary.json")), summary, "merge touched the folder");
     let again = forage(tmp.path(), &["run", "short.toml", "--out", "d", "--quiet", "--runs", "2"]);
     assert_eq!(again.code(), 0, "the same scenario reruns into its own folder: {}", again.stderr());
     let forced = forage(tmp.path(), &["run", "other.toml", "--out", "d", "--quiet", "--force"]);

@@ -180,8 +180,8 @@ pub fn parse_unit(scenario: &Scenario, flag: &str, text: &str) -> Result<Unit, U
     let runs = scenario.first_run..scenario.first_run + scenario.runs;
     if !runs.contains(&run_idx) {
         return Err(UsageError(format!(
-            "{flag} {text}: run {run_idx} is out of range; this job has {} runs, numbered {} to {}",
-            scenario.runs,
+            "{flag} {text}: run {run_idx} is out of range; this job has {}, numbered {} to {}",
+            crate::cli::count(scenario.runs, "run", "runs"),
             runs.start,
             runs.end - 1
         )));

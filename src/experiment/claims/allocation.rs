@@ -116,7 +116,8 @@ pub(super) fn fig5(o: &Outcome<'_>) -> Checks {
             continue;
         };
         let margin = Stat::of(shares.iter().map(|run| sign * (run[k].0 - run[k].1) - 0.02));
-        let what = if sign > 0.0 { "robot share − puck share − 0.02" } else { "puck share − robot share − 0.02" };
+        let what =
+            if sign > 0.0 { "robot share − puck share − 0.02" } else { "puck share − robot share − 0.02" };
         minor.push(part(format!("phase {} (red pucks {target:.2}): {what}", k + 1), Estimate::mean(margin)));
     }
     if minor.is_empty() {
@@ -189,7 +190,10 @@ pub(super) fn fig6(o: &Outcome<'_>) -> Checks {
         ),
         check(
             format!("more red foraged: {}", vs_each(red(st), &[("History1", red(h1)), ("History2", red(h2))], 1)),
-            vec![part("Stochastic − History1", above(red(st), red(h1))), part("Stochastic − History2", above(red(st), red(h2)))],
+            vec![
+                part("Stochastic − History1", above(red(st), red(h1))),
+                part("Stochastic − History2", above(red(st), red(h2))),
+            ],
         ),
         check(
             format!(
@@ -238,7 +242,8 @@ pub(super) fn fig14(o: &Outcome<'_>) -> Checks {
                 part("0.3 − foraged red share", Estimate::exact(0.3).minus(foraged_share)),
             ],
         ));
-        let (e_wide, e_narrow, e_dense) = (share_error_of(o, i_wide), share_error_of(o, i_narrow), share_error_of(o, i_dense));
+        let (e_wide, e_narrow, e_dense) =
+            (share_error_of(o, i_wide), share_error_of(o, i_narrow), share_error_of(o, i_dense));
         let settling = |idx: usize| on_mean_curve(o, idx, settle);
         let (s_narrow, s_wide) = (settling(i_narrow), settling(i_wide));
         checks.push(check(

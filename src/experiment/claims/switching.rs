@@ -200,7 +200,9 @@ pub(super) fn fig8(o: &Outcome<'_>) -> Checks {
         ));
         let falls: Vec<_> = points
             .windows(2)
-            .map(|w| part(format!("L = {} → {}", point(w[0].1), point(w[1].1)), above(switches(w[0].1), switches(w[1].1))))
+            .map(|w| {
+                part(format!("L = {} → {}", point(w[0].1), point(w[1].1)), above(switches(w[0].1), switches(w[1].1)))
+            })
             .collect();
         // The step between neighbouring lengths with the smallest fall, in standard errors.
         let tightest = (1..points.len()).min_by(|&a, &b| falls[a - 1].margin.z().total_cmp(&falls[b - 1].margin.z()));

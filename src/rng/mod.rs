@@ -12,6 +12,7 @@
 //! (`normal`), whose few transcendental functions are the portable ones of `crate::math`.
 
 mod normal;
+mod normal_tables;
 
 pub use normal::standard_normal;
 

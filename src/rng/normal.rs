@@ -1,13 +1,12 @@
 //! Normal draws by Marsaglia and Tsang's ziggurat (J. Stat. Softw. 5(8), 2000), in the
 //! floating-point form of Doornik (2005): 128 layers of equal area under the density, a draw
 //! that lands inside its layer's rectangle (about 99 % of them) costing one 64-bit draw, a
-//! table look-up and a comparison. The tables are computed once, with the library's portable
-//! `exp` and `ln` (`crate::math`), and so are the wedge and tail tests; every draw is therefore
-//! the same on every platform.
-
-use std::sync::LazyLock;
+//! table look-up and a comparison. The tables are those `Ziggurat::computed` gives with the
+//! library's portable `exp` and `ln` (`crate::math`), written out in `normal_tables`; the wedge
+//! and tail tests use the same functions, so every draw is the same on every platform.
 
 use super::Rng;
+use super::normal_tables::{DENSITY, EDGE, INSIDE};
 use crate::math;
 use rand::Rng as _;
 
@@ -16,6 +15,7 @@ const LAYERS: usize = 128;
 /// Where the tail begins: the x of the base layer's right edge.
 const TAIL_START: f64 = 3.442_619_855_899;
 /// The area of each layer (the base layer's includes the tail).
+#[cfg(test)]
 const LAYER_AREA: f64 = 9.912_563_035_262_17e-3;
 
 /// The layers' right edges and the density there.
@@ -33,19 +33,26 @@ fn density(x: f64) -> f64 {
     math::exp(-0.5 * x * x)
 }
 
-static ZIGGURAT: LazyLock<Ziggurat> = LazyLock::new(|| {
-    let mut edge = [0.0; LAYERS + 1];
-    edge[0] = LAYER_AREA / density(TAIL_START);
-    edge[1] = TAIL_START;
-    for i in 2..LAYERS {
-        // Each layer has the same area: its height times the wider edge below it.
-        edge[i] = (-2.0 * math::ln(LAYER_AREA / edge[i - 1] + density(edge[i - 1]))).sqrt();
+impl Ziggurat {
+    /// The tables from the constants above.
+    #[cfg(test)]
+    fn computed() -> Ziggurat {
+        let mut edge = [0.0; LAYERS + 1];
+        edge[0] = LAYER_AREA / density(TAIL_START);
+        edge[1] = TAIL_START;
+        for i in 2..LAYERS {
+            // Each layer has the same area: its height times the wider edge below it.
+            edge[i] = (-2.0 * math::ln(LAYER_AREA / edge[i - 1] + density(edge[i - 1]))).sqrt();
+        }
+        edge[LAYERS] = 0.0;
+        let inside = std::array::from_fn(|i| edge[i + 1] / edge[i]);
+        let density = edge.map(density);
+        Ziggurat { edge, inside, density }
     }
-    edge[LAYERS] = 0.0;
-    let inside = std::array::from_fn(|i| edge[i + 1] / edge[i]);
-    let density = edge.map(density);
-    Ziggurat { edge, inside, density }
-});
+}
+
+/// The tables every draw reads.
+static ZIGGURAT: Ziggurat = Ziggurat { edge: EDGE, inside: INSIDE, density: DENSITY };
 
 /// A uniform draw in [0, 1) from the top 53 bits of `bits`.
 fn unit(bits: u64) -> f64 {
@@ -54,7 +61,7 @@ fn unit(bits: u64) -> f64 {
 
 /// A standard normal draw.
 pub fn standard_normal(rng: &mut Rng) -> f64 {
-    let z = &*ZIGGURAT;
+    let z = &ZIGGURAT;
     loop {
         let bits = rng.next_u64();
         // The low 7 bits pick the layer; the top 53 give u in [−1, 1), apart from them.
@@ -96,7 +103,7 @@ mod tests {
     /// ends at the curve's peak.
     #[test]
     fn the_layers_have_equal_areas() {
-        let z = &*ZIGGURAT;
+        let z = &ZIGGURAT;
         for i in 1..LAYERS - 1 {
             let area = z.edge[i] * (z.density[i + 1] - z.density[i]);
             // Each edge comes from the one below, so rounding accumulates up the layers.
@@ -105,6 +112,16 @@ mod tests {
         // The top layer reaches the peak (density 1 at 0) to within the constants' precision.
         let top = z.edge[LAYERS - 1] * (1.0 - z.density[LAYERS - 1]);
         assert!((top - LAYER_AREA).abs() < 1e-9, "top layer {top}");
+    }
+
+    /// The tables written out are, bit for bit, the ones the constants and `math` give.
+    #[test]
+    fn the_tables_are_the_ones_computed() {
+        let computed = Ziggurat::computed();
+        let bits = |xs: &[f64]| xs.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&computed.edge), bits(&ZIGGURAT.edge));
+        assert_eq!(bits(&computed.inside), bits(&ZIGGURAT.inside));
+        assert_eq!(bits(&computed.density), bits(&ZIGGURAT.density));
     }
 
     /// A million draws follow the standard normal: mean, variance, the share beyond 3, and the
@@ -125,7 +142,17 @@ mod tests {
         let beyond_tail = draws.iter().filter(|x| x.abs() > TAIL_START).count() as f64 / n as f64;
         // P(|Z| > 3.4426) = 5.761·10⁻⁴: the tail's share, drawn by its own method.
         assert!((beyond_tail - 5.761e-4).abs() < 5.0 * 2.4e-5, "beyond the tail's start: {beyond_tail}");
-        let deciles = [-1.281_551_6, -0.841_621_2, -0.524_400_5, -0.253_347_1, 0.0, 0.253_347_1, 0.524_400_5, 0.841_621_2, 1.281_551_6];
+        let deciles = [
+            -1.281_551_6,
+            -0.841_621_2,
+            -0.524_400_5,
+            -0.253_347_1,
+            0.0,
+            0.253_347_1,
+            0.524_400_5,
+            0.841_621_2,
+            1.281_551_6,
+        ];
         let mut bins = [0usize; 10];
         for &x in &draws {
             bins[deciles.iter().filter(|&&d| x > d).count()] += 1;

@@ -87,6 +87,7 @@ pub fn turned(heading: Vec2, by: Vec2) -> Vec2 {
 
 /// The unit vector of a normal noise angle of sd `sd_rad` (no draw when it is 0).
 #[inline]
+#[inline]
 fn noise_turn(rng: &mut Rng, sd_rad: f64) -> Vec2 {
     let (sin, cos) = math::sin_cos_small(rng::gaussian(rng, sd_rad));
     Vec2::new(cos, sin)
@@ -132,8 +133,8 @@ pub fn choose_action(
         }
         _ => (turned(pose.heading, noise), speed, targets.approach.is_none()),
     };
-    let clear = distance_m > 0.0 && near.none_within(sensor::clear_m(body.robot_radius_m, distance_m, body.max_step_m));
-    (Action::Move { distance_m, wandering, clear }, heading)
+    // No robot within the gather's reach means none within `clear_m` of a move of any length.
+    (Action::Move { distance_m, wandering, clear: near.clear }, heading)
 }
 
 /// The speed actually driven: the commanded speed with relative Gaussian noise, kept within

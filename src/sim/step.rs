@@ -11,8 +11,8 @@ use crate::model::scenario::{TaskIdx, VisionClock};
 use crate::policy::history::PuckHistory;
 use crate::policy::response;
 use crate::policy::{Observation, Policy};
-use crate::robot::{Action, Pose, choose_action};
 use crate::rng::Rng;
+use crate::robot::{Action, Pose, choose_action};
 use crate::world::geometry::{self, Vec2};
 use crate::world::placement;
 use crate::world::sensor::{self, Neighbours, WorldView};
@@ -272,53 +272,55 @@ impl<P: Policy> Sim<'_, P> {
         let (tasks, headings) = (&self.robots.task[..], &self.robots.heading[..]);
         let scratch = &mut self.scratch;
         let due = &scratch.due[..];
-        type Chunk<'c, M> = ((&'c mut [PuckHistory], &'c mut [M]), (&'c mut [TaskIdx], (&'c mut [f64], &'c mut CameraScratch)));
+        type Chunk<'c, M> =
+            ((&'c mut [PuckHistory], &'c mut [M]), (&'c mut [TaskIdx], (&'c mut [f64], &'c mut CameraScratch)));
         // Each chunk of robot indices writes only its own robots' histories, memories,
         // thresholds and new tasks, visiting only its due robots (a run of the ascending `due`).
-        let observe_chunk = |chunk_idx: usize, ((histories, memories), (new_tasks, (thresholds, camera))): Chunk<'_, P::Memory>| {
-            let first = chunk_idx * CHUNK_ROBOTS;
-            let from = due.partition_point(|&r| (r as usize) < first);
-            let to = due.partition_point(|&r| (r as usize) < first + histories.len());
-            for &robot_idx in &due[from..to] {
-                let robot_idx = robot_idx as usize;
-                let offset = robot_idx - first;
-                sensor::camera_view(
-                    &view,
-                    robot_idx,
-                    headings[robot_idx],
-                    with_robots,
-                    &mut camera.pucks_seen,
-                    &mut camera.robots_seen,
-                );
-                camera.colours_seen.clear();
-                camera.colours_seen.extend(camera.pucks_seen.iter().map(|&(_, _, colour)| colour));
-                camera.tasks_seen.clear();
-                camera.tasks_seen.extend(camera.robots_seen.iter().map(|&(_, other)| tasks[other as usize]));
-                let history = &mut histories[offset];
-                for &colour in &camera.colours_seen {
-                    history.push(colour);
+        let observe_chunk =
+            |chunk_idx: usize, ((histories, memories), (new_tasks, (thresholds, camera))): Chunk<'_, P::Memory>| {
+                let first = chunk_idx * CHUNK_ROBOTS;
+                let from = due.partition_point(|&r| (r as usize) < first);
+                let to = due.partition_point(|&r| (r as usize) < first + histories.len());
+                for &robot_idx in &due[from..to] {
+                    let robot_idx = robot_idx as usize;
+                    let offset = robot_idx - first;
+                    sensor::camera_view(
+                        &view,
+                        robot_idx,
+                        headings[robot_idx],
+                        with_robots,
+                        &mut camera.pucks_seen,
+                        &mut camera.robots_seen,
+                    );
+                    camera.colours_seen.clear();
+                    camera.colours_seen.extend(camera.pucks_seen.iter().map(|&(_, _, colour)| colour));
+                    camera.tasks_seen.clear();
+                    camera.tasks_seen.extend(camera.robots_seen.iter().map(|&(_, other)| tasks[other as usize]));
+                    let history = &mut histories[offset];
+                    for &colour in &camera.colours_seen {
+                        history.push(colour);
+                    }
+                    let seen = Observation {
+                        robot_idx,
+                        task: tasks[robot_idx],
+                        thresholds: &thresholds[offset * n_tasks..(offset + 1) * n_tasks],
+                        history,
+                        pucks_seen: &camera.colours_seen,
+                        robots_seen: &camera.tasks_seen,
+                        puck_share,
+                    };
+                    let mut rng = seed.observation(step, robot_idx as u64);
+                    let choice = policy.decide(&mut memories[offset], &seen, &mut rng);
+                    // Invariant: a policy returns one of the scenario's tasks.
+                    assert!(choice.index() < n_tasks, "policy returned task {choice:?} of {n_tasks}");
+                    // Thresholds adapt after a decision made on something seen.
+                    if let Some(adapt) = adapt.filter(|_| !history.is_empty()) {
+                        let theta = &mut thresholds[offset * n_tasks..(offset + 1) * n_tasks];
+                        response::adapt(theta, choice.index(), adapt.learn, adapt.forget);
+                    }
+                    new_tasks[offset] = choice;
                 }
-                let seen = Observation {
-                    robot_idx,
-                    task: tasks[robot_idx],
-                    thresholds: &thresholds[offset * n_tasks..(offset + 1) * n_tasks],
-                    history,
-                    pucks_seen: &camera.colours_seen,
-                    robots_seen: &camera.tasks_seen,
-                    puck_share,
-                };
-                let mut rng = seed.observation(step, robot_idx as u64);
-                let choice = policy.decide(&mut memories[offset], &seen, &mut rng);
-                // Invariant: a policy returns one of the scenario's tasks.
-                assert!(choice.index() < n_tasks, "policy returned task {choice:?} of {n_tasks}");
-                // Thresholds adapt after a decision made on something seen.
-                if let Some(adapt) = adapt.filter(|_| !history.is_empty()) {
-                    let theta = &mut thresholds[offset * n_tasks..(offset + 1) * n_tasks];
-                    response::adapt(theta, choice.index(), adapt.learn, adapt.forget);
-                }
-                new_tasks[offset] = choice;
-            }
-        };
+            };
         let (histories, memories) = (&mut self.robots.history, &mut self.memories);
         match parallelism {
             Parallelism::Sequential => histories
@@ -336,11 +338,9 @@ impl<P: Policy> Sim<'_, P> {
                 histories
                     .par_chunks_mut(CHUNK_ROBOTS)
                     .zip(memories.par_chunks_mut(CHUNK_ROBOTS))
-                    .zip(
-                        scratch.new_tasks.par_chunks_mut(CHUNK_ROBOTS).zip(
-                            self.thresholds.par_chunks_mut(CHUNK_ROBOTS * n_tasks).zip(scratch.cameras.par_iter_mut()),
-                        ),
-                    )
+                    .zip(scratch.new_tasks.par_chunks_mut(CHUNK_ROBOTS).zip(
+                        self.thresholds.par_chunks_mut(CHUNK_ROBOTS * n_tasks).zip(scratch.cameras.par_iter_mut()),
+                    ))
                     .enumerate()
                     .for_each(|(i, c)| observe_chunk(i, c))
             }),

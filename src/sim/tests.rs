@@ -162,7 +162,8 @@ fn a_paused_robot_stands_still() {
     let mut sim = Sim::new(&s, variant, &policy, RunSeed(2));
     let mut checked = 0;
     for _ in 0..400 {
-        let before: Vec<(Vec2, u32)> = (0..sim.n_robots()).map(|r| (sim.robot(r).position, sim.robots.pause_left[r])).collect();
+        let before: Vec<(Vec2, u32)> =
+            (0..sim.n_robots()).map(|r| (sim.robot(r).position, sim.robots.pause_left[r])).collect();
         sim.step();
         for (robot_idx, (position, pause_left)) in before.into_iter().enumerate() {
             if pause_left > 0 {

@@ -44,6 +44,8 @@ pub struct Body {
     /// How far a robot's neighbour gather reaches: as far as its IR can see a body, and as far
     /// as a robot can be that might come in the way of its move.
     pub gather_m: f64,
+    /// The farthest another robot's centre can be for the IR to see its body.
+    pub ir_reach_m: f64,
     /// The unit vectors of the avoidance turns: left (counter-clockwise) by the avoid angle,
     /// right by it, and the half turn.
     pub turn_left: Vec2,
@@ -78,8 +80,12 @@ impl Body {
                 - robot.radius_m()
                 - ir_horizon_m(robot.ir_range_m, robot.ir_noise_sd_m)
                 - WALL_MARGIN_M,
-            gather_m: (2.0 * robot.radius_m() + ir_horizon_m(robot.ir_range_m, robot.ir_noise_sd_m))
-                .max(clear_m(robot.radius_m(), robot.max_step_m(), robot.max_step_m())),
+            gather_m: (2.0 * robot.radius_m() + ir_horizon_m(robot.ir_range_m, robot.ir_noise_sd_m)).max(clear_m(
+                robot.radius_m(),
+                robot.max_step_m(),
+                robot.max_step_m(),
+            )),
+            ir_reach_m: 2.0 * robot.radius_m() + ir_horizon_m(robot.ir_range_m, robot.ir_noise_sd_m),
             turn_left: Vec2::from_angle(robot.avoid_turn_deg.to_radians()),
             turn_right: Vec2::from_angle(-robot.avoid_turn_deg.to_radians()),
             turn_back: Vec2::from_angle(std::f64::consts::PI),
@@ -109,56 +115,59 @@ fn ir_horizon_m(ir_range_m: f64, ir_noise_sd_m: f64) -> f64 {
 /// The slack kept by the shortcuts that skip work which provably cannot change a reading.
 const WALL_MARGIN_M: f64 = 1e-6;
 
-/// The most neighbours a robot's gather keeps; past them it says so, and the sensors ask the
-/// grid again (only in swarms packed far denser than any the paper runs).
+/// The most neighbours a robot's gather keeps for its IR; past them it says so, and the IR asks
+/// the grid again (only in swarms packed far denser than any the paper runs).
 pub const MAX_NEIGHBOURS: usize = 16;
 
-/// The robots within `Body::gather_m` of a robot at the start of a step, as (position, squared
-/// distance), gathered once and read by the IR and by the clearance of the robot's move. One
-/// buffer serves every robot a worker senses (`gather` refills it), so that a step does not
-/// lay out a fresh one per robot.
+/// What a robot's one neighbour gather at the start of a step found: the robots its IR can
+/// see (their centres), and whether any robot at all is near enough to come in the way of its
+/// move. One buffer serves every robot a worker senses (`gather` refills it).
 #[derive(Clone, Debug)]
 pub struct Neighbours {
-    near: [(Vec2, f64); MAX_NEIGHBOURS],
+    seen: [Vec2; MAX_NEIGHBOURS],
     count: usize,
-    /// More robots were within reach than `near` holds.
+    /// More robots were within the IR's reach than `seen` holds.
     pub overflow: bool,
+    /// No other robot is within `Body::gather_m`, so none can come in the way of a move of
+    /// any length this step (see `clear_m`).
+    pub clear: bool,
 }
 
 impl Default for Neighbours {
     fn default() -> Neighbours {
-        Neighbours { near: [(Vec2::ZERO, 0.0); MAX_NEIGHBOURS], count: 0, overflow: false }
+        Neighbours { seen: [Vec2::ZERO; MAX_NEIGHBOURS], count: 0, overflow: false, clear: true }
     }
 }
 
 impl Neighbours {
-    /// The neighbours kept, nearest or not (in the grid's order).
-    pub fn iter(&self) -> impl Iterator<Item = (Vec2, f64)> + '_ {
-        self.near[..self.count].iter().copied()
-    }
-
-    /// Whether no robot is within `distance_m`. Invariant: distance_m ≤ `Body::gather_m`, or
-    /// the answer would miss robots the gather left out.
-    pub fn none_within(&self, distance_m: f64) -> bool {
-        !self.overflow && self.iter().all(|(_, d2)| d2 > distance_m * distance_m)
+    /// The centres of the robots within the IR's reach (in the grid's order).
+    pub fn seen(&self) -> &[Vec2] {
+        &self.seen[..self.count]
     }
 }
 
-/// Gathers into `out` the robots other than `robot_idx` within `Body::gather_m` of `position`.
+/// Gathers into `out`, for robot `robot_idx` at `position`, the other robots the IR can see
+/// (centres within `Body::ir_reach_m`) and whether any is within `Body::gather_m`.
+#[inline]
 pub fn gather(view: &WorldView<'_>, robot_idx: usize, position: Vec2, out: &mut Neighbours) {
-    let radius_m = view.body.gather_m + view.robot_drift_m;
+    let body = view.body;
+    let (gather_m, reach_m) = (body.gather_m + view.robot_drift_m, body.ir_reach_m + view.robot_drift_m);
+    let (gather2, reach2) = (gather_m * gather_m, reach_m * reach_m);
     out.count = 0;
     out.overflow = false;
-    view.robot_grid.for_each_near(position, radius_m, |other| {
-        let other = other as usize;
-        let centre = view.robot_positions[other];
+    out.clear = true;
+    view.robot_grid.for_each_near(position, gather_m, |other| {
+        let centre = view.robot_positions[other as usize];
         let d2 = centre.distance_squared(position);
-        if other != robot_idx && d2 <= radius_m * radius_m {
-            if out.count < MAX_NEIGHBOURS {
-                out.near[out.count] = (centre, d2);
-                out.count += 1;
-            } else {
-                out.overflow = true;
+        if d2 <= gather2 && other as usize != robot_idx {
+            out.clear = false;
+            if d2 <= reach2 {
+                if out.count < MAX_NEIGHBOURS {
+                    out.seen[out.count] = centre;
+                    out.count += 1;
+                } else {
+                    out.overflow = true;
+                }
             }
         }
     });
@@ -175,10 +184,11 @@ pub struct WorldView<'a> {
 }
 
 /// Which sides' IR sensors fire for robot `robot_idx` at `position` heading along the unit
-/// vector `heading`, whose `near` robots were gathered. Each ray starts at the robot's rim and
-/// sees other robots' bodies, the wall, and (when pucks are obstacles) pucks not of the robot's
-/// own task. A reading is the distance to the nearest hit plus Gaussian noise; it fires when
-/// below range.
+/// vector `heading`, whose neighbours were gathered into `near`. Each ray starts at the robot's
+/// rim and sees other robots' bodies, the wall, and (when pucks are obstacles) pucks not of the
+/// robot's own task. A reading is the distance to the nearest hit plus Gaussian noise; it fires
+/// when below range.
+#[inline]
 pub fn ir_sides(
     view: &WorldView<'_>,
     robot_idx: usize,
@@ -189,58 +199,64 @@ pub fn ir_sides(
     rng: &mut Rng,
 ) -> (bool, bool) {
     let body = view.body;
-    let horizon_m = ir_horizon_m(body.ir_range_m, body.ir_noise_sd_m);
-    let reach_m = body.robot_radius_m + horizon_m;
-    let mut rays = [(Vec2::ZERO, Vec2::ZERO); N_IR];
-    let mut nearest_m = [f64::INFINITY; N_IR];
-    // The rays are laid out only once something is within reach of them: most of the time
-    // nothing is, and every ray then reads infinity, as it would have.
-    let mut rays_ready = false;
-    let lay_out = |rays: &mut [(Vec2, Vec2); N_IR]| {
-        for (k, ray) in rays.iter_mut().enumerate() {
-            let dir = body.ir_dirs[k].rotate(heading);
-            *ray = (position + dir * body.robot_radius_m, dir);
-        }
-    };
-    // Far from the wall every ray's wall distance exceeds the horizon, so it cannot fire and
-    // is not computed: the infinity read instead decides the same way.
+    // Far from the wall every ray's wall distance exceeds the horizon, so it cannot fire.
     let sees_wall =
         body.ir_wall_free_m <= 0.0 || position.length_squared() >= body.ir_wall_free_m * body.ir_wall_free_m;
+    if !sees_wall && near.count == 0 && !near.overflow && body.obstacle_puck_radius_m.is_none() {
+        // Nothing within reach: every ray would read infinity, and none draws noise.
+        return (false, false);
+    }
+    ir_rays(view, robot_idx, position, heading, task, near, sees_wall, rng)
+}
+
+/// The rays of `ir_sides`, once something may be within their reach.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn ir_rays(
+    view: &WorldView<'_>,
+    robot_idx: usize,
+    position: Vec2,
+    heading: Vec2,
+    task: TaskIdx,
+    near: &Neighbours,
+    sees_wall: bool,
+    rng: &mut Rng,
+) -> (bool, bool) {
+    let body = view.body;
+    let horizon_m = ir_horizon_m(body.ir_range_m, body.ir_noise_sd_m);
+    let mut rays = [(Vec2::ZERO, Vec2::ZERO); N_IR];
+    for (k, ray) in rays.iter_mut().enumerate() {
+        let dir = body.ir_dirs[k].rotate(heading);
+        *ray = (position + dir * body.robot_radius_m, dir);
+    }
+    let mut nearest_m = [f64::INFINITY; N_IR];
     if sees_wall {
-        lay_out(&mut rays);
-        rays_ready = true;
         for (nearest, &(origin, dir)) in nearest_m.iter_mut().zip(&rays) {
             *nearest = geometry::ray_wall_distance(origin, dir, body.arena_radius_m);
         }
     }
     let mut hit = |centre: Vec2, radius_m: f64| {
-        if !rays_ready {
-            lay_out(&mut rays);
-            rays_ready = true;
-        }
         for (k, &(origin, dir)) in rays.iter().enumerate() {
             if let Some(d) = geometry::ray_disc_distance(origin, dir, centre, radius_m) {
                 nearest_m[k] = nearest_m[k].min(d);
             }
         }
     };
-    let robot_reach_m = reach_m + body.robot_radius_m + view.robot_drift_m;
     if near.overflow {
-        view.robot_grid.for_each_near(position, robot_reach_m, |other| {
+        let reach_m = body.ir_reach_m + view.robot_drift_m;
+        view.robot_grid.for_each_near(position, reach_m, |other| {
             let centre = view.robot_positions[other as usize];
-            if other as usize != robot_idx && centre.distance_squared(position) <= robot_reach_m * robot_reach_m {
+            if other as usize != robot_idx && centre.distance_squared(position) <= reach_m * reach_m {
                 hit(centre, body.robot_radius_m);
             }
         });
     } else {
-        for (centre, d2) in near.iter() {
-            if d2 <= robot_reach_m * robot_reach_m {
-                hit(centre, body.robot_radius_m);
-            }
+        for &centre in near.seen() {
+            hit(centre, body.robot_radius_m);
         }
     }
     if let Some(puck_radius_m) = body.obstacle_puck_radius_m {
-        let r = reach_m + puck_radius_m;
+        let r = body.robot_radius_m + horizon_m + puck_radius_m;
         let (min, max) = (position - Vec2::new(r, r), position + Vec2::new(r, r));
         for layer in (0..view.pucks.n_layers()).filter(|&layer| layer != task.index()) {
             view.pucks.grid().for_each_in_layer_box(layer, min, max, |puck| {
@@ -250,12 +266,7 @@ pub fn ir_sides(
             });
         }
     }
-    let mut right = false;
-    let mut left = false;
-    if !rays_ready {
-        // Nothing within reach and no wall: every ray reads infinity, and none draws noise.
-        return (right, left);
-    }
+    let (mut right, mut left) = (false, false);
     for (k, &d) in nearest_m.iter().enumerate() {
         if d <= horizon_m && d + rng::gaussian(rng, body.ir_noise_sd_m) < body.ir_range_m {
             if k < N_IR / 2 {
@@ -329,33 +340,48 @@ pub struct Targets {
 /// One pass over the pucks of colour `task` that the camera sector or the grip disc can hold:
 /// the grid's cells under the camera's box widened to take in the grip disc, in the colour's
 /// layer alone, positions read from the grid's entries.
+#[inline]
 pub fn targets(view: &WorldView<'_>, position: Vec2, heading: Vec2, task: TaskIdx) -> Targets {
     let body = view.body;
-    let grip_m = body.grip_distance_m;
-    let (cam_min, cam_max) = camera_box(body, position, heading, 0.0);
-    let reach = Vec2::new(grip_m + WALL_MARGIN_M, grip_m + WALL_MARGIN_M);
-    let (grip_min, grip_max) = (position - reach, position + reach);
-    let min = Vec2::new(cam_min.x.min(grip_min.x), cam_min.y.min(grip_min.y));
-    let max = Vec2::new(cam_max.x.max(grip_max.x), cam_max.y.max(grip_max.y));
-    let mut found = Targets::default();
+    let grip2 = body.grip_distance_m * body.grip_distance_m;
+    let range2 = body.camera_range_m * body.camera_range_m;
+    let cos2 = body.camera_cos_half * body.camera_cos_half;
+    let narrow = body.camera_cos_half >= 0.0;
+    let (min, max) = camera_box(body, position, heading, 0.0);
+    let reach = body.grip_distance_m + WALL_MARGIN_M;
+    let lower = |a: f64, b: f64| if a < b { a } else { b };
+    let upper = |a: f64, b: f64| if a > b { a } else { b };
+    let min = Vec2::new(lower(min.x, position.x - reach), lower(min.y, position.y - reach));
+    let max = Vec2::new(upper(max.x, position.x + reach), upper(max.y, position.y + reach));
+    // The nearest so far of each kind, as (squared distance, index): ties go to the lower index.
+    let (mut grip, mut approach) = ((f64::INFINITY, u32::MAX), (f64::INFINITY, u32::MAX));
+    let mut approach_offset = Vec2::ZERO;
+    let nearer = |d2: f64, idx: u32, best: (f64, u32)| d2 < best.0 || (d2 == best.0 && idx < best.1);
     view.pucks.grid().for_each_in_layer_box(task.index(), min, max, |puck| {
         let offset = puck.position - position;
         let d2 = offset.length_squared();
-        if d2 < grip_m * grip_m && is_nearer(d2, puck.idx, found.grip.map(|(i, d)| (i, d))) {
-            found.grip = Some((puck.idx, d2));
+        if d2 > range2 && d2 >= grip2 {
+            return;
         }
-        if in_camera(body, heading, offset) && is_nearer(d2, puck.idx, found.approach.map(|(i, d, _)| (i, d))) {
-            found.approach = Some((puck.idx, d2, offset));
+        if d2 < grip2 && nearer(d2, puck.idx, grip) {
+            grip = (d2, puck.idx);
+        }
+        // The camera sector (`in_camera`), its range already tested.
+        let along = offset.dot(heading);
+        let in_view = d2 <= range2
+            && if narrow {
+                along >= 0.0 && along * along >= cos2 * d2
+            } else {
+                along >= 0.0 || along * along <= cos2 * d2
+            };
+        if in_view && nearer(d2, puck.idx, approach) {
+            approach = (d2, puck.idx);
+            approach_offset = offset;
         }
     });
-    found
-}
-
-#[inline]
-fn is_nearer(d2: f64, idx: u32, best: Option<(u32, f64)>) -> bool {
-    match best {
-        None => true,
-        Some((best_idx, best_d2)) => d2 < best_d2 || (d2 == best_d2 && idx < best_idx),
+    Targets {
+        grip: (grip.1 != u32::MAX).then_some((grip.1, grip.0)),
+        approach: (approach.1 != u32::MAX).then_some((approach.1, approach.0, approach_offset)),
     }
 }
 
@@ -529,7 +555,13 @@ mod tests {
         for case in 0..300 {
             let n = 1 + case % 60;
             let pucks: Vec<(f64, f64, TaskIdx)> = (0..n)
-                .map(|_| (rng::uniform(&mut rng) * 12.0 - 6.0, rng::uniform(&mut rng) * 12.0 - 6.0, TaskIdx((rng::index(&mut rng, 2)) as u8)))
+                .map(|_| {
+                    (
+                        rng::uniform(&mut rng) * 12.0 - 6.0,
+                        rng::uniform(&mut rng) * 12.0 - 6.0,
+                        TaskIdx((rng::index(&mut rng, 2)) as u8),
+                    )
+                })
                 .collect();
             let s = scene(&[(0.0, 0.0)], &pucks);
             let position = Vec2::new(rng::uniform(&mut rng) * 2.0 - 1.0, rng::uniform(&mut rng) * 2.0 - 1.0);

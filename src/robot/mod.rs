@@ -87,7 +87,6 @@ pub fn turned(heading: Vec2, by: Vec2) -> Vec2 {
 
 /// The unit vector of a normal noise angle of sd `sd_rad` (no draw when it is 0).
 #[inline]
-#[inline]
 fn noise_turn(rng: &mut Rng, sd_rad: f64) -> Vec2 {
     let (sin, cos) = math::sin_cos_small(rng::gaussian(rng, sd_rad));
     Vec2::new(cos, sin)

@@ -7,7 +7,7 @@
 
 use libfuzzer_sys::fuzz_target;
 
-#[path = "../../tests/it/fuzz_check.rs"]
+#[path = "../../crates/forage-cli/tests/it/fuzz_check.rs"]
 mod fuzz_check;
 
 fuzz_target!(|data: &[u8]| {

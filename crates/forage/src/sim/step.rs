@@ -2,9 +2,12 @@
 //! pucks regenerate, the robot grid follows the robots that changed cell, the step's measures
 //! are recorded).
 
+#[cfg(feature = "parallel")]
 use rayon::prelude::*;
 
-use super::parallel::{CHUNK_ROBOTS, Parallelism, Scatter};
+#[cfg(feature = "parallel")]
+use super::parallel::Scatter;
+use super::parallel::{CHUNK_ROBOTS, Parallelism};
 use super::{CameraScratch, Sim};
 use crate::model::demand;
 use crate::model::scenario::{TaskIdx, VisionClock};
@@ -26,6 +29,7 @@ impl<P: Policy> Sim<'_, P> {
     /// Advances the run by one step, sensing and observing in parallel on `pool`'s workers.
     /// The result is byte-identical to `step`; act stays sequential (moves are applied in robot
     /// order against current positions).
+    #[cfg(feature = "parallel")]
     pub fn step_parallel(&mut self, pool: &rayon::ThreadPool) {
         self.step_with(Parallelism::Pool(pool));
     }
@@ -132,6 +136,9 @@ impl<P: Policy> Sim<'_, P> {
                     (actions[robot_idx], headings[robot_idx]) = sense_one(robot_idx, headings[robot_idx], &mut near);
                 }
             }
+            #[cfg(not(feature = "parallel"))]
+            Parallelism::Pool(never) => match *never {},
+            #[cfg(feature = "parallel")]
             Parallelism::Pool(pool) => {
                 let actions = Scatter::new(actions);
                 let headings = Scatter::new(headings);
@@ -334,6 +341,9 @@ impl<P: Policy> Sim<'_, P> {
                 )
                 .enumerate()
                 .for_each(|(i, c)| observe_chunk(i, c)),
+            #[cfg(not(feature = "parallel"))]
+            Parallelism::Pool(never) => match *never {},
+            #[cfg(feature = "parallel")]
             Parallelism::Pool(pool) => pool.install(|| {
                 histories
                     .par_chunks_mut(CHUNK_ROBOTS)

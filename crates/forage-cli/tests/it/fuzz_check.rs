@@ -48,7 +48,7 @@ pub fn check(text: &str) {
 
 #[test]
 fn the_fuzz_corpus_and_regressions_pass_the_fuzz_property() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz");
     let mut checked = 0;
     for folder in ["corpus/scenario", "regressions"] {
         let Ok(entries) = std::fs::read_dir(root.join(folder)) else { continue };

@@ -1,14 +1,23 @@
 //! Stamps the binary with the commit it was built from, so that `forage reproduce` can record
 //! in REPRODUCTION.md which sources made it. `FORAGE_COMMIT` is the short commit id, with
-//! `-dirty` when the sources that decide the results (src, scenarios, Cargo.toml, Cargo.lock)
-//! differ from it, and `unknown` when there is no git or no repository (a source tarball).
+//! `-dirty` when the sources that decide the results (both crates' sources, the scenarios, the
+//! manifests and Cargo.lock) differ from it, and `unknown` when there is no git or no repository (a source tarball).
 //! A packager may set `FORAGE_COMMIT` in the environment to stamp a build made outside git.
 
 use std::path::Path;
 use std::process::Command;
 
-/// The sources whose changes make a build differ from its commit.
-const SOURCES: [&str; 4] = ["src", "scenarios", "Cargo.toml", "Cargo.lock"];
+/// The sources whose changes make a build differ from its commit (the library's and the command
+/// line's, and the workspace's manifest and lock file), from this crate's folder.
+const SOURCES: [&str; 7] = [
+    "../forage/src",
+    "../forage/scenarios",
+    "../forage/Cargo.toml",
+    "src",
+    "Cargo.toml",
+    "../../Cargo.toml",
+    "../../Cargo.lock",
+];
 
 fn main() {
     println!("cargo:rerun-if-env-changed=FORAGE_COMMIT");

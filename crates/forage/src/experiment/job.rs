@@ -3,13 +3,16 @@
 //! to go on, hand back units finished earlier, and take each unit as it finishes (the binary
 //! saves it to its unit store); the runner itself touches nothing outside memory.
 
+#[cfg(feature = "parallel")]
 use rayon::prelude::*;
 
 use crate::model::measure::RunResult;
 use crate::model::scenario::Scenario;
+#[cfg(feature = "parallel")]
 use crate::policy::{BuiltinPolicy, Policy};
 use crate::record::Recording;
 use crate::rng::RunSeed;
+#[cfg(feature = "parallel")]
 use crate::sim::{self, Parallelism, RunOptions};
 
 /// One run of a job: run `run_idx` of variant `variant_idx`.
@@ -94,6 +97,7 @@ impl JobOutcome {
 /// workers; smaller ones gain less from it than the synchronisation costs.
 pub const IN_STEP_MIN_ROBOTS: usize = 20_000;
 
+#[cfg(feature = "parallel")]
 /// How each run's steps are spread: a job with fewer units than workers and a large swarm uses
 /// the pool inside every step; any other job is parallel across units only. The results are
 /// the same either way.
@@ -106,6 +110,7 @@ pub fn step_parallelism<'p>(scenario: &Scenario, n_units: usize, pool: &'p rayon
     }
 }
 
+#[cfg(feature = "parallel")]
 /// Runs `units` of `scenario` on `pool`'s workers, with the built-in policy of each variant.
 /// The unit `record` names, if any, is run again even when stored, so that it is recorded.
 pub fn run_units<H: JobHooks>(
@@ -120,6 +125,7 @@ pub fn run_units<H: JobHooks>(
     })
 }
 
+#[cfg(feature = "parallel")]
 /// [`run_units`] with the policy of each variant given by `policy_of(variant_idx)`, for a
 /// caller that brings policies of its own (the Python package's policies written in Python).
 pub fn run_units_with<H: JobHooks, P: Policy>(
@@ -190,6 +196,7 @@ pub fn by_variant(scenario: &Scenario, results: Vec<RunResult>) -> Vec<Vec<RunRe
     (0..scenario.variants.len()).map(|_| results.by_ref().take(runs).collect()).collect()
 }
 
+#[cfg(feature = "parallel")]
 /// Runs the whole job of `scenario` on `pool`, results `[variant][run]`: what a test or a
 /// script needs when nothing can stop the job and nothing is kept on the way.
 pub fn run_all(scenario: &Scenario, pool: &rayon::ThreadPool) -> Vec<Vec<RunResult>> {

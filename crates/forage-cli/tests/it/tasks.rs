@@ -6,7 +6,7 @@ use crate::cli::{forage, read, write};
 
 /// The ```toml block of README.md that sets `name = "{name}"`.
 fn readme_scenario(name: &str) -> String {
-    let readme = read(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md"));
+    let readme = read(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md"));
     let marker = format!("name = \"{name}\"");
     readme
         .split("```toml\n")

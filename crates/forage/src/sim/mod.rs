@@ -22,7 +22,7 @@ mod step;
 #[cfg(test)]
 mod tests;
 
-pub use parallel::Parallelism;
+pub use parallel::{Parallelism, ThreadPool};
 pub use run::{RunOptions, StepObserver, run, simulate};
 
 use std::f64::consts::{PI, TAU};

@@ -7,8 +7,18 @@
 #[derive(Clone, Copy)]
 pub enum Parallelism<'p> {
     Sequential,
-    Pool(&'p rayon::ThreadPool),
+    Pool(&'p ThreadPool),
 }
+
+/// The pool a parallel step runs on.
+#[cfg(feature = "parallel")]
+pub type ThreadPool = rayon::ThreadPool;
+
+/// Without the feature `parallel` (WebAssembly, which has no threads) there is no pool: this
+/// type has no values, so `Parallelism::Pool` cannot be made.
+#[cfg(not(feature = "parallel"))]
+#[derive(Debug)]
+pub enum ThreadPool {}
 
 /// Robots per parallel work item: large enough that scheduling costs little, small enough
 /// that two workers share the load of a step evenly.
@@ -17,6 +27,7 @@ pub(super) const CHUNK_ROBOTS: usize = 2048;
 /// A slice that several threads read and write at distinct indices. It exists for the sense
 /// phase, which visits robots in grid order and so cannot split the buffers into chunks by
 /// index.
+#[cfg(feature = "parallel")]
 pub(super) struct Scatter<'s, T> {
     ptr: *mut T,
     len: usize,
@@ -25,8 +36,10 @@ pub(super) struct Scatter<'s, T> {
 
 // SAFETY: a `Scatter` is only written through `write`, whose callers guarantee that no two
 // threads write the same index; `T: Send` lets the values cross threads.
+#[cfg(feature = "parallel")]
 unsafe impl<T: Send> Sync for Scatter<'_, T> {}
 
+#[cfg(feature = "parallel")]
 impl<'s, T> Scatter<'s, T> {
     pub(super) fn new(slice: &'s mut [T]) -> Scatter<'s, T> {
         Scatter { ptr: slice.as_mut_ptr(), len: slice.len(), _borrow: std::marker::PhantomData }

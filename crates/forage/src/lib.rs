@@ -21,6 +21,8 @@
 //! assert_eq!(result.steps.len(), 51);
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod config;
 pub mod experiment;
 pub mod math;
@@ -28,7 +30,7 @@ pub mod model;
 pub mod policy;
 pub mod record;
 pub mod rng;
-pub mod robot;
+pub(crate) mod robot;
 pub mod sim;
 pub mod world;
 
@@ -36,4 +38,5 @@ pub use config::ScenarioError;
 pub use model::measure::{RobotTally, RunResult, StepMeasures};
 pub use model::scenario::{Scenario, TaskIdx, Variant};
 pub use policy::{Observation, Policy};
-pub use sim::{Parallelism, RunOptions, Sim, simulate};
+pub use sim::Behaviour;
+pub use sim::{Parallelism, RobotView, RunOptions, Sim, simulate};

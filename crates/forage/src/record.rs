@@ -60,15 +60,13 @@ pub struct HistoryEvent {
     pub estimate: Option<[f64; MAX_TASKS]>,
 }
 
-/// The geometry the viewer draws, fixed for a run.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Geometry {
-    pub arena_radius_m: f64,
-    pub robot_radius_m: f64,
-    pub camera_half_angle_rad: f64,
-    pub camera_range_m: f64,
-    pub ir_range_m: f64,
+/// The directions of the eight IR sensors relative to the heading, right to left, in radians:
+/// the rays the viewer draws.
+pub fn ir_angles_rad() -> [f64; crate::world::sensor::N_IR] {
+    std::array::from_fn(crate::world::sensor::ir_angle_rad)
 }
+
+pub use crate::sim::Geometry;
 
 /// A whole run's trajectory. Frames are kept every `every` steps and at the last step;
 /// everything else is kept for every step.
@@ -158,15 +156,8 @@ impl Recording {
     }
 
     fn start<P: Policy>(&mut self, sim: &Sim<'_, P>) {
-        let body = sim.body();
         let variant = sim.variant();
-        self.geometry = Geometry {
-            arena_radius_m: body.arena_radius_m,
-            robot_radius_m: body.robot_radius_m,
-            camera_half_angle_rad: variant.robot.camera_half_angle_deg.to_radians(),
-            camera_range_m: body.camera_range_m,
-            ir_range_m: body.ir_range_m,
-        };
+        self.geometry = sim.geometry();
         self.history_length = variant.history_length;
         self.n_pucks = sim.pucks().len();
         self.n_tasks = sim.n_tasks();

@@ -10,11 +10,11 @@ use forage::{Policy, Sim, config};
 use proptest::prelude::*;
 
 fn check_step<P: Policy>(sim: &Sim<'_, P>, previous: &forage::StepMeasures) {
-    let body = sim.body();
+    let body = sim.geometry();
     let positions = sim.robot_positions();
     for (i, a) in positions.iter().enumerate() {
         assert!(a.is_finite(), "robot {i} at {a:?}");
-        assert!(a.length() <= body.centre_limit_m + 1e-9, "robot {i} outside the wall");
+        assert!(a.length() <= body.arena_radius_m - body.robot_radius_m + 1e-9, "robot {i} outside the wall");
         for b in &positions[i + 1..] {
             assert!(a.distance_squared(*b).sqrt() >= 2.0 * body.robot_radius_m - 1e-9, "bodies overlap");
         }

@@ -22,6 +22,7 @@ mod step;
 #[cfg(test)]
 mod tests;
 
+pub use crate::robot::Behaviour;
 pub use parallel::{Parallelism, ThreadPool};
 pub use run::{RunOptions, StepObserver, run, simulate};
 
@@ -35,7 +36,7 @@ use crate::policy::Policy;
 use crate::policy::history::PuckHistory;
 use crate::policy::threshold;
 use crate::rng::{self, RunSeed};
-use crate::robot::{Action, Behaviour};
+use crate::robot::Action;
 use crate::world::geometry::Vec2;
 use crate::world::grid::Grid;
 use crate::world::placement;
@@ -82,6 +83,21 @@ struct Robots {
     /// Ticks of the observation clock since the last observation.
     vision_clock: Vec<u32>,
     history: Vec<PuckHistory>,
+}
+
+/// The geometry of a run that observers draw, fixed for the run.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Geometry {
+    /// The arena's radius.
+    pub arena_radius_m: f64,
+    /// A robot's radius; its centre stays within `arena_radius_m − robot_radius_m` of the
+    /// arena's centre.
+    pub robot_radius_m: f64,
+    /// The camera's half-angle and range.
+    pub camera_half_angle_rad: f64,
+    pub camera_range_m: f64,
+    /// How far an IR ray sees from the robot's rim.
+    pub ir_range_m: f64,
 }
 
 /// A robot as observers see it after a step.
@@ -341,7 +357,19 @@ impl<'a, P: Policy> Sim<'a, P> {
         if self.theta_start.is_empty() { &self.thresholds } else { &self.theta_start }
     }
 
-    pub fn body(&self) -> &Body {
+    /// The run's fixed geometry.
+    pub fn geometry(&self) -> Geometry {
+        let body = &self.body;
+        Geometry {
+            arena_radius_m: body.arena_radius_m,
+            robot_radius_m: body.robot_radius_m,
+            camera_half_angle_rad: self.variant.robot.camera_half_angle_deg.to_radians(),
+            camera_range_m: body.camera_range_m,
+            ir_range_m: body.ir_range_m,
+        }
+    }
+
+    pub(crate) fn body(&self) -> &Body {
         &self.body
     }
 

@@ -1,8 +1,10 @@
-//! The arena and what is in it: plane geometry, the spatial grid, random placement, and the
-//! robots' sensors (IR rays and the camera) as pure functions of a read-only view.
+//! The arena and what is in it: plane geometry, the pucks, the spatial grid, random placement,
+//! and the robots' sensors (the neighbour gather, the IR rays and the camera) as pure functions
+//! of a read-only view. Only the geometry and a puck as observers see it are public: the grid,
+//! the sensors and the pucks' store are the step's layout, private to the library.
 
 pub mod geometry;
-pub mod grid;
-pub mod placement;
+pub(crate) mod grid;
+pub(crate) mod placement;
 pub mod pucks;
-pub mod sensor;
+pub(crate) mod sensor;

@@ -23,7 +23,7 @@ pub struct Puck {
 
 /// Every puck of a run.
 #[derive(Clone, Debug)]
-pub struct Pucks {
+pub(crate) struct Pucks {
     position: Vec<Vec2>,
     colour: Vec<TaskIdx>,
     present: Vec<bool>,

@@ -1,104 +1,60 @@
 //! `timeseries.csv` and `robots.csv`: one row per (variant, run, step) and per (variant, run,
 //! robot), in the layout of `forage::experiment::table` (the keys, the measures, and for a
-//! swept scenario the sweep columns at the end); `runs.csv`, each run's seed.
+//! swept scenario the sweep columns at the end), as its `csv` module writes them; `runs.csv`,
+//! each run's seed.
 
-use std::fmt::Write as _;
 use std::io::Write;
 
 use anyhow::Result;
 use rayon::prelude::*;
 
-use forage::experiment::table::{self, ROBOTS_KEYS, TIMESERIES_KEYS};
-use forage::model::measure::Field;
+use forage::experiment::table::csv as table_csv;
 use forage::{RunResult, Scenario};
 
 /// Runs whose rows are formatted at once (on the current rayon pool) before they are written in
 /// order: enough to keep the workers busy, few enough that their text stays small.
 const RUNS_AT_ONCE: usize = 32;
 
-/// Writes the rows of every run of every variant: `rows(run)` gives each row's extra keys
-/// after `variant,run` and its record. Each run's rows are formatted into a buffer of their
-/// own, several runs at once, and the buffers are written in run order: the same bytes as one
-/// writer row by row, since a cell's quoting depends on the cell alone.
-fn write_rows<T: Sync, W: Write>(
+/// Writes `header` and the rows of every run of every variant that `rows` appends (the
+/// library's `push_timeseries_rows` or `push_robots_rows`). Each run's rows are formatted into a
+/// buffer of their own, several runs at once on the current pool, and the buffers are written in
+/// run order: the same bytes as one writer row by row, since a cell's quoting depends on the
+/// cell alone.
+fn write_rows<W: Write>(
     w: &mut W,
     scenario: &Scenario,
     results: &[Vec<RunResult>],
-    keys: &[&'static str],
-    fields: &[Field<T>],
-    rows: impl Fn(&RunResult) -> Vec<(Option<usize>, &T)> + Sync,
+    header: String,
+    rows: impl Fn(&mut String, &Scenario, usize, usize, &RunResult) + Sync,
 ) -> Result<()> {
-    let mut header = ::csv::Writer::from_writer(Vec::new());
-    header.write_record(table::columns(keys, fields, scenario))?;
-    w.write_all(&header.into_inner().map_err(|e| e.into_error())?)?;
-    // A sweep that leaves a variant out has an empty cell.
-    let sweeps: Vec<Vec<String>> = scenario
-        .variants
-        .iter()
-        .map(|v| table::sweep_cells(scenario, v).into_iter().map(Option::unwrap_or_default).collect())
-        .collect();
+    w.write_all(header.as_bytes())?;
     let runs: Vec<(usize, usize, &RunResult)> = results
         .iter()
         .enumerate()
         .flat_map(|(v, runs)| runs.iter().enumerate().map(move |(r, run)| (v, r, run)))
         .collect();
     for batch in runs.chunks(RUNS_AT_ONCE) {
-        let texts: Vec<Result<Vec<u8>>> = batch
+        let texts: Vec<String> = batch
             .par_iter()
             .map(|&(v, run_idx, run)| {
-                let run_number = table::run_number(scenario, run_idx);
-                run_rows(&scenario.variants[v].name, run_number, &sweeps[v], fields, &rows(run))
+                let mut text = String::new();
+                rows(&mut text, scenario, v, run_idx, run);
+                text
             })
             .collect();
         for text in texts {
-            w.write_all(&text?)?;
+            w.write_all(text.as_bytes())?;
         }
     }
     Ok(())
 }
 
-/// One run's rows as CSV text: `variant,run`, each row's key, its fields, the sweep cells.
-fn run_rows<T>(
-    variant: &str,
-    run_number: u64,
-    sweep: &[String],
-    fields: &[Field<T>],
-    rows: &[(Option<usize>, &T)],
-) -> Result<Vec<u8>> {
-    let mut csv = ::csv::Writer::from_writer(Vec::new());
-    // One cell at a time through one reused buffer: a row allocates nothing (the text is
-    // what `FieldKind::text` gives, and the writer quotes a cell as `write_record` would).
-    let mut cell = String::new();
-    let run_text = run_number.to_string();
-    for &(key, record) in rows {
-        csv.write_field(variant)?;
-        csv.write_field(&run_text)?;
-        if let Some(key) = key {
-            cell.clear();
-            let _ = write!(cell, "{key}");
-            csv.write_field(&cell)?;
-        }
-        for field in fields {
-            cell.clear();
-            field.kind.write_text(field.read(record), &mut cell);
-            csv.write_field(&cell)?;
-        }
-        for value in sweep {
-            csv.write_field(value)?;
-        }
-        csv.write_record(None::<&[u8]>)?;
-    }
-    Ok(csv.into_inner().map_err(|e| e.into_error())?)
-}
-
 pub fn write_timeseries(w: &mut impl Write, scenario: &Scenario, results: &[Vec<RunResult>]) -> Result<()> {
-    let fields = table::step_fields(scenario);
-    write_rows(w, scenario, results, &TIMESERIES_KEYS, &fields, |run| table::timeseries_rows(run).collect())
+    write_rows(w, scenario, results, table_csv::timeseries_header(scenario), table_csv::push_timeseries_rows)
 }
 
 pub fn write_robots(w: &mut impl Write, scenario: &Scenario, results: &[Vec<RunResult>]) -> Result<()> {
-    let fields = table::robot_fields(scenario);
-    write_rows(w, scenario, results, &ROBOTS_KEYS, &fields, |run| table::robots_rows(run).collect())
+    write_rows(w, scenario, results, table_csv::robots_header(scenario), table_csv::push_robots_rows)
 }
 
 /// `runs.csv`: one row per run of every variant with the seed its random streams derive from
@@ -115,4 +71,26 @@ pub fn write_runs(w: &mut impl Write, scenario: &Scenario, results: &[Vec<RunRes
     }
     csv.flush()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    proptest::proptest! {
+        /// The library's CSV cells are the `csv` crate's, for any text: the files the command
+        /// line wrote through that crate keep their bytes.
+        #[test]
+        fn the_library_quotes_cells_as_the_csv_crate_does(cells in proptest::collection::vec("[a-z ,\"\r\n0-9.=()ß-]{0,12}", 2..6)) {
+            let mut ours = String::new();
+            for (k, cell) in cells.iter().enumerate() {
+                if k > 0 {
+                    ours.push(',');
+                }
+                forage::experiment::table::csv::push_cell(&mut ours, cell);
+            }
+            ours.push('\n');
+            let mut theirs = ::csv::Writer::from_writer(Vec::new());
+            theirs.write_record(&cells).unwrap();
+            proptest::prop_assert_eq!(ours.into_bytes(), theirs.into_inner().unwrap());
+        }
+    }
 }

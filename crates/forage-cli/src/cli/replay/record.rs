@@ -335,7 +335,7 @@ pub fn encode(scenario: &Scenario, target: Unit, recording: &Recording) -> Recor
         camera_half_angle_rad: g.camera_half_angle_rad,
         camera_range_m: g.camera_range_m,
         ir_range_m: g.ir_range_m,
-        ir_angles_rad: (0..forage::world::sensor::N_IR).map(forage::world::sensor::ir_angle_rad).collect(),
+        ir_angles_rad: forage::record::ir_angles_rad().to_vec(),
         position_scale_m,
         tasks: scenario
             .tasks

@@ -7,6 +7,7 @@
 
 #[cfg(feature = "arrow")]
 pub mod arrow;
+pub mod csv;
 
 use crate::model::measure::{self, Field, RobotTally, RunResult, StepMeasures};
 use crate::model::scenario::{Scenario, Variant};

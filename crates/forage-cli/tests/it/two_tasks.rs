@@ -1,8 +1,11 @@
 //! The two-task reduction: with the two default tasks and the default rule, every column and
 //! summary field that forage wrote before a scenario could have more tasks keeps its value, for
 //! fig3, fig11 and fig15; N tasks only add columns and fields. The digests are of the outputs of
-//! the last build that knew only two tasks (`forage run NAME --runs 2`), reduced to those columns
-//! and fields: a change that moves one value of the paper's results fails here.
+//! the build that last changed results on purpose (`forage run NAME --runs 2`; the portable core
+//! of 0.2: its own normal draws, libm's functions, headings turned by rotation), reduced to those
+//! columns and fields: a change that moves one value of the paper's results fails here. Such a
+//! change must be shown harmless first (CONTRIBUTING.md); then
+//! `FORAGE_PRINT_DIGESTS=1 cargo test -p forage-cli --test it two_tasks` prints the new digests.
 
 use std::path::Path;
 
@@ -44,9 +47,9 @@ const NEW_PHASE_FIELDS: &[&str] =
 
 /// (scenario, digest of timeseries.csv, of robots.csv, of summary.json), reduced as above.
 const GOLDEN: &[(&str, u64, u64, u64)] = &[
-    ("fig3", 6613522468674175139, 14108714650262721715, 5599443441637815406),
-    ("fig11", 5854588471287722576, 11467814567292871832, 8487342080019866024),
-    ("fig15", 1945028672394754309, 17232403948715057978, 16189537294255614205),
+    ("fig3", 12796821221512277096, 5426843634457185499, 11202786598322994277),
+    ("fig11", 6042740173165783676, 8188231781629913294, 13755010594653193338),
+    ("fig15", 11485745723592199112, 1445136216888018443, 12426611688887811797),
 ];
 
 /// FNV-1a, 64 bits: a digest, not a checksum against tampering.
@@ -94,12 +97,18 @@ fn digests(dir: &Path) -> (u64, u64, u64) {
 #[test]
 fn two_task_results_keep_every_value_they_had() {
     let tmp = tempfile::tempdir().unwrap();
-    for &(name, timeseries, robots, summary) in GOLDEN {
+    let mut found = Vec::new();
+    for &(name, ..) in GOLDEN {
         let out = tmp.path().join(name);
         let run = forage(tmp.path(), &["run", name, "--runs", "2", "--quiet", "--out", out.to_str().unwrap()]);
         assert_eq!(run.code(), 0, "{}", run.stderr());
-        assert_eq!(digests(&out), (timeseries, robots, summary), "{name}: timeseries, robots, summary digests");
+        let (t, r, s) = digests(&out);
+        if std::env::var_os("FORAGE_PRINT_DIGESTS").is_some() {
+            eprintln!("    (\"{name}\", {t}, {r}, {s}),");
+        }
+        found.push((name, t, r, s));
     }
+    assert_eq!(found, GOLDEN, "(scenario, timeseries, robots, summary digests)");
 }
 
 /// For two tasks `cumulative` with `even` gives the rows `argmax` with `even` gives, bit for

@@ -132,8 +132,8 @@ pub fn choose_action(
         }
         _ => (turned(pose.heading, noise), speed, targets.approach.is_none()),
     };
-    // No robot within the gather's reach means none within `clear_m` of a move of any length.
-    (Action::Move { distance_m, wandering, clear: near.clear }, heading)
+    let clear = near.none_within(sensor::clear_m(body.robot_radius_m, distance_m, body.max_step_m));
+    (Action::Move { distance_m, wandering, clear }, heading)
 }
 
 /// The speed actually driven: the commanded speed with relative Gaussian noise, kept within

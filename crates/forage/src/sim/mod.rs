@@ -146,10 +146,12 @@ pub struct Sim<'a, P: Policy> {
     scratch: Scratch,
 }
 
-/// Robot grid cells are sized so that the neighbourhood of every per-step query (the gather,
-/// moves) spans few cells; puck cells so that a camera query spans few.
+/// Robot grid cells are as wide as a robot's neighbour gather (the box it scans), so that the
+/// gather reads at most two rows of two cells; puck cells so that a camera query spans few.
+/// At the paper's density a wider robot cell would hold more robots than a gather needs, a
+/// narrower one make more (empty) cells to scan and keep.
 fn robot_cell_m(body: &Body) -> f64 {
-    2.0 * body.robot_radius_m + body.ir_range_m + 2.0 * body.max_step_m
+    2.0 * body.gather_m
 }
 
 fn puck_cell_m(body: &Body) -> f64 {

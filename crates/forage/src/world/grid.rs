@@ -116,9 +116,13 @@ impl<T: Item> Grid<T> {
     /// outside the square (rounding) fall into the border cells.
     #[inline]
     fn coord(&self, value_m: f64) -> usize {
-        let c = ((value_m - self.origin_m) * self.inv_cell_m).max(0.0).min(self.last_coord);
-        // SAFETY: `max` maps NaN to 0 and the clamp leaves c in [0, cols − 1], which i32 holds
-        // (cols is at most 2·√n + 1 for n items and 2·√(2³²) + 1 fits).
+        let c = (value_m - self.origin_m) * self.inv_cell_m;
+        // Comparisons rather than `f64::max`/`min`, whose NaN rules cost instructions here: a NaN
+        // fails `c > 0.0` and becomes 0, as `max(0.0)` would make it.
+        let c = if c > 0.0 { c } else { 0.0 };
+        let c = if c < self.last_coord { c } else { self.last_coord };
+        // SAFETY: the clamp leaves c in [0, cols − 1], which i32 holds (cols is at most
+        // 2·√n + 1 for n items and 2·√(2³²) + 1 fits).
         (unsafe { c.to_int_unchecked::<i32>() }) as usize
     }
 
@@ -398,11 +402,13 @@ impl<T: Item> Grid<T> {
         debug_assert!(min.x <= max.x && min.y <= max.y, "an empty box: {min:?} to {max:?}");
         let (x0, x1) = (self.coord(min.x), self.coord(max.x));
         let (y0, y1) = (self.coord(min.y), self.coord(max.y));
-        let base = layer * self.n_cells;
-        for row in y0..=y1 {
-            let first = base + row * self.cols + x0;
-            let last = base + row * self.cols + x1;
-            let span = self.cell_start[first] as usize..self.cell_start[last + 1] as usize;
+        // Invariant: the coordinates are clamped to the grid, so every row's keys exist.
+        let (first, rows) = (layer * self.n_cells + y0 * self.cols + x0, y1 + 1 - y0);
+        let starts = &self.cell_start[first..first + (rows - 1) * self.cols + (x1 - x0) + 2];
+        // A half-open range: `y0..=y1` costs a check more per row.
+        for row in 0..rows {
+            let at = row * self.cols;
+            let span = starts[at] as usize..starts[at + x1 - x0 + 1] as usize;
             for &entry in &self.entries[span] {
                 visit(entry);
             }

@@ -119,55 +119,52 @@ const WALL_MARGIN_M: f64 = 1e-6;
 /// the grid again (only in swarms packed far denser than any the paper runs).
 pub const MAX_NEIGHBOURS: usize = 16;
 
-/// What a robot's one neighbour gather at the start of a step found: the robots its IR can
-/// see (their centres), and whether any robot at all is near enough to come in the way of its
-/// move. One buffer serves every robot a worker senses (`gather` refills it).
+/// What a robot's one neighbour gather at the start of a step found: the other robots within
+/// `Body::gather_m` (their centres and squared distances), read by its IR and by the clearance
+/// of its move. One buffer serves every robot a worker senses (`gather` refills it).
 #[derive(Clone, Debug)]
 pub struct Neighbours {
-    seen: [Vec2; MAX_NEIGHBOURS],
+    near: [(Vec2, f64); MAX_NEIGHBOURS],
     count: usize,
-    /// More robots were within the IR's reach than `seen` holds.
+    /// More robots were within reach than `near` holds.
     pub overflow: bool,
-    /// No other robot is within `Body::gather_m`, so none can come in the way of a move of
-    /// any length this step (see `clear_m`).
-    pub clear: bool,
 }
 
 impl Default for Neighbours {
     fn default() -> Neighbours {
-        Neighbours { seen: [Vec2::ZERO; MAX_NEIGHBOURS], count: 0, overflow: false, clear: true }
+        Neighbours { near: [(Vec2::ZERO, 0.0); MAX_NEIGHBOURS], count: 0, overflow: false }
     }
 }
 
 impl Neighbours {
-    /// The centres of the robots within the IR's reach (in the grid's order).
-    pub fn seen(&self) -> &[Vec2] {
-        &self.seen[..self.count]
+    /// The robots gathered, as (centre, squared distance), in the grid's order.
+    pub fn near(&self) -> &[(Vec2, f64)] {
+        &self.near[..self.count]
+    }
+
+    /// Whether no other robot is within `distance_m`. Invariant: distance_m ≤ `Body::gather_m`,
+    /// or the answer would miss robots the gather left out.
+    pub fn none_within(&self, distance_m: f64) -> bool {
+        !self.overflow && self.near().iter().all(|&(_, d2)| d2 > distance_m * distance_m)
     }
 }
 
-/// Gathers into `out`, for robot `robot_idx` at `position`, the other robots the IR can see
-/// (centres within `Body::ir_reach_m`) and whether any is within `Body::gather_m`.
+/// Gathers into `out` the robots other than `robot_idx` within `Body::gather_m` of `position`.
 #[inline]
 pub fn gather(view: &WorldView<'_>, robot_idx: usize, position: Vec2, out: &mut Neighbours) {
-    let body = view.body;
-    let (gather_m, reach_m) = (body.gather_m + view.robot_drift_m, body.ir_reach_m + view.robot_drift_m);
-    let (gather2, reach2) = (gather_m * gather_m, reach_m * reach_m);
+    let gather_m = view.body.gather_m + view.robot_drift_m;
+    let gather2 = gather_m * gather_m;
     out.count = 0;
     out.overflow = false;
-    out.clear = true;
     view.robot_grid.for_each_near(position, gather_m, |other| {
         let centre = view.robot_positions[other as usize];
         let d2 = centre.distance_squared(position);
         if d2 <= gather2 && other as usize != robot_idx {
-            out.clear = false;
-            if d2 <= reach2 {
-                if out.count < MAX_NEIGHBOURS {
-                    out.seen[out.count] = centre;
-                    out.count += 1;
-                } else {
-                    out.overflow = true;
-                }
+            if out.count < MAX_NEIGHBOURS {
+                out.near[out.count] = (centre, d2);
+                out.count += 1;
+            } else {
+                out.overflow = true;
             }
         }
     });
@@ -202,7 +199,9 @@ pub fn ir_sides(
     // Far from the wall every ray's wall distance exceeds the horizon, so it cannot fire.
     let sees_wall =
         body.ir_wall_free_m <= 0.0 || position.length_squared() >= body.ir_wall_free_m * body.ir_wall_free_m;
-    if !sees_wall && near.count == 0 && !near.overflow && body.obstacle_puck_radius_m.is_none() {
+    let reach2 = (body.ir_reach_m + view.robot_drift_m) * (body.ir_reach_m + view.robot_drift_m);
+    let robot_in_reach = near.overflow || near.near().iter().any(|&(_, d2)| d2 <= reach2);
+    if !sees_wall && !robot_in_reach && body.obstacle_puck_radius_m.is_none() {
         // Nothing within reach: every ray would read infinity, and none draws noise.
         return (false, false);
     }
@@ -251,8 +250,11 @@ fn ir_rays(
             }
         });
     } else {
-        for &centre in near.seen() {
-            hit(centre, body.robot_radius_m);
+        let reach_m = body.ir_reach_m + view.robot_drift_m;
+        for &(centre, d2) in near.near() {
+            if d2 <= reach_m * reach_m {
+                hit(centre, body.robot_radius_m);
+            }
         }
     }
     if let Some(puck_radius_m) = body.obstacle_puck_radius_m {
@@ -309,8 +311,11 @@ pub fn camera_box(body: &Body, position: Vec2, heading_dir: Vec2, pad_m: f64) ->
     }
     let right = position + body.camera_edge_dirs[0].rotate(heading_dir) * range_m;
     let left = position + body.camera_edge_dirs[1].rotate(heading_dir) * range_m;
-    let mut min = Vec2::new(position.x.min(right.x).min(left.x), position.y.min(right.y).min(left.y));
-    let mut max = Vec2::new(position.x.max(right.x).max(left.x), position.y.max(right.y).max(left.y));
+    // Plain comparisons: the points are numbers, and `f64::min`'s NaN rules cost instructions.
+    let lower = |a: f64, b: f64| if a < b { a } else { b };
+    let upper = |a: f64, b: f64| if a > b { a } else { b };
+    let mut min = Vec2::new(lower(lower(position.x, right.x), left.x), lower(lower(position.y, right.y), left.y));
+    let mut max = Vec2::new(upper(upper(position.x, right.x), left.x), upper(upper(position.y, right.y), left.y));
     // The arc reaches the full range along an axis direction inside the sector.
     let c = body.camera_cos_half;
     if heading_dir.x >= c {

@@ -58,9 +58,11 @@ pub enum Behaviour {
 }
 
 impl Behaviour {
+    /// The behaviours' names, by code, as the recording and the viewer write them.
     pub const NAMES: [&'static str; 6] = ["start", "pause", "avoid", "grip", "approach", "wander"];
 
-    pub fn of(action: &Action) -> Behaviour {
+    /// What a robot taking `action` is seen doing.
+    pub(crate) fn of(action: &Action) -> Behaviour {
         match action {
             Action::Pause => Behaviour::Pause,
             Action::Turn => Behaviour::Avoid,
@@ -70,6 +72,7 @@ impl Behaviour {
         }
     }
 
+    /// The behaviour of code `code` (its `repr(u8)`), if there is one.
     pub fn from_code(code: u8) -> Option<Behaviour> {
         [Behaviour::Start, Behaviour::Pause, Behaviour::Avoid, Behaviour::Grip, Behaviour::Approach, Behaviour::Wander]
             .get(code as usize)

@@ -93,8 +93,9 @@ pub struct Geometry {
     /// A robot's radius; its centre stays within `arena_radius_m − robot_radius_m` of the
     /// arena's centre.
     pub robot_radius_m: f64,
-    /// The camera's half-angle and range.
+    /// The camera's half-angle.
     pub camera_half_angle_rad: f64,
+    /// The camera's range, from the robot's centre.
     pub camera_range_m: f64,
     /// How far an IR ray sees from the robot's rim.
     pub ir_range_m: f64,
@@ -103,10 +104,13 @@ pub struct Geometry {
 /// A robot as observers see it after a step.
 #[derive(Clone, Copy, Debug)]
 pub struct RobotView<'s> {
+    /// Its centre.
     pub position: Vec2,
-    /// The heading's unit vector, and its angle in (−π, π].
+    /// The heading's unit vector.
     pub heading: Vec2,
+    /// The heading's angle from the x axis, in (−π, π].
     pub heading_rad: f64,
+    /// The task it holds.
     pub task: TaskIdx,
     /// What it did in the last step (`Start` before the first).
     pub behaviour: Behaviour,
@@ -288,10 +292,12 @@ impl<'a, P: Policy> Sim<'a, P> {
             + vec(&s.candidates)
     }
 
+    /// The steps done so far (0 after set-up).
     pub fn step_count(&self) -> u64 {
         self.step
     }
 
+    /// The measures of the last step (of the set-up before the first).
     pub fn measures(&self) -> &StepMeasures {
         &self.measures
     }
@@ -375,6 +381,7 @@ impl<'a, P: Policy> Sim<'a, P> {
         &self.body
     }
 
+    /// The variant this run runs.
     pub fn variant(&self) -> &Variant {
         self.variant
     }

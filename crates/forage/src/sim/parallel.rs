@@ -6,7 +6,9 @@
 /// only the step-start snapshot (or the state act left) and writes only its own slots.
 #[derive(Clone, Copy)]
 pub enum Parallelism<'p> {
+    /// Every robot on the calling thread.
     Sequential,
+    /// Sense and observe spread over the pool's workers; act stays in robot order.
     Pool(&'p ThreadPool),
 }
 

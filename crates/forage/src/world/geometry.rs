@@ -10,13 +10,17 @@ use std::ops::{Add, Mul, Sub};
 /// A point or displacement in metres, in the arena frame (origin at the arena's centre).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Vec2 {
+    /// East of the centre, in metres.
     pub x: f64,
+    /// North of the centre, in metres.
     pub y: f64,
 }
 
 impl Vec2 {
+    /// The origin (the arena's centre), or no displacement.
     pub const ZERO: Vec2 = Vec2 { x: 0.0, y: 0.0 };
 
+    /// The point or displacement (x, y).
     pub const fn new(x: f64, y: f64) -> Vec2 {
         Vec2 { x, y }
     }
@@ -27,18 +31,22 @@ impl Vec2 {
         Vec2 { x: cos, y: sin }
     }
 
+    /// The dot product.
     pub fn dot(self, other: Vec2) -> f64 {
         self.x * other.x + self.y * other.y
     }
 
+    /// The squared length (no square root).
     pub fn length_squared(self) -> f64 {
         self.dot(self)
     }
 
+    /// The length.
     pub fn length(self) -> f64 {
         self.length_squared().sqrt()
     }
 
+    /// The squared distance to `other`.
     pub fn distance_squared(self, other: Vec2) -> f64 {
         (self - other).length_squared()
     }
@@ -53,6 +61,7 @@ impl Vec2 {
         Vec2::new(self.x * by.x - self.y * by.y, self.x * by.y + self.y * by.x)
     }
 
+    /// Whether both coordinates are finite numbers.
     pub fn is_finite(self) -> bool {
         self.x.is_finite() && self.y.is_finite()
     }

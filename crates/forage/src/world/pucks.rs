@@ -15,7 +15,9 @@ use crate::world::grid::{Grid, Located};
 /// A puck as observers see it: where it is, its colour, whether it is in the arena.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Puck {
+    /// Where it lies (for an absent puck, where it lay).
     pub position: Vec2,
+    /// Its colour: the task whose robots forage it.
     pub colour: TaskIdx,
     /// False once gripped, until it regenerates (for good when pucks do not regenerate).
     pub present: bool,

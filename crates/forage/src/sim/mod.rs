@@ -377,10 +377,6 @@ impl<'a, P: Policy> Sim<'a, P> {
         }
     }
 
-    pub(crate) fn body(&self) -> &Body {
-        &self.body
-    }
-
     /// The variant this run runs.
     pub fn variant(&self) -> &Variant {
         self.variant

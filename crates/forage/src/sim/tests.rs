@@ -13,7 +13,7 @@ fn scenario(text: &str) -> Scenario {
 
 /// Checks the invariants of docs/model.md §1–§6 on a run's state.
 fn check_invariants<P: Policy>(sim: &Sim<'_, P>, n_pucks: usize, regenerate: bool) {
-    let body = sim.body();
+    let body = &sim.body;
     let positions = sim.robot_positions();
     let min_gap = 2.0 * body.robot_radius_m;
     for (i, a) in positions.iter().enumerate() {

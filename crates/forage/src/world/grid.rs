@@ -74,8 +74,6 @@ pub struct Grid<T: Item = u32> {
     /// items arriving.
     leaving: Vec<u32>,
     arriving: Vec<(u32, T)>,
-    /// Scratch for `follow`: the items whose cell changed.
-    moved: Vec<u32>,
 }
 
 impl<T: Item> Grid<T> {
@@ -104,7 +102,6 @@ impl<T: Item> Grid<T> {
             item_cell: Vec::new(),
             leaving: Vec::new(),
             arriving: Vec::new(),
-            moved: Vec::new(),
         }
     }
 
@@ -138,8 +135,7 @@ impl<T: Item> Grid<T> {
         (self.cell_start.capacity()
             + self.entries.capacity()
             + self.item_cell.capacity()
-            + self.leaving.capacity()
-            + self.moved.capacity())
+            + self.leaving.capacity())
             * std::mem::size_of::<u32>()
             + self.entries.capacity() * (std::mem::size_of::<T>() - std::mem::size_of::<u32>())
             + self.arriving.capacity() * std::mem::size_of::<(u32, T)>()
@@ -207,36 +203,6 @@ impl<T: Item> Grid<T> {
         }
         // Invariant: every cell's range starts where the previous one ends.
         debug_assert!(self.cell_start[0] == 0 && self.cell_start.windows(2).all(|w| w[0] <= w[1]));
-    }
-
-    /// Whether the grid has been built over `n_items` items (and can therefore be updated).
-    pub fn is_built_over(&self, n_items: usize) -> bool {
-        self.item_cell.len() == n_items
-    }
-
-    /// Brings the grid up to date with `positions`, every item included: built afresh the
-    /// first time (or when most items changed cell), otherwise by moving only the items whose
-    /// cell changed, which in a step of short moves are a few of them. The grid then lists
-    /// the same items per cell as a fresh build, not always in the same order.
-    pub fn follow(&mut self, positions: &[Vec2]) {
-        // Every item is in the grid exactly when there are as many entries as items.
-        if !self.is_built_over(positions.len()) || self.entries.len() != positions.len() {
-            self.rebuild(positions, |_| true);
-            return;
-        }
-        let mut moved = std::mem::take(&mut self.moved);
-        moved.clear();
-        moved.extend(
-            (0..positions.len() as u32)
-                .filter(|&idx| self.cell_of(positions[idx as usize]) as u32 != self.item_cell[idx as usize]),
-        );
-        // Past about half the items an update moves more than a build scatters.
-        if moved.len() * 2 > positions.len() {
-            self.rebuild(positions, |_| true);
-        } else if !moved.is_empty() {
-            self.update(&mut moved, |idx| Some(positions[idx]));
-        }
-        self.moved = moved;
     }
 
     /// Whether item `idx` of a built grid of one layer, now at `position`, lies in another cell
@@ -542,26 +508,30 @@ mod tests {
             }
         }
 
-        /// A grid that follows items through rounds of moves, small (within or across a cell)
-        /// and large, holds what a fresh build over their positions holds.
+        /// A grid told of the items whose cell a move changed (`cell_changes`, then `moved`)
+        /// through rounds of moves, small (within or across a cell) and large, holds what a
+        /// fresh build over their positions holds.
         #[test]
-        fn followed_grid_matches_a_fresh_build(
+        fn a_grid_told_of_moved_items_matches_a_fresh_build(
             points in prop::collection::vec((-10.0f64..10.0, -10.0f64..10.0), 1..150),
             rounds in prop::collection::vec((-0.5f64..0.5, -0.5f64..0.5, 0usize..4), 1..8),
             cell in 0.2f64..5.0,
         ) {
             let mut positions: Vec<Vec2> = points.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
             let mut grid: Grid = Grid::new(10.0, cell, positions.len());
+            grid.rebuild(&positions, |_| true);
             for (dx, dy, every) in rounds {
-                grid.follow(&positions);
-                prop_assert!(grid.matches_build(&|idx| Some((0, positions[idx]))));
                 // Every `every + 1`-th item moves; with `every` 0 all of them, past the update's limit.
-                for position in positions.iter_mut().step_by(every + 1) {
+                let mut moved = Vec::new();
+                for (idx, position) in positions.iter_mut().enumerate().step_by(every + 1) {
                     *position = Vec2::new((position.x + dx * cell * 3.0).clamp(-10.0, 10.0), (position.y + dy).clamp(-10.0, 10.0));
+                    if grid.cell_changes(idx, *position) {
+                        moved.push(idx as u32);
+                    }
                 }
+                grid.moved(&mut moved, |idx| Some(positions[idx]));
+                prop_assert!(grid.matches_build(&|idx| Some((0, positions[idx]))));
             }
-            grid.follow(&positions);
-            prop_assert!(grid.matches_build(&|idx| Some((0, positions[idx]))));
         }
 
         /// A box query's candidates, filtered to the box, are exactly the included items in it.

@@ -66,10 +66,6 @@ impl Pucks {
         self.position.len()
     }
 
-    pub fn is_empty(&self) -> bool {
-        self.position.is_empty()
-    }
-
     /// The number of colours: the grid's layers.
     pub fn n_layers(&self) -> usize {
         self.n_layers

@@ -3,13 +3,14 @@
 //! raises `forage.ScenarioError` with the CLI's message (file, line, column, key, what was
 //! expected) and those parts as attributes.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use pyo3::create_exception;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
+use forage::config::source::{self, Source};
 use forage::config::{self, ScenarioError as ParseError};
 use forage::experiment::builtin;
 
@@ -114,13 +115,7 @@ pub fn scenarios() -> PyResult<Vec<(String, String)>> {
 /// The fully resolved TOML of a built-in or a file (`forage show NAME`).
 #[pyfunction]
 pub fn show(name_or_path: &Bound<'_, PyAny>) -> PyResult<String> {
-    let scenario = load(name_or_path)?;
-    Ok(format!(
-        "# forage scenario `{}`, fully resolved: every key is spelled out with the value in force.\n\
-         # Run it with `forage run FILE.toml`; delete a key to get its default.\n\n{}",
-        scenario.inner.name,
-        config::to_toml(&scenario.inner)
-    ))
+    Ok(config::annotated_toml(&load(name_or_path)?.inner))
 }
 
 /// What `forage.run` accepts as a scenario: a `Scenario`, a dict, or a string (a built-in
@@ -146,6 +141,8 @@ fn parse(text: &str, origin: &str) -> PyResult<Scenario> {
     config::parse(text, origin).map(|inner| Scenario { inner }).map_err(to_py)
 }
 
+/// A built-in or a file, found and parsed by the library as the CLI finds and parses it
+/// (`config::source`); only the file is read here.
 fn load(name_or_path: &Bound<'_, PyAny>) -> PyResult<Scenario> {
     let path: PathBuf = name_or_path.extract().map_err(|_| {
         PyTypeError::new_err(format!(
@@ -154,20 +151,17 @@ fn load(name_or_path: &Bound<'_, PyAny>) -> PyResult<Scenario> {
         ))
     })?;
     let name = path.to_string_lossy().into_owned();
-    if let Some(parsed) = builtin::load(&name) {
-        return parsed.map(|inner| Scenario { inner }).map_err(to_py);
-    }
-    if !path.is_file() {
-        let names: Vec<&str> = builtin::names().collect();
-        let hint = config::question(&name, &names).map_or_else(String::new, |q| format!(" {q}"));
-        return Err(ScenarioError::new_err(format!(
-            "no built-in scenario is named `{name}` and no file is there;{hint} the built-ins are: {}",
-            names.join(", ")
-        )));
-    }
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| ScenarioError::new_err(format!("cannot read scenario file {name}: {e}")))?;
-    parse(&text, &name)
+    let found = source::resolve(&name, |p| Path::new(p).exists())
+        .map_err(|unknown| ScenarioError::new_err(unknown.to_string()))?;
+    let parsed = match found {
+        Source::Builtin { text, .. } => config::parse(text, &found.origin()),
+        Source::File(file) => {
+            let bytes = std::fs::read(&path)
+                .map_err(|e| ScenarioError::new_err(format!("cannot read scenario file {file}: {e}")))?;
+            config::parse_bytes(&bytes, file)
+        }
+    };
+    parsed.map(|inner| Scenario { inner }).map_err(to_py)
 }
 
 /// The library's error as `forage.ScenarioError`, its parts as attributes.

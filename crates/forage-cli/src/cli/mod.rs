@@ -61,7 +61,7 @@ pub fn execute(args: Args) -> anyhow::Result<()> {
         }
         Command::Show { scenario } => {
             let loaded = source::load(&scenario)?;
-            print!("{}", source::annotated_toml(&loaded));
+            print!("{}", forage::config::annotated_toml(&loaded));
             Ok(())
         }
         Command::View(view_args) => replay::view::execute_view(&view_args),

@@ -2,7 +2,9 @@
 //! into a validated [`Scenario`], and back into a fully resolved file. Errors name the file, the
 //! line and column, and the key, and say what was expected.
 //!
-//! Pure: text in, `Scenario` or `ScenarioError` out. Reading the file is the caller's job.
+//! Pure: text (or a file's bytes, [`parse_bytes`]) in, `Scenario` or `ScenarioError` out.
+//! Reading the file is the caller's job; [`source`] decides whether a name is a built-in or a
+//! path for it.
 //!
 //! The text is parsed once, into the TOML parser's spanned document. The schema (`file`) is
 //! deserialized from that document, with the key path of a failure tracked as it goes; the
@@ -15,6 +17,7 @@ mod locate;
 mod range;
 mod resolve;
 mod rule;
+pub mod source;
 mod suggest;
 mod sweep;
 mod tasks;
@@ -25,8 +28,9 @@ pub use file::{
     TaskFile, VariantFile, WorldFile,
 };
 pub use locate::ScenarioError;
+pub use source::parse_bytes;
 pub use suggest::question;
-pub use write::to_toml;
+pub use write::{annotated_toml, to_toml};
 
 use crate::model::scenario::Scenario;
 

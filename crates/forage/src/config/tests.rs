@@ -51,6 +51,18 @@ fn resolved_file_round_trips() {
     assert_eq!(second.variants[1].robot.camera_half_angle_deg, 30.0);
 }
 
+/// `forage show`'s text: two comment lines and a blank one over the resolved file, which still
+/// parses to the same scenario.
+#[test]
+fn the_annotated_file_is_the_resolved_file_under_its_comment() {
+    let scenario = parse("name = \"a\"\n[[phase]]\nsteps = 4\nred_fraction = 0.5\n", "a.toml").unwrap();
+    let annotated = annotated_toml(&scenario);
+    let head = "# forage scenario `a`, fully resolved: every key is spelled out with the value in force.\n\
+                # Run it with `forage run FILE.toml`; delete a key to get its default.\n\n";
+    assert_eq!(annotated.strip_prefix(head), Some(to_toml(&scenario).as_str()));
+    assert_eq!(parse(&annotated, "a.toml"), Ok(scenario));
+}
+
 #[test]
 fn a_sweep_crosses_every_variant_with_every_value() {
     let text = r#"

@@ -134,6 +134,17 @@ fn sweep_file(sweep: &Sweep) -> SweepFile {
     }
 }
 
+/// [`to_toml`] under a comment that says what the file is and how to use it: what `forage show`
+/// prints, ready to copy into a file and edit.
+pub fn annotated_toml(scenario: &Scenario) -> String {
+    format!(
+        "# forage scenario `{}`, fully resolved: every key is spelled out with the value in force.\n\
+         # Run it with `forage run FILE.toml`; delete a key to get its default.\n\n{}",
+        scenario.name,
+        to_toml(scenario)
+    )
+}
+
 /// The fully resolved scenario as a file. A swept scenario is written as its base variants,
 /// without the keys its sweeps set, and its sweeps: one as `[sweep]`, several as `[[sweep]]`;
 /// a swept `world.X`, `robot.X` or `energy.X` is left out of the top-level table too.

@@ -76,25 +76,19 @@ pub fn run(
     scenario: &Bound<'_, PyAny>,
     runs: Option<u64>,
     seed: Option<u64>,
-    threads: Option<usize>,
+    threads: Option<u64>,
     policies: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<JobResult> {
     let mut scenario = scenario::resolve(scenario)?;
+    // The same bounds as the CLI's `--runs`, `--seed` and `--threads`, from the library.
     if let Some(runs) = runs {
-        // Invariant of a Scenario: at least one run, and its last run index fits an i64.
-        if runs == 0 || scenario.first_run.checked_add(runs).is_none_or(|end| end > i64::MAX as u64) {
-            return Err(PyValueError::new_err(format!(
-                "runs = {runs}: expected at least 1 run, within the run indices"
-            )));
-        }
-        scenario.runs = runs;
+        job::set_runs(&mut scenario, runs).map_err(|e| PyValueError::new_err(format!("runs = {runs}: {e}")))?;
     }
     if let Some(seed) = seed {
-        scenario.seed = seed;
+        job::set_seed(&mut scenario, seed).map_err(|e| PyValueError::new_err(format!("seed = {seed}: {e}")))?;
     }
     let threads = match threads {
-        Some(0) => return Err(PyValueError::new_err("threads = 0: expected at least 1 thread")),
-        Some(n) => n,
+        Some(n) => job::check_threads(n).map_err(|e| PyValueError::new_err(format!("threads = {n}: {e}")))?,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
     let py_policies = python_policies(&scenario, policies)?;
@@ -146,7 +140,7 @@ pub fn run(
     let results = outcome.complete().expect("a job that was not stopped finished every run");
     let results = job::by_variant(&scenario, results);
     let summary = summary::summarise(&scenario, &results);
-    let summary_json = serde_json::to_string_pretty(&summary).expect("a summary is plain data") + "\n";
+    let summary_json = summary::to_json(&summary);
     let summary_object = py.import("json")?.call_method1("loads", (&summary_json,))?.unbind();
     let timeseries = Table { table: arrow::timeseries(&scenario, &results), name: "timeseries" };
     let robots = Table { table: arrow::robots(&scenario, &results), name: "robots" };

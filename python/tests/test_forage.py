@@ -177,6 +177,39 @@ def test_a_bad_scenario_raises_with_its_line_and_key_as_the_cli_says(tmp_path):
     assert isinstance(error, ValueError)
 
 
+def test_a_file_that_is_not_utf8_is_placed_at_its_first_bad_byte_as_the_cli_places_it(tmp_path):
+    path = tmp_path / "latin1.toml"
+    path.write_bytes(b"runs = 2\n# caf\xe9\n")
+    with pytest.raises(forage.ScenarioError) as caught:
+        forage.Scenario.load(str(path))
+    error = caught.value
+    assert (error.line, error.column, error.key) == (2, 6, None)
+    assert "byte 0xe9 at offset 14" in str(error) and "not UTF-8" in str(error)
+    done = cli("run", str(path), "--quiet")
+    assert done.returncode == 2
+    assert str(error) in done.stderr
+
+
+@pytest.mark.parametrize(
+    "arguments, flag, message",
+    [
+        ({"runs": 0}, "--runs", "expected a whole number from 1 to 1000000, found `0`"),
+        ({"runs": 1000001}, "--runs", "expected a whole number from 1 to 1000000, found `1000001`"),
+        ({"threads": 0}, "--threads", "expected a whole number from 1 to 1024, found `0`"),
+        ({"threads": 100000}, "--threads", "expected a whole number from 1 to 1024, found `100000`"),
+        ({"seed": 2**63}, "--seed", f"expected a whole number from 0 to {2**63 - 1}, found `{2**63}`"),
+    ],
+)
+def test_runs_seed_and_threads_have_the_clis_bounds_and_words(arguments, flag, message):
+    with pytest.raises(ValueError) as caught:
+        forage.run(TINY, **arguments)
+    assert str(caught.value).endswith(message)
+    (value,) = arguments.values()
+    done = cli("run", "fig3", flag, str(value), "--quiet")
+    assert done.returncode == 2
+    assert message in done.stderr
+
+
 def test_a_python_history1_gives_the_builtins_results_exactly():
     builtin = forage.run("fig3", runs=2, seed=3)
     python = forage.run("fig3", runs=2, seed=3, policies={"History1": History1()})

@@ -4,6 +4,8 @@
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
+use forage::experiment::job::{self, JobSettingError};
+use forage::model::scenario::MAX_RUNS;
 
 /// Simulate division of labour in robot swarms (Lee & Kim 2017): robots forage red and green
 /// pucks and choose their task from a history of what they saw.
@@ -61,7 +63,7 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',')]
     pub policies: Option<Vec<String>>,
     /// Worker threads of the parallel columns and of fig3's second row. Default: one per core.
-    #[arg(long, value_parser = whole(1, 1024), allow_hyphen_values = true)]
+    #[arg(long, value_parser = threads_arg, allow_hyphen_values = true)]
     pub threads: Option<u64>,
     /// Time every figure this many times and keep the best.
     #[arg(long, default_value_t = 1, value_parser = whole(1, 100), allow_hyphen_values = true)]
@@ -147,14 +149,14 @@ pub struct RunArgs {
 #[derive(Debug, clap::Args)]
 pub struct JobArgs {
     /// Number of runs per variant (overrides the scenario's `runs`).
-    #[arg(long, value_parser = whole(1, 1_000_000), allow_hyphen_values = true)]
+    #[arg(long, value_parser = runs_arg, allow_hyphen_values = true)]
     pub runs: Option<u64>,
     /// Seed of the job (overrides the scenario's `seed`).
-    #[arg(long, value_parser = whole(0, i64::MAX as u64), allow_hyphen_values = true)]
+    #[arg(long, value_parser = seed_arg, allow_hyphen_values = true)]
     pub seed: Option<u64>,
     /// Worker threads; runs execute in parallel (with `forage slurm`: per array task, default
     /// --cpus-per-task). Default: one per core.
-    #[arg(long, value_parser = whole(1, 1024), allow_hyphen_values = true)]
+    #[arg(long, value_parser = threads_arg, allow_hyphen_values = true)]
     pub threads: Option<u64>,
     /// Output folder. Default: forage-out/<scenario name>/ (forage reproduce: forage-out/reproduce/).
     #[arg(long)]
@@ -168,17 +170,10 @@ impl JobArgs {
     /// `scenario` with the runs and seed asked for on the command line.
     pub fn apply(&self, scenario: &mut forage::Scenario) -> Result<(), crate::cli::UsageError> {
         if let Some(runs) = self.runs {
-            // Invariant of a Scenario: its last run index fits an i64, as the file's keys do.
-            if scenario.first_run.checked_add(runs).is_none_or(|end| end > i64::MAX as u64) {
-                return Err(crate::cli::UsageError(format!(
-                    "--runs {runs}: with first_run = {} the runs would pass the largest run index",
-                    scenario.first_run
-                )));
-            }
-            scenario.runs = runs;
+            job::set_runs(scenario, runs).map_err(|e| crate::cli::UsageError(format!("--runs {runs}: {e}")))?;
         }
         if let Some(seed) = self.seed {
-            scenario.seed = seed;
+            job::set_seed(scenario, seed).map_err(|e| crate::cli::UsageError(format!("--seed {seed}: {e}")))?;
         }
         Ok(())
     }
@@ -240,6 +235,36 @@ fn whole(min: u64, max: u64) -> impl Fn(&str) -> Result<u64, String> + Clone + S
     }
 }
 
+/// A whole number checked by the library's `check` (the bounds every shell shares); text that
+/// is no whole number at all gets the message [`whole`] gives, with the same range.
+fn checked(
+    text: &str,
+    (min, max): (u64, u64),
+    check: impl Fn(u64) -> Result<u64, JobSettingError>,
+) -> Result<u64, String> {
+    let value = text
+        .trim()
+        .parse::<u64>()
+        .map_err(|_| format!("expected a whole number from {min} to {max}, found `{text}`"))?;
+    check(value).map_err(|e| e.to_string())
+}
+
+/// `--runs`: runs per variant, as many as a job may have (`job::check_runs`).
+fn runs_arg(text: &str) -> Result<u64, String> {
+    checked(text, (1, MAX_RUNS), job::check_runs)
+}
+
+/// `--seed`: a seed the scenario file can hold (`job::check_seed`).
+fn seed_arg(text: &str) -> Result<u64, String> {
+    checked(text, (0, i64::MAX as u64), job::check_seed)
+}
+
+/// `--threads` and `--cpus-per-task`: worker threads, as many as a job may have
+/// (`job::check_threads`).
+fn threads_arg(text: &str) -> Result<u64, String> {
+    checked(text, (1, job::MAX_THREADS), |t| job::check_threads(t).map(|t| t as u64))
+}
+
 /// `whole` for a 16-bit value.
 fn whole_u16(min: u64, max: u64) -> impl Fn(&str) -> Result<u16, String> + Clone + Send + Sync + 'static {
     let parse = whole(min, max.min(u64::from(u16::MAX)));
@@ -288,7 +313,7 @@ pub struct SlurmArgs {
     #[arg(long)]
     pub time: Option<String>,
     /// CPUs per task; each task runs its shard on that many threads.
-    #[arg(long, default_value_t = 1, value_parser = whole(1, 1024), allow_hyphen_values = true)]
+    #[arg(long, default_value_t = 1, value_parser = threads_arg, allow_hyphen_values = true)]
     pub cpus_per_task: u64,
     #[command(flatten)]
     pub job: JobArgs,

@@ -94,7 +94,7 @@ pub(super) const MAX_STIMULUS_MAX: f64 = 1e6;
 
 pub(super) const MAX_ROBOTS: i64 = 100_000_000;
 pub(super) const MAX_PUCKS: i64 = 100_000_000;
-pub(super) const MAX_RUNS: i64 = 1_000_000;
+pub(super) const MAX_RUNS: i64 = crate::model::scenario::MAX_RUNS as i64;
 pub(super) const MAX_PHASE_STEPS: i64 = 1_000_000_000;
 pub(super) const MAX_TOTAL_STEPS: u64 = 10_000_000_000;
 pub(super) const MAX_HISTORY_LENGTH: i64 = 100_000;

@@ -7,7 +7,7 @@
 use rayon::prelude::*;
 
 use crate::model::measure::RunResult;
-use crate::model::scenario::Scenario;
+use crate::model::scenario::{MAX_RUNS, Scenario};
 #[cfg(feature = "parallel")]
 use crate::policy::{BuiltinPolicy, Policy};
 use crate::record::Recording;
@@ -36,6 +36,71 @@ pub fn units(scenario: &Scenario) -> Vec<Unit> {
     (0..scenario.variants.len())
         .flat_map(|variant_idx| runs.clone().map(move |run_idx| Unit { variant_idx, run_idx }))
         .collect()
+}
+
+/// The most worker threads a job may be given: far more than any machine it runs on has cores,
+/// so that a number beyond it is a slip (`--threads 100000`), not a wish.
+pub const MAX_THREADS: u64 = 1024;
+
+/// A number of runs, a seed or a number of worker threads that no job can have. Both shells ask
+/// these checks of what their users give, so that `--runs`, `--seed`, `--threads` and Python's
+/// `runs`, `seed`, `threads` accept the same numbers and say the same thing about the others.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum JobSettingError {
+    /// Runs per variant outside 1 to [`MAX_RUNS`] (the range of the scenario file's `runs`).
+    #[error("expected a whole number from 1 to {MAX_RUNS}, found `{0}`")]
+    Runs(u64),
+    /// Runs that would number past the largest run index, `i64::MAX` (which a scenario's
+    /// `first_run` + `runs` must not pass, as the file's keys must not).
+    #[error("with first_run = {first_run} the runs would pass the largest run index")]
+    PastLastRun {
+        /// The runs asked for.
+        runs: u64,
+        /// The scenario's first run index.
+        first_run: u64,
+    },
+    /// A seed beyond `i64::MAX`, the largest the scenario file's `seed` can hold (so that the
+    /// job's `scenario.toml` can be read back).
+    #[error("expected a whole number from 0 to {max}, found `{0}`", max = i64::MAX)]
+    Seed(u64),
+    /// Worker threads outside 1 to [`MAX_THREADS`].
+    #[error("expected a whole number from 1 to {MAX_THREADS}, found `{0}`")]
+    Threads(u64),
+}
+
+/// `runs` if a job may have that many runs per variant (1 to [`MAX_RUNS`]).
+pub fn check_runs(runs: u64) -> Result<u64, JobSettingError> {
+    if (1..=MAX_RUNS).contains(&runs) { Ok(runs) } else { Err(JobSettingError::Runs(runs)) }
+}
+
+/// Sets `scenario`'s runs to `runs` (a shell's override of the file's `runs`), keeping the
+/// scenario's invariants: 1 to [`MAX_RUNS`] runs, the last numbered at most `i64::MAX` from
+/// its `first_run`. The scenario is unchanged when `runs` is refused.
+pub fn set_runs(scenario: &mut Scenario, runs: u64) -> Result<(), JobSettingError> {
+    check_runs(runs)?;
+    let first_run = scenario.first_run;
+    if first_run.checked_add(runs).is_none_or(|end| end > i64::MAX as u64) {
+        return Err(JobSettingError::PastLastRun { runs, first_run });
+    }
+    scenario.runs = runs;
+    Ok(())
+}
+
+/// Sets `scenario`'s seed to `seed` (a shell's override of the file's `seed`), which must fit
+/// the file's `seed` (0 to `i64::MAX`). The scenario is unchanged when `seed` is refused.
+pub fn set_seed(scenario: &mut Scenario, seed: u64) -> Result<(), JobSettingError> {
+    scenario.seed = check_seed(seed)?;
+    Ok(())
+}
+
+/// `seed` if a scenario file can hold it (0 to `i64::MAX`).
+pub fn check_seed(seed: u64) -> Result<u64, JobSettingError> {
+    if seed <= i64::MAX as u64 { Ok(seed) } else { Err(JobSettingError::Seed(seed)) }
+}
+
+/// `threads` as a worker count if a job may have that many (1 to [`MAX_THREADS`]).
+pub fn check_threads(threads: u64) -> Result<usize, JobSettingError> {
+    if (1..=MAX_THREADS).contains(&threads) { Ok(threads as usize) } else { Err(JobSettingError::Threads(threads)) }
 }
 
 /// What a job asks of its caller while it runs. Every method has a default that does nothing,
@@ -209,6 +274,39 @@ pub fn run_all(scenario: &Scenario, pool: &rayon::ThreadPool) -> Vec<Vec<RunResu
 mod tests {
     use super::*;
     use crate::config;
+
+    /// The runs, seeds and threads a job may have: the bounds themselves pass, one past them does not,
+    /// and the runs of a scenario that starts late stop at the largest run index.
+    #[test]
+    fn runs_and_threads_are_checked_against_their_bounds() {
+        for (runs, ok) in
+            [(0, false), (1, true), (20, true), (MAX_RUNS, true), (MAX_RUNS + 1, false), (u64::MAX, false)]
+        {
+            assert_eq!(check_runs(runs), if ok { Ok(runs) } else { Err(JobSettingError::Runs(runs)) }, "{runs}");
+        }
+        for (threads, ok) in [(0, false), (1, true), (MAX_THREADS, true), (MAX_THREADS + 1, false)] {
+            let want = if ok { Ok(threads as usize) } else { Err(JobSettingError::Threads(threads)) };
+            assert_eq!(check_threads(threads), want, "{threads}");
+        }
+        let mut scenario = config::parse("[[phase]]\nsteps = 5\nred_fraction = 0.5\n", "t").unwrap();
+        assert_eq!(set_runs(&mut scenario, 7), Ok(()));
+        assert_eq!(scenario.runs, 7);
+        assert_eq!(set_runs(&mut scenario, 0), Err(JobSettingError::Runs(0)));
+        scenario.first_run = i64::MAX as u64 - 3;
+        assert_eq!(set_runs(&mut scenario, 3), Ok(()));
+        let past = set_runs(&mut scenario, 4);
+        assert_eq!(past, Err(JobSettingError::PastLastRun { runs: 4, first_run: i64::MAX as u64 - 3 }));
+        assert_eq!(scenario.runs, 3, "a refused number leaves the runs as they were");
+        let message = past.unwrap_err().to_string();
+        assert_eq!(message, format!("with first_run = {} the runs would pass the largest run index", i64::MAX - 3));
+        assert_eq!(JobSettingError::Runs(0).to_string(), "expected a whole number from 1 to 1000000, found `0`");
+        assert_eq!(JobSettingError::Threads(0).to_string(), "expected a whole number from 1 to 1024, found `0`");
+        assert_eq!(set_seed(&mut scenario, i64::MAX as u64), Ok(()));
+        assert_eq!(set_seed(&mut scenario, 1 << 63), Err(JobSettingError::Seed(1 << 63)));
+        assert_eq!(scenario.seed, i64::MAX as u64);
+        let message = JobSettingError::Seed(1 << 63).to_string();
+        assert_eq!(message, "expected a whole number from 0 to 9223372036854775807, found `9223372036854775808`");
+    }
 
     #[test]
     fn a_stopped_run_gives_nothing_and_a_free_run_the_library_result() {

@@ -351,6 +351,18 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
     }
 }
 
+/// The text of `summary.json`: `summary` as pretty-printed JSON (two-space indents, keys in
+/// the order of the structures above, numbers in the shortest form that reads back to the same
+/// bits) and a final line break. Every shell writes these bytes, so the CLI's file and Python's
+/// `Result.summary_json` are the same.
+pub fn to_json(summary: &Summary) -> String {
+    // Invariant: a summary is plain data (strings, numbers, lists, maps with string keys), which
+    // serde_json always writes; a non-finite number would be written as `null`, not fail.
+    let mut text = serde_json::to_string_pretty(summary).expect("a summary serialises");
+    text.push('\n');
+    text
+}
+
 /// A run's shares of one phase, the steps after `start` up to `end`, as `summary.json` gives
 /// them: each task's robot share averaged over the phase's second half (once it has settled),
 /// its puck share averaged over the whole phase, and the allocation's error over the second
@@ -406,6 +418,69 @@ fn mean(steps: &[StepMeasures], f: impl Fn(&StepMeasures) -> f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The bytes of `summary.json` for a job of two identical runs of two steps, written out:
+    /// two-space indents, the keys in their order (the first task's fractions first, the other
+    /// task's after `switches`), counts and shares in serde_json's shortest form, `ci95` as a
+    /// pair (null only for a single run), and a final line break.
+    #[test]
+    fn summary_json_is_written_byte_for_byte_as_always() {
+        let text = "name = \"tiny\"\nruns = 2\nseed = 5\n[world]\nrobots = 4\npucks = 4\n\
+                    [[phase]]\nsteps = 2\nred_fraction = 0.5\n[[variant]]\nname = \"F\"\npolicy = \"fixed\"\n";
+        let scenario = crate::config::parse(text, "tiny").unwrap();
+        let at = |step: u64, red_robots: u32, foraged: [u64; 2], to_red: u64| {
+            let mut m = StepMeasures { step, wandering_steps: step, moving_steps: 2 * step, ..StepMeasures::default() };
+            m.task_robots[..2].copy_from_slice(&[red_robots, 4 - red_robots]);
+            m.foraged[..2].copy_from_slice(&foraged);
+            m.switches_to[0] = to_red;
+            m.puck_share[..2].copy_from_slice(&[0.5, 0.5]);
+            m
+        };
+        let run =
+            RunResult { steps: vec![at(0, 2, [0, 0], 0), at(1, 2, [1, 0], 0), at(2, 3, [2, 1], 1)], robots: vec![] };
+        let summary = summarise(&scenario, &[vec![run.clone(), run]]);
+        let stat = |indent: &str, value: &str| {
+            format!(
+                "{{\n{indent}  \"mean\": {value},\n{indent}  \"sd\": 0.0,\n{indent}  \"se\": 0.0,\n{indent}  \"ci95\": [\n{indent}    {value},\n{indent}    {value}\n{indent}  ]\n{indent}}}"
+            )
+        };
+        let (p, t) = ("          ", "        ");
+        let want = format!(
+            "{{\n  \"scenario\": \"tiny\",\n  \"seed\": 5,\n  \"runs\": 2,\n  \"steps\": 2,\n  \"variants\": [\n    {{\n      \
+             \"name\": \"F\",\n      \"steps\": 2,\n      \"phases\": [\n        {{\n          \"start\": 0,\n          \"end\": 2,\n          \
+             \"red_puck_fraction\": {},\n          \"red_robot_fraction\": {},\n          \"foraged_red\": {},\n          \
+             \"foraged_green\": {},\n          \"switches_to_red\": {},\n          \"switches_to_green\": {},\n          \
+             \"switches\": {},\n          \"green_puck_fraction\": {},\n          \"green_robot_fraction\": {},\n          \
+             \"allocation_error\": {},\n          \"allocation_error_of_means\": {}\n        }}\n      ],\n      \"total\": {{\n        \
+             \"foraged_red\": {},\n        \"foraged_green\": {},\n        \"switches_to_red\": {},\n        \
+             \"switches_to_green\": {},\n        \"switches\": {},\n        \"wandering_steps\": {},\n        \
+             \"blocked\": {},\n        \"energy\": {},\n        \"decisions\": {}\n      }}\n    }}\n  ]\n}}\n",
+            // Phase (0, 2]: the puck share is 0.5 throughout; the second half is step 2 alone,
+            // with 3 of 4 robots on red, an error of 0.25 on each task.
+            stat(p, "0.5"),
+            stat(p, "0.75"),
+            stat(p, "2.0"),
+            stat(p, "1.0"),
+            stat(p, "1.0"),
+            stat(p, "0.0"),
+            stat(p, "1.0"),
+            stat(p, "0.5"),
+            stat(p, "0.25"),
+            stat(p, "0.25"),
+            stat(p, "0.25"),
+            // The run: energy = 1 × 4 moving steps + 1 × 3 grips + 0 × 1 switch.
+            stat(t, "2.0"),
+            stat(t, "1.0"),
+            stat(t, "1.0"),
+            stat(t, "0.0"),
+            stat(t, "1.0"),
+            stat(t, "2.0"),
+            stat(t, "0.0"),
+            stat(t, "7.0"),
+            stat(t, "0.0"),
+        );
+        assert_eq!(to_json(&summary), want);
+    }
 
     #[test]
     fn stat_is_mean_and_sample_sd() {

@@ -9,6 +9,10 @@ use std::f64::consts::PI;
 /// that a step allocates nothing whatever the number of tasks.
 pub const MAX_TASKS: usize = 8;
 
+/// At most this many runs per variant: the bound of the scenario file's `runs` and of every
+/// shell's override of it.
+pub const MAX_RUNS: u64 = 1_000_000;
+
 /// A task, which is also the colour of the pucks it forages: an index into `Scenario::tasks`.
 /// Task 0 and task 1 are `red` and `green` in every scenario that does not list its tasks.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]

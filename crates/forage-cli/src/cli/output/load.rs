@@ -166,7 +166,7 @@ mod tests {
             let (loaded_scenario, loaded) = load_job(tmp.path()).unwrap();
             assert_eq!(loaded, results);
             let summary = forage::experiment::summary::summarise(&loaded_scenario, &loaded);
-            let again = serde_json::to_string_pretty(&summary).unwrap() + "\n";
+            let again = forage::experiment::summary::to_json(&summary);
             assert_eq!(again, std::fs::read_to_string(tmp.path().join(SUMMARY_FILE)).unwrap());
         }
     }

@@ -337,10 +337,7 @@ pub fn write_job(
         .chain([SUMMARY_FILE.to_string()])
         .collect();
     write_manifest(dir, &names)?;
-    written.push(write_atomic(dir, SUMMARY_FILE, |w| {
-        serde_json::to_writer_pretty(&mut *w, &summary)?;
-        Ok(w.write_all(b"\n")?)
-    })?);
+    written.push(write_atomic(dir, SUMMARY_FILE, |w| Ok(w.write_all(summary::to_json(&summary).as_bytes())?))?);
     Ok(Ok((summary, written)))
 }
 

@@ -1,6 +1,7 @@
-//! The table `forage run` prints: per variant and phase, the target red share, the red-robot
-//! share reached (mean ± sd over runs), pucks foraged and task switches; with more than two
-//! tasks, the share of robots on every task beside its demand, and the allocation's error.
+//! The table `forage run` prints: per variant and phase, the robots' shares against the demand,
+//! the pucks of each task foraged and the task switches (mean ± sd over runs): for two tasks the
+//! first task's target and robot share, for more every task's share beside its demand and the
+//! allocation's error.
 
 use forage::Scenario;
 use forage::experiment::summary::{Stat, Summary};
@@ -58,88 +59,56 @@ impl std::fmt::Display for Half {
     }
 }
 
-/// The table of `summary`: a row per variant and phase, and a total row per variant when it has
-/// more than one phase; each cell is the mean over runs ± `interval`.
-pub fn summary_table(scenario: &Scenario, summary: &Summary, interval: Interval) -> String {
-    if scenario.tasks.len() > 2 {
-        return tasks_table(scenario, summary, interval);
-    }
-    let pm = |stat: Stat, decimals: usize| format!("{:.*} ± {:.*}", decimals, stat.mean, decimals, interval.of(stat));
-    let names = scenario.task_names();
-    let header: Vec<String> = vec![
-        "variant".into(),
-        "steps".into(),
-        format!("target {}", names[0]),
-        format!("{} robots", names[0]),
-        format!("foraged {}", names[0]),
-        format!("foraged {}", names[1]),
-        "switches".into(),
-    ];
-    let mut rows: Vec<Vec<String>> = Vec::new();
-    for (variant_idx, variant) in summary.variants.iter().enumerate() {
-        for (phase, spec) in variant.phases.iter().zip(&scenario.variants[variant_idx].phases) {
-            rows.push(vec![
-                variant.name.clone(),
-                format!("{}-{}", phase.start, phase.end),
-                format!("{:.2}", spec.red_fraction()),
-                pm(phase.robot_fraction[0], 3),
-                pm(phase.foraged[0], 1),
-                pm(phase.foraged[1], 1),
-                pm(phase.switches, 1),
-            ]);
-        }
-        if variant.phases.len() < 2 {
-            // One phase is the whole run: a total row would repeat it.
-            continue;
-        }
-        let t = &variant.total;
-        rows.push(vec![
-            variant.name.clone(),
-            "total".into(),
-            String::new(),
-            String::new(),
-            pm(t.foraged[0], 1),
-            pm(t.foraged[1], 1),
-            pm(t.switches, 1),
-        ]);
-    }
-    let mut out = layout_table(&header, &rows);
-    out.push_str(&format!(
-        "\n{} robots: share of robots on {}, mean over the second half of the phase; ± is {}.{}\n",
-        names[0],
-        names[0],
-        interval.meaning(),
-        interval.undefined_note(summary)
-    ));
-    out.push_str("switches: task switches in both directions; foraged and switches are counts within the phase.\n");
-    out
+/// How the table gives the robots' shares. Every other column is the same for any number of
+/// tasks (the pucks of each task foraged, then the switches), so the two layouts differ only
+/// here and in the footer's words.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Shares {
+    /// Two tasks: the first task's demand and robot share, which fix the second's (the paper's
+    /// tables of red against green). Its bytes are what the two-task build always printed, so a
+    /// two-task table is not laid out as the N-task one would lay it out.
+    FirstTask,
+    /// More tasks: each task's robot share with its demand in brackets, and the allocation's
+    /// error (the mean over tasks of |robot share − puck share| at each step).
+    EveryTask,
 }
 
-/// The table of a scenario with more than two tasks: per variant and phase, each task's robot
-/// share with its demand in brackets, the pucks of each task foraged and the switches, and the
-/// allocation's error (the mean over tasks of |robot share − puck share| at each step); then,
-/// as in the two-task table, a total row per variant of more than one phase, with every count
-/// over the whole run. Every cell is a mean over runs ± `interval`.
-fn tasks_table(scenario: &Scenario, summary: &Summary, interval: Interval) -> String {
+/// The table of `summary`: a row per variant and phase, and a total row per variant when it has
+/// more than one phase, with every count over the whole run; each cell is the mean over runs
+/// ± `interval`.
+pub fn summary_table(scenario: &Scenario, summary: &Summary, interval: Interval) -> String {
+    let shares = if scenario.tasks.len() > 2 { Shares::EveryTask } else { Shares::FirstTask };
     let pm = |stat: Stat, decimals: usize| format!("{:.*} ± {:.*}", decimals, stat.mean, decimals, interval.of(stat));
     let names = scenario.task_names();
     let mut header: Vec<String> = vec!["variant".into(), "steps".into()];
-    header.extend(names.iter().map(|name| format!("{name} robots (demand)")));
+    match shares {
+        Shares::FirstTask => header.extend([format!("target {}", names[0]), format!("{} robots", names[0])]),
+        Shares::EveryTask => header.extend(names.iter().map(|name| format!("{name} robots (demand)"))),
+    }
     header.extend(names.iter().map(|name| format!("foraged {name}")));
-    header.extend(["switches".into(), "error".into()]);
+    header.push("switches".into());
+    if shares == Shares::EveryTask {
+        header.push("error".into());
+    }
     let mut rows: Vec<Vec<String>> = Vec::new();
     for (variant_idx, variant) in summary.variants.iter().enumerate() {
         for (phase, spec) in variant.phases.iter().zip(&scenario.variants[variant_idx].phases) {
             let mut row = vec![variant.name.clone(), format!("{}-{}", phase.start, phase.end)];
-            row.extend(
-                phase
-                    .robot_fraction
-                    .iter()
-                    .zip(&spec.shares)
-                    .map(|(&robots, share)| format!("{} ({share:.2})", pm(robots, 3))),
-            );
+            match shares {
+                Shares::FirstTask => row.extend([format!("{:.2}", spec.shares[0]), pm(phase.robot_fraction[0], 3)]),
+                Shares::EveryTask => row.extend(
+                    phase
+                        .robot_fraction
+                        .iter()
+                        .zip(&spec.shares)
+                        .map(|(&robots, share)| format!("{} ({share:.2})", pm(robots, 3))),
+                ),
+            }
             row.extend(phase.foraged.iter().map(|&foraged| pm(foraged, 1)));
-            row.extend([pm(phase.switches, 1), pm(phase.allocation_error, 3)]);
+            row.push(pm(phase.switches, 1));
+            if shares == Shares::EveryTask {
+                row.push(pm(phase.allocation_error, 3));
+            }
             rows.push(row);
         }
         if variant.phases.len() < 2 {
@@ -148,21 +117,43 @@ fn tasks_table(scenario: &Scenario, summary: &Summary, interval: Interval) -> St
         }
         let t = &variant.total;
         let mut row = vec![variant.name.clone(), "total".into()];
-        row.extend(names.iter().map(|_| String::new()));
+        let share_cells = match shares {
+            Shares::FirstTask => 2,
+            Shares::EveryTask => names.len(),
+        };
+        row.extend(std::iter::repeat_n(String::new(), share_cells));
         row.extend(t.foraged.iter().map(|&foraged| pm(foraged, 1)));
-        row.extend([pm(t.switches, 1), String::new()]);
+        row.push(pm(t.switches, 1));
+        // The total row has no error: the allocation is measured per phase. Its empty cell is
+        // left off, as trailing spaces are.
         rows.push(row);
     }
     let mut out = layout_table(&header, &rows);
-    out.push_str(&format!(
-        "\nrobots: share of robots on the task, mean over the second half of the phase, with the phase's demand in brackets; ± is {}.{}\n",
-        interval.meaning(),
-        interval.undefined_note(summary)
-    ));
-    out.push_str(
-        "foraged: pucks of the task foraged; switches: task switches to every task; both are counts within the phase (the run, for total).\n",
-    );
-    out.push_str("error: mean over tasks of |robot share − puck share| per step, second half of the phase.\n");
+    match shares {
+        Shares::FirstTask => {
+            out.push_str(&format!(
+                "\n{} robots: share of robots on {}, mean over the second half of the phase; ± is {}.{}\n",
+                names[0],
+                names[0],
+                interval.meaning(),
+                interval.undefined_note(summary)
+            ));
+            out.push_str(
+                "switches: task switches in both directions; foraged and switches are counts within the phase.\n",
+            );
+        }
+        Shares::EveryTask => {
+            out.push_str(&format!(
+                "\nrobots: share of robots on the task, mean over the second half of the phase, with the phase's demand in brackets; ± is {}.{}\n",
+                interval.meaning(),
+                interval.undefined_note(summary)
+            ));
+            out.push_str(
+                "foraged: pucks of the task foraged; switches: task switches to every task; both are counts within the phase (the run, for total).\n",
+            );
+            out.push_str("error: mean over tasks of |robot share − puck share| per step, second half of the phase.\n");
+        }
+    }
     out
 }
 
@@ -277,6 +268,86 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// A job of two variants over two phases of two steps, from hand-made runs (two runs per
+    /// variant, which differ by one red robot and one green puck at the end), so that the
+    /// table's bytes depend on nothing but its layout.
+    fn made_up_job(tasks: &[&str]) -> (Scenario, forage::experiment::summary::Summary) {
+        let mut text = String::from("name = \"made-up\"\nruns = 2\n[world]\nrobots = 4\npucks = 4\n");
+        for name in tasks {
+            text.push_str(&format!("[[task]]\nname = \"{name}\"\n"));
+        }
+        let even = vec![format!("{}", 1.0 / tasks.len() as f64); tasks.len()].join(", ");
+        text.push_str(&format!("[[phase]]\nsteps = 2\nshares = [{even}]\n[[phase]]\nsteps = 2\nshares = [{even}]\n"));
+        text.push_str(
+            "[[variant]]\nname = \"F\"\npolicy = \"fixed\"\n[[variant]]\nname = \"Longer name\"\npolicy = \"fixed\"\n",
+        );
+        let scenario = forage::config::parse(&text, "made up").expect("the made-up scenario parses");
+        let run = |extra: u64| {
+            let steps = (0..5u64)
+                .map(|step| {
+                    let mut m = forage::StepMeasures { step, ..Default::default() };
+                    m.task_robots[0] = 1 + u32::from(step >= 3) + extra as u32;
+                    m.task_robots[1] = 4 - m.task_robots[0];
+                    for task in 0..tasks.len() {
+                        m.foraged[task] = step * (task as u64 + 1) + if task == 1 { extra } else { 0 };
+                        m.puck_share[task] = 1.0 / tasks.len() as f64;
+                    }
+                    m.switches_to[0] = u64::from(step >= 3);
+                    m
+                })
+                .collect();
+            forage::RunResult { steps, robots: vec![] }
+        };
+        let results = vec![vec![run(0), run(1)], vec![run(1), run(1)]];
+        let summary = forage::experiment::summary::summarise(&scenario, &results);
+        (scenario, summary)
+    }
+
+    /// The two-task table, byte for byte as it has always been laid out: the first task's
+    /// target and robot share, then the pucks of each task foraged and the switches, a total
+    /// row per variant of more than one phase, and the footer.
+    #[test]
+    fn the_two_task_table_keeps_its_layout() {
+        let (scenario, summary) = made_up_job(&["red", "green"]);
+        let want = "\
+variant      steps  target red     red robots  foraged red  foraged green   switches
+-----------  -----  ----------  -------------  -----------  -------------  ---------
+F              0-2        0.50  0.375 ± 0.177    2.0 ± 0.0      4.0 ± 0.0  0.0 ± 0.0
+F              2-4        0.50  0.625 ± 0.177    2.0 ± 0.0      4.0 ± 0.0  1.0 ± 0.0
+F            total                               4.0 ± 0.0      8.5 ± 0.7  1.0 ± 0.0
+Longer name    0-2        0.50  0.500 ± 0.000    2.0 ± 0.0      4.0 ± 0.0  0.0 ± 0.0
+Longer name    2-4        0.50  0.750 ± 0.000    2.0 ± 0.0      4.0 ± 0.0  1.0 ± 0.0
+Longer name  total                               4.0 ± 0.0      9.0 ± 0.0  1.0 ± 0.0
+
+red robots: share of robots on red, mean over the second half of the phase; ± is the sd over runs.
+switches: task switches in both directions; foraged and switches are counts within the phase.
+";
+        let table = summary_table(&scenario, &summary, Interval::Sd);
+        assert_eq!(table, want);
+    }
+
+    /// The table of three tasks, byte for byte: every task's robot share beside its demand, the
+    /// pucks of each task foraged, the switches and the allocation's error.
+    #[test]
+    fn the_three_task_table_keeps_its_layout() {
+        let (scenario, summary) = made_up_job(&["a", "b", "c"]);
+        let want = "\
+variant      steps     a robots (demand)     b robots (demand)     c robots (demand)  foraged a  foraged b   foraged c   switches          error
+-----------  -----  --------------------  --------------------  --------------------  ---------  ---------  ----------  ---------  -------------
+F              0-2  0.375 ± 0.177 (0.33)  0.625 ± 0.177 (0.33)  0.000 ± 0.000 (0.33)  2.0 ± 0.0  4.0 ± 0.0   6.0 ± 0.0  0.0 ± 0.0  0.250 ± 0.039
+F              2-4  0.625 ± 0.177 (0.33)  0.375 ± 0.177 (0.33)  0.000 ± 0.000 (0.33)  2.0 ± 0.0  4.0 ± 0.0   6.0 ± 0.0  1.0 ± 0.0  0.250 ± 0.039
+F            total                                                                    4.0 ± 0.0  8.5 ± 0.7  12.0 ± 0.0  1.0 ± 0.0
+Longer name    0-2  0.500 ± 0.000 (0.33)  0.500 ± 0.000 (0.33)  0.000 ± 0.000 (0.33)  2.0 ± 0.0  4.0 ± 0.0   6.0 ± 0.0  0.0 ± 0.0  0.222 ± 0.000
+Longer name    2-4  0.750 ± 0.000 (0.33)  0.250 ± 0.000 (0.33)  0.000 ± 0.000 (0.33)  2.0 ± 0.0  4.0 ± 0.0   6.0 ± 0.0  1.0 ± 0.0  0.278 ± 0.000
+Longer name  total                                                                    4.0 ± 0.0  9.0 ± 0.0  12.0 ± 0.0  1.0 ± 0.0
+
+robots: share of robots on the task, mean over the second half of the phase, with the phase's demand in brackets; ± is the sd over runs.
+foraged: pucks of the task foraged; switches: task switches to every task; both are counts within the phase (the run, for total).
+error: mean over tasks of |robot share − puck share| per step, second half of the phase.
+";
+        assert_eq!(summary_table(&scenario, &summary, Interval::Sd), want);
     }
 
     #[test]

@@ -5,18 +5,19 @@
 use super::margin::bootstrap;
 use super::numbers::{err, err_vs, factor_text, pm, pm_p, run_shares, vs_each};
 use super::{
-    Checks, Estimate, MATCH, Missing, Outcome, TENS_OF_TIMES, above, at_least, check, convergence_time,
-    mean_share_curve, on_mean_curve, only, overshoot, part, share_error_of, switches, variant,
+    Checks, Estimate, MATCH, Missing, Outcome, RedGreen, TENS_OF_TIMES, above, at_least, check, convergence_time,
+    mean_share_curve, on_mean_curve, only, overshoot, part, red_and_green, share_error_of, switches, variant,
 };
 use crate::experiment::summary::Stat;
 
 /// The share of a robot's pucks that were red, pooled over the picked runs (its red pucks in
 /// those runs ÷ all its pucks in them).
-fn robot_red_share(o: &Outcome<'_>, variant_idx: usize, robot_idx: usize, picks: &[usize]) -> f64 {
+fn robot_red_share(o: &RedGreen<'_, '_>, variant_idx: usize, robot_idx: usize, picks: &[usize]) -> f64 {
     let runs = &o.results[variant_idx];
+    let n_tasks = o.scenario.tasks.len();
     let (red, total) = picks.iter().fold((0u64, 0u64), |(r, t), &run| {
         let tally = &runs[run].robots[robot_idx];
-        (r + tally.foraged[0], t + tally.foraged[0] + tally.foraged[1])
+        (r + tally.foraged[0], t + tally.foraged[..n_tasks].iter().sum::<u64>())
     });
     if total == 0 { 0.5 } else { red as f64 / total as f64 }
 }
@@ -27,12 +28,13 @@ fn over_runs(o: &Outcome<'_>, idx: usize, statistic: impl Fn(&[usize]) -> f64) -
 }
 
 /// The sd over robots of each robot's red share foraged, pooled over the picked runs.
-fn robot_spread(o: &Outcome<'_>, idx: usize) -> Estimate {
+fn robot_spread(o: &RedGreen<'_, '_>, idx: usize) -> Estimate {
     let n = o.scenario.variants[idx].world.robots;
     over_runs(o, idx, |picks| Stat::of((0..n).map(|r| robot_red_share(o, idx, r, picks))).sd)
 }
 
 pub(super) fn fig4(o: &Outcome<'_>) -> Checks {
+    let o = &red_and_green(o)?;
     let mut checks = Vec::new();
     for name in ["History1", "History2"] {
         let (idx, _) = variant(o, name)?;
@@ -91,6 +93,7 @@ fn half_way_time(curve: &[f64], variant: &crate::model::scenario::Variant) -> f6
 }
 
 pub(super) fn fig5(o: &Outcome<'_>) -> Checks {
+    let o = &red_and_green(o)?;
     let (i1, _) = variant(o, "History1")?;
     let (i2, _) = variant(o, "History2")?;
     let (ir, ratio) = variant(o, "Ratio")?;
@@ -178,6 +181,7 @@ pub(super) fn fig5(o: &Outcome<'_>) -> Checks {
 }
 
 pub(super) fn fig6(o: &Outcome<'_>) -> Checks {
+    let o = &red_and_green(o)?;
     let (i1, h1) = variant(o, "History1")?;
     let (i2, h2) = variant(o, "History2")?;
     let (is, st) = variant(o, "Stochastic")?;
@@ -216,6 +220,7 @@ fn settle(curve: &[f64]) -> f64 {
 }
 
 pub(super) fn fig14(o: &Outcome<'_>) -> Checks {
+    let o = &red_and_green(o)?;
     let mut checks = Vec::new();
     for base in ["History1", "History2"] {
         let (i_wide, wide) = variant(o, &format!("{base} cam30"))?;

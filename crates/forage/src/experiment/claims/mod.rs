@@ -237,6 +237,8 @@ pub enum Missing {
     Reference(&'static str),
     #[error("its reference {reference} has no variant named `{variant}`")]
     ReferenceVariant { reference: &'static str, variant: String },
+    #[error("the claim is about red and green, and the runs have {tasks} tasks")]
+    TwoTasks { tasks: usize },
 }
 
 /// Checks the claim of experiment `id`. `reference` is fig3's outcome, which fig13's claim
@@ -271,6 +273,29 @@ type Checks = Result<Vec<Check>, Missing>;
 // ---------------------------------------------------------------------------------------------
 // Measures derived from an outcome.
 
+/// An outcome whose scenario has exactly two tasks, red (task 0) and green (task 1): what a
+/// claim about red and green reads. Only [`red_and_green`] makes one, and every measure of red
+/// alone (the red-robot share, the share error, a robot's red share) takes one, so that no
+/// claim can read task 0 of an outcome of other tasks as if it were red against green.
+#[derive(Clone, Copy)]
+struct RedGreen<'o, 'a>(&'o Outcome<'a>);
+
+impl<'a> std::ops::Deref for RedGreen<'_, 'a> {
+    type Target = Outcome<'a>;
+
+    fn deref(&self) -> &Outcome<'a> {
+        self.0
+    }
+}
+
+/// `o` as an outcome of red and green, or what it lacks for a claim about them.
+fn red_and_green<'o, 'a>(o: &'o Outcome<'a>) -> Result<RedGreen<'o, 'a>, Missing> {
+    match o.scenario.tasks.len() {
+        2 => Ok(RedGreen(o)),
+        tasks => Err(Missing::TwoTasks { tasks }),
+    }
+}
+
 /// Variant `name` of the outcome, with its index.
 fn variant<'a>(o: &'a Outcome<'_>, name: &str) -> Result<(usize, &'a VariantSummary), Missing> {
     o.summary
@@ -281,7 +306,10 @@ fn variant<'a>(o: &'a Outcome<'_>, name: &str) -> Result<(usize, &'a VariantSumm
         .ok_or_else(|| Missing::Variant(name.to_string()))
 }
 
-/// Mean over phases of |red-robot share − red puck share| (each phase's second half).
+/// The share error of a variant of red and green: the mean over its phases of |red-robot share
+/// − red puck share|, the robot share taken over each phase's second half (the summary's
+/// `red_robot_fraction` and `red_puck_fraction`). Of a variant of more tasks it would be task
+/// 0's error alone; `PhaseSummary::allocation_error_of_means` is the N-task measure.
 pub fn share_error(v: &VariantSummary) -> f64 {
     v.phases.iter().map(|p| (p.robot_fraction[0].mean - p.puck_fraction[0].mean).abs()).sum::<f64>()
         / v.phases.len().max(1) as f64
@@ -289,7 +317,7 @@ pub fn share_error(v: &VariantSummary) -> f64 {
 
 /// The share error of variant `idx` with its bootstrap standard error (the error of the mean
 /// shares of each resample of the runs).
-fn share_error_of(o: &Outcome<'_>, idx: usize) -> Estimate {
+fn share_error_of(o: &RedGreen<'_, '_>, idx: usize) -> Estimate {
     let shares = numbers::run_shares(o, idx);
     let phases = shares.first().map_or(0, Vec::len);
     let se = margin::bootstrap(shares.len(), o.scenario.seed, idx, |picks| {
@@ -312,7 +340,7 @@ fn switches(v: &VariantSummary) -> Stat {
 }
 
 /// Each run's red-robot share at every step, for variant `variant_idx`.
-fn run_curves(o: &Outcome<'_>, variant_idx: usize) -> Vec<Vec<f64>> {
+fn run_curves(o: &RedGreen<'_, '_>, variant_idx: usize) -> Vec<Vec<f64>> {
     let robots = o.scenario.variants[variant_idx].world.robots as f64;
     o.results[variant_idx]
         .iter()
@@ -327,14 +355,14 @@ fn mean_curve(curves: &[Vec<f64>], picks: &[usize]) -> Vec<f64> {
 }
 
 /// The mean over runs of the red-robot share at every step.
-fn mean_share_curve(o: &Outcome<'_>, variant_idx: usize) -> Vec<f64> {
+fn mean_share_curve(o: &RedGreen<'_, '_>, variant_idx: usize) -> Vec<f64> {
     let curves = run_curves(o, variant_idx);
     mean_curve(&curves, &(0..curves.len()).collect::<Vec<_>>())
 }
 
 /// A number read off variant `idx`'s mean curve over runs, with its bootstrap standard error
 /// (the number read off the mean curve of each resample of the runs).
-fn on_mean_curve(o: &Outcome<'_>, idx: usize, read: impl Fn(&[f64]) -> f64) -> Estimate {
+fn on_mean_curve(o: &RedGreen<'_, '_>, idx: usize, read: impl Fn(&[f64]) -> f64) -> Estimate {
     let curves = run_curves(o, idx);
     margin::bootstrap(curves.len(), o.scenario.seed, idx, |picks| read(&mean_curve(&curves, picks)))
 }
@@ -359,13 +387,13 @@ fn response(curve: &[f64], variant: &crate::model::scenario::Variant) -> (f64, f
 }
 
 /// The convergence time of [`response`] on variant `idx`'s mean curve, with its standard error.
-fn convergence_time(o: &Outcome<'_>, idx: usize) -> Estimate {
+fn convergence_time(o: &RedGreen<'_, '_>, idx: usize) -> Estimate {
     let variant = &o.scenario.variants[idx];
     on_mean_curve(o, idx, |curve| response(curve, variant).0)
 }
 
 /// The overshoot of [`response`] on variant `idx`'s mean curve, with its standard error.
-fn overshoot(o: &Outcome<'_>, idx: usize) -> Estimate {
+fn overshoot(o: &RedGreen<'_, '_>, idx: usize) -> Estimate {
     let variant = &o.scenario.variants[idx];
     on_mean_curve(o, idx, |curve| response(curve, variant).1)
 }
@@ -513,7 +541,8 @@ mod tests {
     #[test]
     fn the_per_run_shares_average_to_the_summary() {
         let f = tiny("fig3");
-        let o = f.outcome();
+        let outcome = f.outcome();
+        let o = red_and_green(&outcome).unwrap();
         for (idx, v) in f.summary.variants.iter().enumerate() {
             let shares = numbers::run_shares(&o, idx);
             for (k, phase) in v.phases.iter().enumerate() {
@@ -527,6 +556,52 @@ mod tests {
             assert_eq!(e.value, share_error(v));
             assert!(e.se >= 0.0 && e.se.is_finite());
         }
+    }
+
+    /// A three-task job with fig3's variant names: the claims about red and green refuse it with
+    /// `Missing::TwoTasks` (fig13 also when its reference has three), fig3's claim counts the
+    /// pucks of all three tasks, and the claims about sweeps look for their sweeps, not for
+    /// red and green.
+    #[test]
+    fn claims_count_every_task_or_refuse_an_outcome_that_is_not_red_and_green() {
+        let text = "runs = 2\n[[task]]\nname = \"a\"\n[[task]]\nname = \"b\"\n[[task]]\nname = \"c\"\n\
+                    [[phase]]\nsteps = 150\nshares = [0.5, 0.3, 0.2]\n[[phase]]\nsteps = 150\nshares = [0.2, 0.3, 0.5]\n\
+                    [[variant]]\nname = \"History1\"\npolicy = \"history1\"\n\
+                    [[variant]]\nname = \"History2\"\npolicy = \"history2\"\n\
+                    [[variant]]\nname = \"Ratio\"\npolicy = \"ratio\"\n";
+        let scenario = crate::config::parse(text, "three tasks").unwrap_or_else(|e| panic!("{e}"));
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let results = crate::experiment::job::run_all(&scenario, &pool);
+        let summary = crate::experiment::summary::summarise(&scenario, &results);
+        let f = Finished { scenario, summary, results };
+        let three = Missing::TwoTasks { tasks: 3 };
+        for id in ["fig4", "fig5", "fig6", "fig8", "fig9", "fig10", "fig12", "fig13", "fig14", "fig15"] {
+            let err = assess(id, &f.outcome(), Some(&f.outcome())).unwrap_err();
+            assert_eq!(err, ClaimError::Incomplete { experiment: id.to_string(), missing: three.clone() }, "{id}");
+            assert!(err.to_string().contains("about red and green, and the runs have 3 tasks"), "{err}");
+        }
+        let reference = tiny("fig3");
+        let err = assess("fig13", &reference.outcome(), Some(&f.outcome())).unwrap_err();
+        assert_eq!(err, ClaimError::Incomplete { experiment: "fig13".to_string(), missing: three });
+        for (id, base) in [("fig7", "History1"), ("fig11", "History1"), ("switch-cost", "History1")] {
+            let err = assess(id, &f.outcome(), None).unwrap_err();
+            assert!(
+                matches!(&err, ClaimError::Incomplete { missing: Missing::Sweep { base: b, .. }, .. } if b == base),
+                "{id}: {err}"
+            );
+        }
+        // fig3's "forages most" compares every task's pucks: each run's total over the three.
+        let fig3 = assess("fig3", &f.outcome(), None).unwrap();
+        let runs_of = |idx: usize, tasks: usize| {
+            Stat::of(f.results[idx].iter().map(|r| r.last().foraged[..tasks].iter().sum::<u64>() as f64))
+        };
+        let totals = |idx: usize| runs_of(idx, 3);
+        for idx in 0..3 {
+            assert!(totals(idx).mean > runs_of(idx, 2).mean, "variant {idx} forages task c, so the sum tells");
+        }
+        let most = &fig3.checks[1];
+        let want = numbers::vs_each(totals(1), &[("History1", totals(0)), ("Ratio", totals(2))], 1);
+        assert_eq!(most.text, format!("History2 forages most: pucks {want}"));
     }
 
     #[test]

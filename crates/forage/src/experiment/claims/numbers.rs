@@ -3,7 +3,7 @@
 //! and its standard error, so that a reader sees how many standard errors a verdict rests on.
 //! What decides a check is its margin (`margin`); these are the words around it.
 
-use super::{Estimate, Outcome};
+use super::{Estimate, Outcome, RedGreen};
 use crate::experiment::summary::{Stat, phase_shares};
 
 /// `mean ± sd` with `prec` decimals.
@@ -70,12 +70,12 @@ pub(super) fn ratio_text(a: Stat, b: Stat) -> String {
     format!("{r:.1}× ± {:.1} se", r * crate::math::hypot(rel(a), rel(b)))
 }
 
-/// Pucks foraged (both colours) in each run of variant `idx`, over runs.
+/// Pucks foraged (of every task) in each run of variant `idx`, over runs.
 pub(super) fn foraged_runs(o: &Outcome<'_>, idx: usize) -> Stat {
     Stat::of(o.results[idx].iter().map(|r| r.last().foraged_total() as f64))
 }
 
-/// Pucks foraged (both colours) within phase `k` of variant `idx`, in each run.
+/// Pucks foraged (of every task) within phase `k` of variant `idx`, in each run.
 pub(super) fn phase_foraged_values(o: &Outcome<'_>, idx: usize, k: usize) -> Vec<f64> {
     let (start, end) = o.scenario.variants[idx].phase_bounds()[k];
     o.results[idx]
@@ -84,14 +84,14 @@ pub(super) fn phase_foraged_values(o: &Outcome<'_>, idx: usize, k: usize) -> Vec
         .collect()
 }
 
-/// Pucks foraged (both colours) within phase `k` of variant `idx`, over runs.
+/// Pucks foraged (of every task) within phase `k` of variant `idx`, over runs.
 pub(super) fn phase_foraged_runs(o: &Outcome<'_>, idx: usize, k: usize) -> Stat {
     Stat::of(phase_foraged_values(o, idx, k))
 }
 
 /// The red-robot share (of the phase's second half) and the red puck share (of the whole
 /// phase) of every phase of every run of variant `idx`, computed as the summary computes them.
-pub(super) fn run_shares(o: &Outcome<'_>, idx: usize) -> Vec<Vec<(f64, f64)>> {
+pub(super) fn run_shares(o: &RedGreen<'_, '_>, idx: usize) -> Vec<Vec<(f64, f64)>> {
     let variant = &o.scenario.variants[idx];
     let bounds = variant.phase_bounds();
     o.results[idx]

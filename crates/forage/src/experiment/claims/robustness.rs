@@ -5,8 +5,8 @@
 use super::numbers::{err, factor_text, foraged_runs, pm, pm_p, vs_each};
 use super::switching::point;
 use super::{
-    Checks, Estimate, FAR_MORE, Missing, Outcome, above, at_least, check, on_mean_curve, part, share_error_of,
-    swept_at_least, switches, variant,
+    Checks, Estimate, FAR_MORE, Missing, Outcome, above, at_least, check, on_mean_curve, part, red_and_green,
+    share_error_of, swept_at_least, switches, variant,
 };
 
 /// The lowest point of the first third of a curve, and where it lies.
@@ -22,6 +22,7 @@ fn rise_after_low(curve: &[f64]) -> f64 {
 }
 
 pub(super) fn fig12(o: &Outcome<'_>) -> Checks {
+    let o = &red_and_green(o)?;
     let (i1, h1) = variant(o, "History1")?;
     let (_, h2) = variant(o, "History2")?;
     let (_, ratio) = variant(o, "Ratio")?;
@@ -70,10 +71,11 @@ pub(super) fn fig12(o: &Outcome<'_>) -> Checks {
 /// fig13's claim compares random thresholds with fig3's even ones, so it needs fig3's outcome as
 /// `reference`: without it a check of the claim would be dropped in silence.
 pub(super) fn fig13(o: &Outcome<'_>, reference: Option<&Outcome<'_>>) -> Checks {
+    let o = &red_and_green(o)?;
     let (i1, h1) = variant(o, "History1")?;
     let (i2, _) = variant(o, "History2")?;
     let (_, ratio) = variant(o, "Ratio")?;
-    let reference = reference.ok_or(Missing::Reference("fig3"))?;
+    let reference = &red_and_green(reference.ok_or(Missing::Reference("fig3"))?)?;
     let in_reference = |name: &str| {
         variant(reference, name).map_err(|_| Missing::ReferenceVariant { reference: "fig3", variant: name.to_string() })
     };
@@ -105,6 +107,7 @@ pub(super) fn fig13(o: &Outcome<'_>, reference: Option<&Outcome<'_>>) -> Checks 
 }
 
 pub(super) fn fig15(o: &Outcome<'_>) -> Checks {
+    let o = &red_and_green(o)?;
     let (i1, h1) = variant(o, "History1")?;
     let (i2, h2) = variant(o, "History2")?;
     let (_, ratio) = variant(o, "Ratio")?;

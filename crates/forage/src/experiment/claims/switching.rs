@@ -8,7 +8,7 @@ use super::numbers::{
 };
 use super::{
     Checks, Estimate, FAR_MORE, MATCH, Missing, Outcome, above, at_least, check, convergence_time, only, part,
-    share_error_of, swept, swept_at_least, switches, variant,
+    red_and_green, share_error_of, swept, swept_at_least, switches, variant,
 };
 use crate::experiment::summary::{Stat, VariantSummary};
 
@@ -181,6 +181,7 @@ pub(super) fn fig7(o: &Outcome<'_>) -> Checks {
 }
 
 pub(super) fn fig8(o: &Outcome<'_>) -> Checks {
+    let o = &red_and_green(o)?;
     let mut checks = Vec::new();
     let mut t20 = Vec::new();
     for base in ["History1", "History2"] {
@@ -235,6 +236,7 @@ pub(super) fn fig8(o: &Outcome<'_>) -> Checks {
 }
 
 pub(super) fn fig9(o: &Outcome<'_>) -> Checks {
+    let o = &red_and_green(o)?;
     let (_, h1_10) = variant(o, "History1 (10)")?;
     let (i1_20, h1_20) = variant(o, "History1 (20)")?;
     let (i2_10, h2_10) = variant(o, "History2 (10)")?;
@@ -256,6 +258,7 @@ pub(super) fn fig9(o: &Outcome<'_>) -> Checks {
 }
 
 pub(super) fn fig10(o: &Outcome<'_>) -> Checks {
+    let o = &red_and_green(o)?;
     let (iu, uniform) = variant(o, "History1")?;
     let (inw, newest) = variant(o, "History1 newest")?;
     let (tu, tn) = (convergence_time(o, iu), convergence_time(o, inw));

@@ -102,6 +102,14 @@ fn figures(scenario: &Scenario, results: &[Vec<RunResult>], summary: &Summary) -
     let styles = style::assign_styles(scenario);
     let mut figures = Vec::new();
     let robots_fit = scenario.variants.iter().all(|v| v.world.robots <= 100);
+    // Two tasks keep figures of their own rather than the N-task ones drawn for two: their
+    // panels are the paper's (red and green foraged and switched to side by side, the red-robot
+    // share against the demand with the mean field, the red share of the pucks foraged), their
+    // captions and colours are red's and green's, and their bytes are what every two-task job
+    // has drawn (`tests/it/two_tasks.rs` keeps their digests). The N-task figures have one
+    // panel per task and per measure, with the tasks' own colours; drawing two tasks through
+    // them would change every byte of fig-foraging and fig-robots and drop fig-ratio. So
+    // `FigureData` holds the two tasks' series (`[0, 1]`), and is built only here, for two.
     if scenario.tasks.len() > 2 {
         let data = Arc::new(tasks::TaskData::new(scenario, results, &styles));
         figures.push(("fig-tasks", Figure::Tasks(data.clone())));
@@ -261,12 +269,16 @@ impl Series {
     }
 }
 
+/// One variant's series for the two-task figures: red (task 0) and green (task 1), the only
+/// tasks of a scenario `FigureData` is built for.
 struct VariantSeries {
     name: String,
     style: VariantStyle,
     red_robots: Series,
     puck_fraction: Series,
+    /// Cumulative pucks foraged, red then green.
     foraged: [Series; 2],
+    /// Cumulative switches to red, then to green.
     switches: [Series; 2],
     /// The red share of all pucks foraged since step 0, from the first step every run has one.
     foraged_red_share: Series,
@@ -289,7 +301,10 @@ struct FigureData {
 }
 
 impl FigureData {
+    /// The series of a two-task job. Invariant: the scenario has two tasks (`figures` builds
+    /// the N-task data for more).
     fn new(scenario: &Scenario, results: &[Vec<RunResult>], styles: &[VariantStyle]) -> FigureData {
+        assert_eq!(scenario.tasks.len(), 2, "the red and green figures are for two tasks");
         let total_steps = scenario.variants.iter().map(|v| v.total_steps()).max().unwrap_or(1).max(1);
         let stride = (total_steps / MAX_POINTS).max(1) as usize;
         let variants = scenario

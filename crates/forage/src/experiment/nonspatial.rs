@@ -175,26 +175,70 @@ mod tests {
         assert!((at_01 - (0.1 + crate::math::powi(0.9, 20) / 20.0)).abs() < 1e-4, "p 0.1: predicted {at_01}");
     }
 
-    /// The reference values for the decision logic alone (docs/model.md §7.2). Tolerances are a few standard
-    /// errors of 20,000 correlated rounds.
+    /// The reference values for the decision logic alone (docs/model.md §7.2), each held to its
+    /// prediction from independent observations (`meanfield::history1_prediction`), not to a
+    /// measured figure. With M = L = 20 no robot ties but the two tie-bound ones, which never
+    /// switch, so a robot's task in a round is a function of its last L colours: rounds L or
+    /// more apart are independent, and the variance of a mean over R rounds of a per-round
+    /// quantity is at most (2m + 1)/R times that of one round, m = L − 1 for the share and its
+    /// square and m = L for a switch (which reads L + 1 colours). Robots are independent, so a
+    /// round's share has the predicted variance Σ π_i (1 − π_i)/M² and fourth moment, and a
+    /// robot's switches add up to the predicted rate. Each bound is four such standard errors
+    /// (and, for the variance, the bias of measuring it about the mean of the rounds).
     #[test]
     fn history1_matches_the_reference_values() {
-        for p in [0.1, 0.3, 0.5, 0.8] {
-            let stats = run(&settings(p), &H1, RunSeed(7));
-            let predicted = history1_red_share(p, 20, 20);
+        let rounds = 100_000;
+        let window = |m: u64| (2 * m + 1) as f64 / rounds as f64;
+        for (p, seed) in [(0.1, 7), (0.3, 8), (0.5, 9), (0.8, 10)] {
+            let stats = run(&NonSpatial { observations: rounds, ..settings(p) }, &H1, RunSeed(seed));
+            let want = crate::experiment::meanfield::history1_prediction(p, 20, 20);
+            let pis = red_probabilities(p);
+            assert!((pis.iter().sum::<f64>() / 20.0 - want.red_share).abs() < 1e-12, "p {p}: the robots' π add up");
+            let m = 20;
+            let share_var = want.red_share_sd * want.red_share_sd;
+            let share_bound = 4.0 * (window(m - 1) * share_var).sqrt();
+            let got = stats.red_share_mean();
             assert!(
-                (stats.red_share_mean() - predicted).abs() < 0.004,
-                "p {p}: red share {} vs {predicted}",
-                stats.red_share_mean()
+                (got - want.red_share).abs() <= share_bound,
+                "p {p}: red share {got} vs {want:?} (± {share_bound})"
             );
+            // The share's fourth central moment: a sum of independent centred Bernoulli terms.
+            let v: Vec<f64> = pis.iter().map(|&pi| pi * (1.0 - pi) / 400.0).collect();
+            let fourth: f64 =
+                pis.iter().map(|&pi| pi * (1.0 - pi) * (1.0 - 3.0 * pi * (1.0 - pi)) / 160_000.0).sum::<f64>()
+                    + 3.0 * (crate::math::powi(v.iter().sum::<f64>(), 2) - v.iter().map(|x| x * x).sum::<f64>());
+            let var_bound = 4.0 * (window(m - 1) * (fourth - share_var * share_var)).sqrt() + window(m - 1) * share_var;
+            let got_var = stats.red_share_sd() * stats.red_share_sd();
+            assert!(
+                (got_var - share_var).abs() <= var_bound,
+                "p {p}: sd {} vs {} (variance ± {var_bound})",
+                stats.red_share_sd(),
+                want.red_share_sd
+            );
+            let rate = want.switches_per_observation;
+            let switch_bound = 4.0 * (window(m) * rate * (1.0 - rate) / 20.0).sqrt();
+            let got = stats.switches_per_observation;
+            assert!((got - rate).abs() <= switch_bound, "p {p}: switch rate {got} vs {rate} (± {switch_bound})");
         }
-        let at_03 = run(&settings(0.3), &H1, RunSeed(8));
-        assert!((at_03.red_share_sd() - 0.054).abs() < 0.004, "sd {}", at_03.red_share_sd());
-        assert!(
-            (at_03.switches_per_observation - 0.021).abs() < 0.0015,
-            "switch rate {}",
-            at_03.switches_per_observation
+        // The figures docs/model.md §7.2 quotes at p = 0.3 are the prediction's.
+        let at_03 = crate::experiment::meanfield::history1_prediction(0.3, 20, 20);
+        assert_eq!(
+            (format!("{:.3}", at_03.red_share_sd), format!("{:.3}", at_03.switches_per_observation)),
+            ("0.054".into(), "0.021".into())
         );
+    }
+
+    /// Each robot's probability of being red at red share `p` (M = L = 20, even thresholds),
+    /// from the binomial, as the prediction counts it: the tie-bound robots are red and green.
+    fn red_probabilities(p: f64) -> Vec<f64> {
+        let pmf = crate::experiment::meanfield::binomial_pmf(20, p);
+        (0..20)
+            .map(|i| match i {
+                0 => 1.0,
+                19 => 0.0,
+                _ => (0..=20).filter(|&k| k * 19 > 20 * i).map(|k| pmf[k]).sum(),
+            })
+            .collect()
     }
 
     #[test]
@@ -206,12 +250,20 @@ mod tests {
         assert!((h2.red_share_mean() - 0.3).abs() < 0.015, "History2 red share {}", h2.red_share_mean());
     }
 
+    /// The stochastic policy takes each task afresh with its share at every decision, so a robot
+    /// switches with probability 2p(1 − p); a switch reads two consecutive decisions, so switches
+    /// more than a round apart are independent and the variance of the measured rate is at most
+    /// 3 r(1 − r)/(R·M). The bound is four such standard errors.
     #[test]
     fn stochastic_switches_with_probability_2p_1_minus_p() {
         for p in [0.3, 0.5, 0.8] {
-            let stats = run(&settings(p), &Stochastic, RunSeed(10));
+            let settings = settings(p);
+            let stats = run(&settings, &Stochastic, RunSeed(10));
             let want = 2.0 * p * (1.0 - p);
-            assert!((stats.switches_per_observation - want).abs() < 0.006, "p {p}: {}", stats.switches_per_observation);
+            let decisions = (settings.observations * settings.n_robots as u64) as f64;
+            let bound = 4.0 * (3.0 * want * (1.0 - want) / decisions).sqrt();
+            let got = stats.switches_per_observation;
+            assert!((got - want).abs() <= bound, "p {p}: {got} vs {want} (± {bound})");
         }
     }
 

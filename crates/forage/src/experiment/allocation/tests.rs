@@ -39,9 +39,9 @@ fn close(got: &Allocation, want: &[f64], tolerance: impl Fn(usize) -> f64, what:
 /// loses where θ0 − θ1 > 0.2 or θ0 − θ2 > 0.3, of probability 0.8²/2 + 0.7²/2 − 0.185 (the
 /// quadrilateral where both hold) = 0.38. At (0.2, 0.2, 0.6) the two small tasks get 0.12
 /// each; at five tasks (0.3, 0.25, 0.2, 0.15, 0.1) the smallest gets 0.5⁴/5 = 0.0125. The
-/// sigmoid with n = 2 at (0.5, 0.3, 0.2) is the model definition's Monte Carlo figure
-/// (0.432, 0.323, 0.245) from 4×10⁵ draws, whose own se is at most 0.0008 and whose rounding
-/// adds 0.0005. The tolerance is four of our standard errors, plus those.
+/// sigmoid with n = 2 at (0.5, 0.3, 0.2) is its expectation over the simplex, integrated by
+/// `sigmoid_on_the_simplex` (about (0.432, 0.323, 0.245)). The tolerance is four of the Monte
+/// Carlo's standard errors (plus the quadrature's error bound).
 #[test]
 fn perfect_estimates_give_the_reference_allocations() {
     let got = perfect_allocation(&argmax(), RANDOM, &[0.5, 0.3, 0.2], 1_000_000, 1);
@@ -50,8 +50,43 @@ fn perfect_estimates_give_the_reference_allocations() {
     close(&got, &[0.12, 0.12, 0.76], |j| 4.0 * got.se[j], "argmax at (0.2, 0.2, 0.6)");
     let got = perfect_allocation(&argmax(), RANDOM, &[0.3, 0.25, 0.2, 0.15, 0.1], 1_000_000, 3);
     assert!((got.share[4] - 0.0125).abs() <= 4.0 * got.se[4], "argmax at five tasks: {got:?}");
-    let got = perfect_allocation(&sigmoid(2.0), RANDOM, &[0.5, 0.3, 0.2], 1_000_000, 4);
-    close(&got, &[0.432, 0.323, 0.245], |j| 4.0 * got.se[j] + 0.0008 + 0.0005, "sigmoid n = 2");
+    let shares = [0.5, 0.3, 0.2];
+    let got = perfect_allocation(&sigmoid(2.0), RANDOM, &shares, 1_000_000, 4);
+    let (want, quadrature_error) = sigmoid_on_the_simplex(shares, 2.0);
+    close(&got, &want, |j| 4.0 * got.se[j] + quadrature_error[j], "sigmoid n = 2");
+}
+
+/// The sigmoid's expected allocation with exact estimates `shares` of three tasks and thresholds
+/// uniform on the simplex, E[T_j / Σ_k T_k] with T_j = s_j^n / (s_j^n + θ_j^n): the integral over
+/// the simplex, written as θ = (u, (1 − u)v, (1 − u)(1 − v)) on the unit square with density
+/// 2(1 − u) (θ_0 is Beta(1, 2), and the rest splits uniformly), by the midpoint rule on a
+/// 400 × 400 grid. The integrand is smooth (every s_j > 0), so the rule's error falls fourfold
+/// when the grid is doubled; the difference from the 200 × 200 grid bounds the error of the
+/// finer one, which is returned beside it.
+fn sigmoid_on_the_simplex(shares: [f64; 3], steepness: f64) -> ([f64; 3], [f64; 3]) {
+    let integral = |n: usize| {
+        let mut sum = [0.0; 3];
+        for a in 0..n {
+            let u = (a as f64 + 0.5) / n as f64;
+            for b in 0..n {
+                let v = (b as f64 + 0.5) / n as f64;
+                let theta = [u, (1.0 - u) * v, (1.0 - u) * (1.0 - v)];
+                let t: Vec<f64> = (0..3)
+                    .map(|j| {
+                        let s = crate::math::pow(shares[j], steepness);
+                        s / (s + crate::math::pow(theta[j], steepness))
+                    })
+                    .collect();
+                let total: f64 = t.iter().sum();
+                for j in 0..3 {
+                    sum[j] += 2.0 * (1.0 - u) * t[j] / total;
+                }
+            }
+        }
+        sum.map(|x| x / (n * n) as f64)
+    };
+    let (coarse, fine) = (integral(200), integral(400));
+    (fine, std::array::from_fn(|j| (fine[j] - coarse[j]).abs()))
 }
 
 /// With two tasks, `argmax` with random thresholds is proportional: θ_red is uniform, so a

@@ -20,9 +20,13 @@ pub use crate::robot::Behaviour;
 /// One robot in one frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RobotPose {
+    /// The robot's centre, in m from the arena's centre.
     pub position: Vec2,
+    /// Its heading in radians, in [−π, π).
     pub heading_rad: f64,
+    /// The task it holds (a pausing robot holds its new one).
     pub task: TaskIdx,
+    /// What it did in the step.
     pub behaviour: Behaviour,
 }
 
@@ -30,7 +34,9 @@ pub struct RobotPose {
 /// the run's tasks are 0, as the simulator keeps them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Frame {
+    /// The steps done when the frame was taken (0: after set-up).
     pub step: u64,
+    /// Every robot, by robot index.
     pub robots: Vec<RobotPose>,
     /// Each robot's thresholds after the step, by robot index, when the variant's thresholds
     /// adapt; empty when they are fixed (they are then `Recording::thresholds` throughout).
@@ -44,8 +50,11 @@ pub struct Frame {
 /// A gripped puck that regenerates shows as a move to its new place.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PuckEvent {
+    /// The step after which the puck is in this state.
     pub step: u64,
+    /// Which puck, by index.
     pub puck_idx: usize,
+    /// Its state: where it is, its colour, whether it is in the arena.
     pub puck: Puck,
 }
 
@@ -54,9 +63,13 @@ pub struct PuckEvent {
 /// empty history; slots past the run's tasks are 0).
 #[derive(Clone, Debug, PartialEq)]
 pub struct HistoryEvent {
+    /// The step in which the robot observed.
     pub step: u64,
+    /// Which robot, by index.
     pub robot_idx: usize,
+    /// Its puck history after the observation, oldest first.
     pub history: Vec<TaskIdx>,
+    /// History1's estimate of each task's demand from that history.
     pub estimate: Option<[f64; MAX_TASKS]>,
 }
 
@@ -72,17 +85,26 @@ pub use crate::sim::Geometry;
 /// everything else is kept for every step.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Recording {
+    /// Frames are kept every this many steps (≥ 1), and at the last step.
     pub every: u64,
+    /// The run's length in steps.
     pub total_steps: u64,
+    /// The arena, body and sensor sizes a viewer draws.
     pub geometry: Geometry,
+    /// L, the capacity of the puck histories.
     pub history_length: usize,
+    /// The number of pucks, so puck indices run `0..n_pucks`.
     pub n_pucks: usize,
     /// The number of tasks of the run.
     pub n_tasks: usize,
     /// Each robot's thresholds by task after set-up, by robot index.
     pub thresholds: Vec<[f64; MAX_TASKS]>,
+    /// The robots at every `every`-th step and at the last, in step order.
     pub frames: Vec<Frame>,
+    /// Every change of a puck, in step order: each puck's placement at step 0, then its grips,
+    /// moves and recolourings.
     pub puck_events: Vec<PuckEvent>,
+    /// Every observation of every robot, in step order.
     pub histories: Vec<HistoryEvent>,
     /// The measures after each step, step 0 first.
     pub measures: Vec<StepMeasures>,

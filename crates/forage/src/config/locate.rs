@@ -5,17 +5,21 @@ use std::fmt;
 
 use toml::de::{DeTable, DeValue};
 
-/// A scenario that cannot be used, and where the problem is.
+/// A scenario that cannot be used, and where the problem is. It displays as
+/// `ORIGIN:LINE:COLUMN: `KEY`: MESSAGE`, leaving out the parts the problem has none of.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ScenarioError {
     /// The file's path, or `built-in NAME`.
     pub origin: String,
-    /// 1-based line and column, where the problem has a place in the file.
+    /// The 1-based line of the problem, where it has a place in the file (`None` for a
+    /// default's problem, which no line of the file holds).
     pub line: Option<usize>,
+    /// The 1-based column on that line, counted in characters.
     pub column: Option<usize>,
     /// The dotted key, indices counting from 0, e.g. `variant[0].history_length` for the
     /// first `[[variant]]`.
     pub key: Option<String>,
+    /// What is wrong and what was expected, in the file's terms.
     pub message: String,
 }
 

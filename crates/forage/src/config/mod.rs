@@ -23,10 +23,6 @@ mod sweep;
 mod tasks;
 mod write;
 
-pub use file::{
-    EnergyFile, PhaseFile, ResponseName, RobotFile, ScenarioFile, SharesFile, StimulusName, SweepFile, SweepsFile,
-    TaskFile, VariantFile, WorldFile,
-};
 pub use locate::ScenarioError;
 pub use source::parse_bytes;
 pub use suggest::question;
@@ -45,8 +41,8 @@ pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
         let offset = e.span().map(|s| s.start);
         ScenarioError::at(origin, text, offset, None, format!("invalid TOML: {}", e.message().trim()))
     })?;
-    let file: ScenarioFile =
-        serde_path_to_error::deserialize(toml::de::Deserializer::from(doc.clone())).map_err(|e| {
+    let file: file::ScenarioFile = serde_path_to_error::deserialize(toml::de::Deserializer::from(doc.clone()))
+        .map_err(|e| {
             let key = locate::serde_path_string(e.path());
             let e = e.into_inner();
             let message = file::in_file_terms(e.message().trim(), key.as_deref().map(file::last_key));

@@ -18,7 +18,9 @@ use crate::sim::{self, Parallelism, RunOptions};
 /// One run of a job: run `run_idx` of variant `variant_idx`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct Unit {
+    /// The variant, as an index into `Scenario::variants`.
     pub variant_idx: usize,
+    /// The run's index, from the scenario's `first_run`: it fixes the run's seed.
     pub run_idx: u64,
 }
 
@@ -135,14 +137,18 @@ impl JobHooks for NoHooks {
 /// A unit to record for the replay, keeping robot positions every `every` steps.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RecordUnit {
+    /// The unit recorded.
     pub unit: Unit,
+    /// Robot positions are kept every this many steps (≥ 1), and at the last step.
     pub every: u64,
 }
 
 /// What a job ran: one slot per unit asked for, in that order (`None` where the job was stopped
 /// before the unit finished), and the recording, if one was asked for and finished.
 pub struct JobOutcome {
+    /// One slot per unit asked for, in that order.
     pub results: Vec<Option<RunResult>>,
+    /// The recording of the [`RecordUnit`] asked for, if it finished.
     pub recording: Option<Recording>,
 }
 

@@ -16,8 +16,11 @@ use crate::rng::{self, RunSeed};
 /// The settings of a non-spatial run.
 #[derive(Clone, Debug)]
 pub struct NonSpatial {
+    /// The swarm's size M.
     pub n_robots: usize,
+    /// L, the capacity of every robot's puck history.
     pub history_length: usize,
+    /// How each robot's thresholds are set, as the simulator sets them.
     pub thresholds: ThresholdScheme,
     /// The rule the thresholds are drawn for (`cumulative` draws one number per robot).
     pub rule: Rule,
@@ -46,6 +49,7 @@ impl NonSpatialStats {
         self.share_mean[0]
     }
 
+    /// The standard deviation over rounds of the share of robots on task 0 (red).
     pub fn red_share_sd(&self) -> f64 {
         self.share_sd[0]
     }

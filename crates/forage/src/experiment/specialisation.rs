@@ -16,7 +16,9 @@ pub const SPECIALIST_SHARE: f64 = 0.95;
 /// One window of a run (the steps after `start` up to `end`), over its robots.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Window {
+    /// The window covers the steps after `start`…
     pub start: u64,
+    /// …up to and including `end`.
     pub end: u64,
     /// The share of robots that spent at least `SPECIALIST_SHARE` of the window on one task.
     pub specialists: f64,

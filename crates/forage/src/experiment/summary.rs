@@ -16,13 +16,19 @@ use crate::model::scenario::{MAX_TASKS, Scenario, Sweep, SweepValue};
 /// it is not defined).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Stat {
+    /// The mean over runs.
     pub mean: f64,
+    /// The sample standard deviation over runs (0 for a single run): the paper's error bars.
     pub sd: f64,
+    /// The standard error of the mean, sd / √n.
     pub se: f64,
+    /// The 95 % confidence interval of the mean, `[low, high]`; `None` (`null`) for fewer than
+    /// two runs.
     pub ci95: Option<[f64; 2]>,
 }
 
 impl Stat {
+    /// The statistics of `values` (all zero, with no interval, for none).
     pub fn of(values: impl IntoIterator<Item = f64>) -> Stat {
         let values: Vec<f64> = values.into_iter().collect();
         let n = values.len();
@@ -139,14 +145,17 @@ fn t_central_probability(t: f64, df: u64) -> f64 {
 pub struct PhaseSummary {
     /// The task names, for the field names.
     pub tasks: Vec<String>,
-    /// The phase covers the steps after `start` up to and including `end`.
+    /// The phase covers the steps after `start`…
     pub start: u64,
+    /// …up to and including `end`.
     pub end: u64,
     /// The true share of each task's pucks, averaged over the phase's steps.
     pub puck_fraction: Vec<Stat>,
     /// The share of robots on each task, averaged over the second half of the phase.
     pub robot_fraction: Vec<Stat>,
+    /// The pucks of each task gripped within the phase.
     pub foraged: Vec<Stat>,
+    /// The switches to each task within the phase.
     pub switches_to: Vec<Stat>,
     /// Switches to any task.
     pub switches: Stat,
@@ -154,6 +163,8 @@ pub struct PhaseSummary {
     /// |robot share − puck share|: taken at every step and averaged (`allocation_error`), and
     /// of the half's mean shares (`allocation_error_of_means`).
     pub allocation_error: Stat,
+    /// The error of the allocation of the half's mean shares (see `allocation_error`): a rule
+    /// that draws at random is worst by the other and best by this one.
     pub allocation_error_of_means: Stat,
 }
 
@@ -185,16 +196,26 @@ impl Serialize for PhaseSummary {
     }
 }
 
-/// A variant's whole runs; per-task values as in [`PhaseSummary`].
+/// A variant's whole runs, each value taken at the last step; per-task values as in
+/// [`PhaseSummary`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct TotalSummary {
+    /// The task names, for the field names.
     pub tasks: Vec<String>,
+    /// The pucks of each task gripped in the run.
     pub foraged: Vec<Stat>,
+    /// The switches to each task in the run.
     pub switches_to: Vec<Stat>,
+    /// Switches to any task.
     pub switches: Stat,
+    /// Robot-steps spent wandering.
     pub wandering_steps: Stat,
+    /// Moves shortened or refused by a collision.
     pub blocked: Stat,
+    /// The run's energy (docs/model.md §6): move cost × moving steps + grip cost × grips +
+    /// switch cost × switches.
     pub energy: Stat,
+    /// Policy evaluations, one per observation.
     pub decisions: Stat,
 }
 
@@ -217,13 +238,17 @@ impl Serialize for TotalSummary {
     }
 }
 
+/// One variant's figures over its runs: per phase, and over the whole run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct VariantSummary {
+    /// The variant's name.
     pub name: String,
     /// In a swept scenario: the variant this one was made from (itself, when no sweep applies
-    /// to it), and its value of the first sweep (absent when that sweep does not apply to it).
+    /// to it); absent without sweeps.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub base: Option<String>,
+    /// In a swept scenario: the variant's value of the first sweep (absent when that sweep does
+    /// not apply to it).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sweep_value: Option<SweepValue>,
     /// For a swept variant of a grid (two sweeps or more): its value of every sweep that
@@ -232,25 +257,33 @@ pub struct VariantSummary {
     pub sweep_values: Option<SweepValues>,
     /// The variant's own number of steps (its schedule may differ from the scenario's).
     pub steps: u64,
+    /// Each phase of the variant's schedule, in order.
     pub phases: Vec<PhaseSummary>,
+    /// The whole run.
     pub total: TotalSummary,
 }
 
-/// The content of `summary.json`.
+/// The content of `summary.json` ([`to_json`] writes it), made by [`summarise`].
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Summary {
+    /// The scenario's name.
     pub scenario: String,
+    /// The job's seed.
     pub seed: u64,
+    /// Runs per variant.
     pub runs: u64,
     /// The first run's index (`first_run`), written only when it is not 0.
     #[serde(skip_serializing_if = "is_zero")]
     pub first_run: u64,
+    /// The length of the scenario's schedule (a variant's own is its `steps`).
     pub steps: u64,
-    /// The first sweep; with `sweeps`, for a grid, every sweep, outermost first.
+    /// The first sweep, in a swept scenario.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sweep: Option<Sweep>,
+    /// For a grid (two sweeps or more): every sweep, outermost first.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sweeps: Option<Vec<Sweep>>,
+    /// Every variant, in job order.
     pub variants: Vec<VariantSummary>,
 }
 
@@ -369,9 +402,14 @@ pub fn to_json(summary: &Summary) -> String {
 /// half, per step and of the half's means.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PhaseShares {
+    /// Each task's share of the robots, averaged over the phase's second half.
     pub robot: [f64; MAX_TASKS],
+    /// Each task's share of the pucks, averaged over the whole phase.
     pub puck: [f64; MAX_TASKS],
+    /// The mean over tasks of |robot share − puck share| at each step of the second half,
+    /// averaged over those steps.
     pub error_per_step: f64,
+    /// The same error of the second half's mean shares.
     pub error_of_means: f64,
 }
 

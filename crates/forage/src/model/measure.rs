@@ -7,6 +7,7 @@ use crate::model::scenario::MAX_TASKS;
 /// values are arrays of `MAX_TASKS`; the slots past the scenario's tasks stay 0.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepMeasures {
+    /// The number of steps done: 0 for the state after set-up.
     pub step: u64,
     /// Robots on each task, a pausing robot counting for its new task.
     pub task_robots: [u32; MAX_TASKS],
@@ -27,10 +28,12 @@ pub struct StepMeasures {
 }
 
 impl StepMeasures {
+    /// Task switches to any task since step 0.
     pub fn switches(&self) -> u64 {
         self.switches_to.iter().sum()
     }
 
+    /// Pucks of every task gripped since step 0.
     pub fn foraged_total(&self) -> u64 {
         self.foraged.iter().sum()
     }
@@ -43,14 +46,18 @@ pub struct RobotTally {
     pub theta: [f64; MAX_TASKS],
     /// Its thresholds at the end (the same unless thresholds adapt).
     pub theta_end: [f64; MAX_TASKS],
+    /// The pucks it gripped, by colour.
     pub foraged: [u64; MAX_TASKS],
+    /// Its task switches, by the task switched to.
     pub switches_to: [u64; MAX_TASKS],
 }
 
 /// Everything a run produces: measures for steps 0..=total, and per-robot tallies.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunResult {
+    /// The swarm's measures after set-up (index 0) and after every step (index s after step s).
     pub steps: Vec<StepMeasures>,
+    /// Each robot's tallies at the end of the run, by robot index.
     pub robots: Vec<RobotTally>,
 }
 
@@ -123,7 +130,9 @@ impl FieldKind {
 /// the recording's measures and the loader of a finished folder are all derived from them, so
 /// a new measure is a field of the struct and a line of its list.
 pub struct Field<T> {
+    /// The column name (`foraged_red`, `theta_green_end`, …).
     pub name: String,
+    /// How the value is stored and written.
     pub kind: FieldKind,
     /// The task a per-task measure is about (0 for the others).
     task: usize,
@@ -137,10 +146,12 @@ impl<T> Field<T> {
         self.task
     }
 
+    /// The measure's raw value in `record`: a count, or a real's IEEE bits ([`FieldKind`]).
     pub fn read(&self, record: &T) -> u64 {
         (self.get)(record, self.task)
     }
 
+    /// Sets the measure in `record` from its raw value, as [`Field::read`] gives it.
     pub fn write(&self, record: &mut T, raw: u64) {
         (self.set)(record, self.task, raw)
     }

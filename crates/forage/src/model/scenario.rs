@@ -19,9 +19,12 @@ pub const MAX_RUNS: u64 = 1_000_000;
 pub struct TaskIdx(pub u8);
 
 impl TaskIdx {
+    /// Task 0: red, in a scenario that does not list its tasks.
     pub const RED: TaskIdx = TaskIdx(0);
+    /// Task 1: green, in a scenario that does not list its tasks.
     pub const GREEN: TaskIdx = TaskIdx(1);
 
+    /// The task as an index into `Scenario::tasks` and the per-task arrays.
     pub fn index(self) -> usize {
         self.0 as usize
     }
@@ -53,7 +56,9 @@ impl std::fmt::Display for Rgb {
 /// scenario.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Task {
+    /// The name the outputs use for the task's columns and fields (`foraged_<name>`, …).
     pub name: String,
+    /// The colour of the task's pucks, robots and lines in the figures and the viewer.
     pub colour: Rgb,
 }
 
@@ -61,8 +66,12 @@ pub struct Task {
 /// Invariants: area > 0; the robots fit (see `config`); 0 ≤ margin < arena radius.
 #[derive(Clone, Debug, PartialEq)]
 pub struct WorldParams {
+    /// The arena's area in m²: a disc of radius √(area/π) centred at the origin (315 m² by
+    /// default, §2.1).
     pub arena_area_m2: f64,
+    /// The number of robots, M.
     pub robots: usize,
+    /// The number of pucks at the start, of every colour together.
     pub pucks: usize,
     /// A gripped puck reappears, same colour, at a random point of the puck zone.
     pub regenerate: bool,
@@ -75,10 +84,12 @@ pub struct WorldParams {
 }
 
 impl WorldParams {
+    /// The arena's radius R in m, √(area/π).
     pub fn arena_radius_m(&self) -> f64 {
         (self.arena_area_m2 / PI).sqrt()
     }
 
+    /// The radius in m of the disc pucks are placed in: the arena's less the wall margin.
     pub fn puck_zone_radius_m(&self) -> f64 {
         self.arena_radius_m() - self.puck_wall_margin_m
     }
@@ -99,24 +110,39 @@ pub enum VisionClock {
 /// speed, camera range and vision period are > 0; the camera half-angle is in (0°, 180°].
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobotParams {
+    /// The body's diameter in m (a robot is a disc).
     pub diameter_m: f64,
+    /// The commanded forward speed in m per step (a step is 1 s).
     pub speed_m_per_step: f64,
+    /// How far in m from the body's rim an IR sensor fires (§2.2.2).
     pub ir_range_m: f64,
+    /// The standard deviation in m of an IR reading's noise.
     pub ir_noise_sd_m: f64,
+    /// A puck of the robot's own task strictly closer than this (in m, centre to puck) can be
+    /// gripped (§2.2.4).
     pub grip_distance_m: f64,
+    /// The camera sees this far either side of the heading, in degrees (§2.2.1's ±30°).
     pub camera_half_angle_deg: f64,
+    /// The camera sees this far from the robot's centre, in m.
     pub camera_range_m: f64,
+    /// A robot observes when its observation clock reaches this many ticks (docs/model.md §2.9).
     pub vision_period_steps: u32,
+    /// Which steps tick the observation clock.
     pub vision_clock: VisionClock,
+    /// Steps a robot stands still after switching task.
     pub switch_pause_steps: u32,
+    /// The turn of an avoidance, in degrees, before its noise.
     pub avoid_turn_deg: f64,
+    /// The standard deviation of an avoidance turn's noise, in degrees.
     pub turn_noise_sd_deg: f64,
     /// Relative: the speed actually driven is speed × (1 + N(0, sd)).
     pub speed_noise_sd: f64,
+    /// The standard deviation of the heading's noise on every move, in degrees.
     pub heading_noise_sd_deg: f64,
 }
 
 impl RobotParams {
+    /// The body's radius r in m.
     pub fn radius_m(&self) -> f64 {
         self.diameter_m / 2.0
     }
@@ -131,8 +157,11 @@ impl RobotParams {
 /// Energy accounting (docs/model.md §6): energy = move × moving steps + grip × grips + switch × switches.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EnergyParams {
+    /// Energy per robot-step moving forward.
     pub move_cost: f64,
+    /// Energy per puck gripped.
     pub grip_cost: f64,
+    /// Energy per task switch.
     pub switch_cost: f64,
 }
 
@@ -140,7 +169,9 @@ pub struct EnergyParams {
 /// scenario, each ≥ 0, summing to 1 within 10⁻⁹.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Phase {
+    /// How many steps the phase lasts.
     pub steps: u64,
+    /// The demand: each task's target share of the pucks, in task order.
     pub shares: Vec<f64>,
 }
 
@@ -179,14 +210,19 @@ pub enum Response {
     /// The paper's rule: the best task is taken.
     Deterministic,
     /// Bonabeau et al.: task j with probability T_j / Σ T, T_j = S_j^n / (S_j^n + θ_j^n).
-    Sigmoid { steepness: f64 },
+    Sigmoid {
+        /// The exponent n: the larger, the nearer the deterministic rule.
+        steepness: f64,
+    },
 }
 
 /// Adaptive thresholds (Theraulaz et al.): after each decision the held task's threshold falls
 /// by `learn`, every other rises by `forget`, each kept in [0, 1].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Adapt {
+    /// ξ: how much the held task's threshold falls at each decision.
     pub learn: f64,
+    /// φ: how much every other task's threshold rises at each decision.
     pub forget: f64,
 }
 
@@ -197,7 +233,12 @@ pub enum Stimulus {
     Demand,
     /// A per-robot stimulus that grows with the gap between the puck share and the robot share
     /// of each task the robot sees: s_j ← min(max, max(0, s_j + gain·(p̂_j − r̂_j))).
-    Deficit { gain: f64, max: f64 },
+    Deficit {
+        /// g: the rate at which the stimulus follows the gap, up and down.
+        gain: f64,
+        /// The cap of every stimulus.
+        max: f64,
+    },
 }
 
 /// The response rule of a threshold policy (History1, History2): the choice, the response, the
@@ -206,11 +247,15 @@ pub enum Stimulus {
 /// scenario's task indices once in its first N slots.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rule {
+    /// How the task is chosen from the estimates and thresholds.
     pub choice: Choice,
     /// The order of the tasks' intervals under `cumulative`.
     pub task_order: [u8; MAX_TASKS],
+    /// Whether the chosen task is taken at once or drawn.
     pub response: Response,
+    /// How the thresholds adapt, or `None` for fixed thresholds.
     pub adapt: Option<Adapt>,
+    /// What the rule responds to.
     pub stimulus: Stimulus,
 }
 
@@ -234,6 +279,7 @@ pub const IDENTITY_ORDER: [u8; MAX_TASKS] = [0, 1, 2, 3, 4, 5, 6, 7];
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Weights {
+    /// Every entry weighs 1 (the paper's History1 and History2).
     Uniform,
     /// 1², 2², …, L² with the newest entry heaviest.
     Newest,
@@ -261,13 +307,34 @@ pub enum RatioHistory {
     Separate,
 }
 
-/// A task policy and its parameters (docs/model.md §4).
+/// A task policy and its parameters (docs/model.md §4), as a variant names it; the policy
+/// that runs is `policy::BuiltinPolicy::for_variant`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PolicySpec {
-    History1 { weights: Weights },
-    History2 { weights: Weights, estimate_weights: Weights },
-    Ratio { switch: RatioSwitch, history: RatioHistory },
+    /// History1 (Eq. 3): the threshold rule on the share of each colour in the puck history.
+    History1 {
+        /// How the history's entries are weighted.
+        weights: Weights,
+    },
+    /// History2 (Eq. 4): the threshold rule on the mean of the last L History1 estimates.
+    History2 {
+        /// How each History1 estimate weights its history's entries.
+        weights: Weights,
+        /// How the mean weights the L estimates.
+        estimate_weights: Weights,
+    },
+    /// The ratio model of Jones & Matarić: the share of pucks seen against the share of robots
+    /// seen.
+    Ratio {
+        /// When a robot switches once the condition holds.
+        switch: RatioSwitch,
+        /// What it remembers of what it saw.
+        history: RatioHistory,
+    },
+    /// The stochastic optimum (§4.1): each task with the true share of its pucks, global
+    /// knowledge and no history.
     Stochastic,
+    /// No division of labour: every robot keeps its first task.
     Fixed,
 }
 
@@ -294,14 +361,21 @@ impl PolicySpec {
 /// Invariants: history_length ≥ 1; at least one phase.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Variant {
+    /// The name the outputs give the variant; unique in its scenario.
     pub name: String,
+    /// The task policy.
     pub policy: PolicySpec,
+    /// L: the capacity of a robot's histories (every policy's robots keep a puck history).
     pub history_length: usize,
+    /// How each robot's thresholds are set.
     pub thresholds: ThresholdScheme,
     /// The response rule; threshold policies use it, the others keep the default.
     pub rule: Rule,
+    /// The world the variant runs in: the scenario's `[world]` with the variant's overrides.
     pub world: WorldParams,
+    /// Its robots: the scenario's `[robot]` with the variant's overrides.
     pub robot: RobotParams,
+    /// Its energy costs: the scenario's `[energy]` with the variant's overrides.
     pub energy: EnergyParams,
     /// The demand schedule: the scenario's, unless the variant (or its sweep) sets its own.
     pub phases: Vec<Phase>,
@@ -313,10 +387,13 @@ pub struct Variant {
 }
 
 impl Variant {
+    /// The length of the variant's run: its phases' steps together.
     pub fn total_steps(&self) -> u64 {
         total_steps(&self.phases)
     }
 
+    /// Each phase as (start, end): the phase covers the steps after `start` up to and including
+    /// `end`, so `end` of one phase is `start` of the next, and the first starts at 0.
     pub fn phase_bounds(&self) -> Vec<(u64, u64)> {
         phase_bounds(&self.phases)
     }
@@ -331,9 +408,13 @@ impl Variant {
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 #[serde(untagged)]
 pub enum SweepValue {
+    /// A whole number (`history_length`, `world.robots`, …).
     Integer(i64),
+    /// A real number (`phase.red_fraction`, `robot.speed_m_per_step`, …).
     Float(f64),
+    /// A switch (`world.regenerate`, …).
     Bool(bool),
+    /// A name (`policy`, `thresholds`, `weights`, …).
     Text(String),
 }
 
@@ -368,7 +449,10 @@ pub struct Sweep {
     /// The key as a variant would write it: `history_length`, `robot.vision_period_steps`,
     /// `world.pucks`, `phase.red_fraction` (every phase), …
     pub key: String,
+    /// How swept variants' names write the key (`L` in `History1 L=10`); the key itself unless
+    /// the file gives one.
     pub label: String,
+    /// The values, in the order the swept variants take them.
     pub values: Vec<SweepValue>,
 }
 
@@ -395,33 +479,43 @@ impl SweepPoint {
 pub struct SweepCoord {
     /// The sweep, as an index into `Scenario::sweeps`.
     pub sweep: usize,
-    /// The value, as an index into that sweep's `values`, and the value itself.
+    /// The value, as an index into that sweep's `values`.
     pub value_idx: usize,
+    /// The value itself.
     pub value: SweepValue,
 }
 
 /// A whole experiment. Invariants: 2 ≤ tasks ≤ MAX_TASKS, every phase of every variant has one
-/// share per task; runs ≥ 1; first_run + runs ≤ i64::MAX; at least one phase
+/// share per task; 1 ≤ runs ≤ MAX_RUNS; first_run + runs ≤ i64::MAX; seed ≤ i64::MAX; at least one phase
 /// and one variant; variant names are unique; sweep keys and labels are unique, and every
 /// sweep applies to at least one variant.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
+    /// The scenario's name: the output folder's and `summary.json`'s (a file's stem unless the
+    /// file gives one).
     pub name: String,
+    /// One line on what the scenario is for (`forage scenarios` lists it).
     pub description: String,
+    /// Runs per variant (the paper's 20 by default), 1 to [`MAX_RUNS`].
     pub runs: u64,
     /// The index of the job's first run: the runs are `first_run .. first_run + runs`, so a
     /// single run of a larger job can be run again alone, with its seed.
     pub first_run: u64,
+    /// The job's seed: run r of every variant runs with `rng::RunSeed::for_run(seed, r)`.
     pub seed: u64,
     /// The tasks, in order (2 to `MAX_TASKS`; `red` and `green` unless the file lists them).
     pub tasks: Vec<Task>,
+    /// The scenario's `[world]`; each variant holds the one it runs with.
     pub world: WorldParams,
+    /// The scenario's `[robot]`; each variant holds the one it runs with.
     pub robot: RobotParams,
+    /// The scenario's `[energy]`; each variant holds the one it runs with.
     pub energy: EnergyParams,
     /// The scenario's demand schedule; each variant holds the one it runs with.
     pub phases: Vec<Phase>,
     /// The sweeps, outermost first; empty when the scenario has none.
     pub sweeps: Vec<Sweep>,
+    /// The variants in job order, a swept variant expanded into one per point of its sweeps.
     pub variants: Vec<Variant>,
 }
 

@@ -59,24 +59,30 @@ pub struct Ring<T> {
 }
 
 impl<T: Copy + Default> Ring<T> {
+    /// An empty ring of `capacity` slots. Invariant: 1 ≤ capacity < 2³² (a history length is
+    /// validated to be at least 1).
     pub fn new(capacity: usize) -> Ring<T> {
         check_capacity(capacity);
         Ring { slots: vec![T::default(); capacity].into_boxed_slice(), cursor: Cursor::default() }
     }
 
+    /// Appends `item` as the newest, dropping the oldest when the ring is full.
     pub fn push(&mut self, item: T) {
         let slot = self.cursor.push(self.slots.len());
         self.slots[slot] = item;
     }
 
+    /// How many items the ring holds (at most its capacity).
     pub fn len(&self) -> usize {
         self.cursor.len as usize
     }
 
+    /// Whether nothing has been pushed yet.
     pub fn is_empty(&self) -> bool {
         self.cursor.len == 0
     }
 
+    /// The most items the ring keeps: L for a history.
     pub fn capacity(&self) -> usize {
         self.slots.len()
     }
@@ -117,6 +123,7 @@ pub struct EstimateRing {
 }
 
 impl EstimateRing {
+    /// An empty ring of `capacity` estimates. Invariant: 1 ≤ capacity < 2³².
     pub fn new(capacity: usize) -> EstimateRing {
         check_capacity(capacity);
         EstimateRing { shares: Box::default(), capacity: capacity as u32, cursor: Cursor::default() }
@@ -134,14 +141,17 @@ impl EstimateRing {
         self.shares[row * n..(row + 1) * n].copy_from_slice(estimate);
     }
 
+    /// How many estimates the ring holds (at most its capacity).
     pub fn len(&self) -> usize {
         self.cursor.len as usize
     }
 
+    /// Whether no estimate has been pushed yet.
     pub fn is_empty(&self) -> bool {
         self.cursor.len == 0
     }
 
+    /// The most estimates the ring keeps: L.
     pub fn capacity(&self) -> usize {
         self.capacity as usize
     }

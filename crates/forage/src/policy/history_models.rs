@@ -11,15 +11,20 @@ use crate::rng::Rng;
 /// History1 (Eq. 3): the threshold rule on the share of each colour in the puck history.
 #[derive(Clone, Copy, Debug)]
 pub struct History1 {
+    /// How the history's entries are weighted (Fig. 10).
     pub weights: Weights,
+    /// The response rule: the paper's is `Rule::default()`.
     pub rule: Rule,
 }
 
 /// History2 (Eq. 4): the threshold rule on the mean of the last L History1 estimates.
 #[derive(Clone, Copy, Debug)]
 pub struct History2 {
+    /// How each History1 estimate weights its history's entries.
     pub weights: Weights,
+    /// How the mean weights the last L estimates (`oldest`: the paper's "reversely weighted").
     pub estimate_weights: Weights,
+    /// The response rule: the paper's is `Rule::default()`.
     pub rule: Rule,
 }
 
@@ -33,7 +38,9 @@ pub type History1Memory = Option<Box<DeficitMemory>>;
 /// for the same reason as History1's.
 #[derive(Clone, Debug, PartialEq)]
 pub struct History2Memory {
+    /// The robot's last L History1 estimates, one per observation with a non-empty history.
     pub estimates: EstimateRing,
+    /// The `deficit` stimulus's state, when the rule has that stimulus.
     pub deficit: Option<Box<DeficitMemory>>,
 }
 
@@ -42,7 +49,10 @@ pub struct History2Memory {
 /// tasks is known to it), and the tasks of the robots seen, newest L kept.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DeficitMemory {
+    /// The robot's stimulus s_j for each task; `None` until its first decision.
     pub stimuli: Option<[f64; MAX_TASKS]>,
+    /// The tasks of the robots it saw, nearest last at each observation, the newest L kept:
+    /// its r̂.
     pub robots_seen: Ring<TaskIdx>,
 }
 

@@ -4,7 +4,7 @@
 //! thresholds and the robot's random stream. The simulator is generic over [`Policy`], so a
 //! user of the library can add a policy without touching the crate; the built-in ones are
 //! gathered in [`BuiltinPolicy`], which a scenario's variants select by name. Each family has
-//! its file; the [`registry!`] line at the end of this file is what makes one built-in.
+//! its file; the `registry!` line at the end of this file is what makes one built-in.
 
 mod baseline;
 pub mod history;
@@ -26,6 +26,7 @@ use crate::rng::Rng;
 /// What a robot knows when it decides, right after an observation.
 #[derive(Clone, Copy, Debug)]
 pub struct Observation<'a> {
+    /// The deciding robot's index (0 ≤ robot_idx < M).
     pub robot_idx: usize,
     /// The task the robot holds now.
     pub task: TaskIdx,
@@ -44,6 +45,8 @@ pub struct Observation<'a> {
 
 /// A task policy. `Memory` is what the policy keeps per robot between observations.
 pub trait Policy: Sync {
+    /// What the policy keeps per robot between observations (`()` for none). A robot's memory
+    /// is only ever given to the policy that made it.
     type Memory: Clone + Debug + Send + Sync;
 
     /// A robot's memory at the start of a run; `history_length` is the variant's L.
@@ -79,13 +82,19 @@ macro_rules! registry {
         /// The policies a scenario file can name.
         #[derive(Clone, Copy, Debug)]
         pub enum BuiltinPolicy {
-            $($name($name),)+
+            $(
+                #[doc = concat!("[`", stringify!($name), "`].")]
+                $name($name),
+            )+
         }
 
         /// The memory of a built-in policy: that policy's own.
         #[derive(Clone, Debug, PartialEq)]
         pub enum BuiltinMemory {
-            $($name(<$name as Policy>::Memory),)+
+            $(
+                #[doc = concat!("The memory of [`", stringify!($name), "`].")]
+                $name(<$name as Policy>::Memory),
+            )+
         }
 
         impl Policy for BuiltinPolicy {

@@ -9,7 +9,9 @@ use crate::rng::{self, Rng};
 /// One entry of the ratio model's shared view history.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Sighting {
+    /// A puck of this colour.
     Puck(TaskIdx),
+    /// A robot on this task.
     Robot(TaskIdx),
 }
 
@@ -23,7 +25,9 @@ impl Default for Sighting {
 /// The ratio model of Jones & Matarić (2003), as the paper describes it (docs/model.md §4.6).
 #[derive(Clone, Copy, Debug)]
 pub struct Ratio {
+    /// When a robot switches once the condition holds.
     pub switch: RatioSwitch,
+    /// What it remembers of what it saw.
     pub history: RatioHistory,
 }
 
@@ -32,7 +36,9 @@ pub struct Ratio {
 /// the enum of every built-in policy's memory stays one pointer wide.
 #[derive(Clone, Debug, PartialEq)]
 pub enum RatioMemory {
+    /// `shared`: the last L sightings, pucks and robots together.
     Shared(Ring<Sighting>),
+    /// `separate`: the tasks of the last L robots seen (the pucks are the puck history's).
     Separate(Ring<TaskIdx>),
 }
 

@@ -26,7 +26,9 @@ use crate::rng::{self, Rng, RunSeed};
 /// computed exactly).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Allocation {
+    /// The share of robots on each task, in task order.
     pub share: Vec<f64>,
+    /// The standard error of each share (0 where it is exact).
     pub se: Vec<f64>,
 }
 
@@ -36,7 +38,12 @@ pub struct Allocation {
 pub enum Thresholds<'a> {
     /// The robots of a swarm of `robots` set up by `scheme`. Under `random` every sample draws
     /// its robot's thresholds afresh, so the mean is over swarms, not over one swarm's draws.
-    Drawn { scheme: ThresholdScheme, robots: usize },
+    Drawn {
+        /// How the thresholds are set.
+        scheme: ThresholdScheme,
+        /// The swarm's size M, which `even` thresholds are spaced over.
+        robots: usize,
+    },
     /// The robots of one swarm, by the thresholds it gave them (`nonspatial::thresholds` gives a
     /// non-spatial run's): the prediction for that swarm.
     Given(&'a [[f64; MAX_TASKS]]),
@@ -71,9 +78,17 @@ impl Thresholds<'_> {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Estimator {
     /// History1 (Eq. 3): the weighted share of each colour in the last L observations.
-    History1 { weights: Weights },
+    History1 {
+        /// How the history's entries are weighted.
+        weights: Weights,
+    },
     /// History2 (Eq. 4): the weighted mean of the last L History1 estimates.
-    History2 { weights: Weights, estimate_weights: Weights },
+    History2 {
+        /// How each History1 estimate weights its entries.
+        weights: Weights,
+        /// How the mean weights the estimates.
+        estimate_weights: Weights,
+    },
 }
 
 impl Estimator {
@@ -92,11 +107,14 @@ impl Estimator {
 /// A swarm of threshold robots as `history_allocation` sees it.
 #[derive(Clone, Copy, Debug)]
 pub struct Swarm<'a> {
+    /// The estimate the robots decide on.
     pub estimator: Estimator,
     /// The response rule; its thresholds must stay fixed and it must respond to the demand
     /// estimate (`predictable`).
     pub rule: Rule,
+    /// The robots' thresholds.
     pub thresholds: Thresholds<'a>,
+    /// L, the length of every history.
     pub history_length: usize,
 }
 

@@ -26,19 +26,25 @@ pub const RESAMPLES: usize = 1000;
 /// A number with its standard error. As a check's margin, positive means the claim's way.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Estimate {
+    /// The number.
     pub value: f64,
+    /// Its standard error (0 for a number taken as exact, such as a claim's threshold).
     pub se: f64,
 }
 
 /// What a margin, or a whole check, says of its claim.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Finding {
+    /// The margin exceeds [`DECIDING_SE`] standard errors: the runs show the claim.
     Holds,
+    /// The margin lies below minus [`DECIDING_SE`] standard errors: the runs show its opposite.
     Fails,
+    /// In between: the runs cannot tell the claim from its opposite.
     Inconclusive,
 }
 
 impl Finding {
+    /// The word a report writes for it: `holds`, `fails` or `inconclusive`.
     pub fn label(self) -> &'static str {
         match self {
             Finding::Holds => "holds",
@@ -162,7 +168,10 @@ pub fn bootstrap(n_runs: usize, seed: u64, variant_idx: usize, statistic: impl F
 /// One comparison of a check, named for the report when the check has several.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Part {
+    /// What is compared (`History1 − History2`, `red share 0.3: …`); empty for a check's only
+    /// comparison.
     pub what: String,
+    /// The comparison's margin, positive the claim's way.
     pub margin: Estimate,
 }
 

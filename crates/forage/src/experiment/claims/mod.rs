@@ -35,20 +35,29 @@ pub const PAPER_RUNS: u64 = 20;
 /// A finished experiment: its scenario, summary and per-run results.
 #[derive(Clone, Copy)]
 pub struct Outcome<'a> {
+    /// The scenario that ran.
     pub scenario: &'a Scenario,
+    /// Its summary (`summary::summarise` of the results).
     pub summary: &'a Summary,
+    /// Its results, `[variant][run]`.
     pub results: &'a [Vec<RunResult>],
 }
 
+/// What the checks of a claim say together ([`verdict`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Verdict {
+    /// Every check holds.
     Confirmed,
+    /// Some checks hold and others fail or are inconclusive.
     Partly,
+    /// No check holds and one fails.
     NotReproduced,
+    /// Every check is inconclusive: more runs are needed to say anything.
     Inconclusive,
 }
 
 impl Verdict {
+    /// The words REPRODUCTION.md writes for it.
     pub fn label(self) -> &'static str {
         match self {
             Verdict::Confirmed => "confirmed",
@@ -64,7 +73,9 @@ impl Verdict {
 /// phase for a check that asks "at every …").
 #[derive(Clone, Debug, PartialEq)]
 pub struct Check {
+    /// What the check compared, with the numbers it compared.
     pub text: String,
+    /// Its comparisons (at least one).
     pub parts: Vec<Part>,
 }
 
@@ -75,6 +86,7 @@ impl Check {
         margin::all_of(&self.parts)
     }
 
+    /// Whether the check holds.
     pub fn holds(&self) -> bool {
         self.finding() == Finding::Holds
     }
@@ -93,9 +105,12 @@ impl Check {
     }
 }
 
+/// A claim checked on an outcome ([`assess`]): its checks and their verdict.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Assessment {
+    /// The checks, in the order the report lists them.
     pub checks: Vec<Check>,
+    /// What they say together.
     pub verdict: Verdict,
 }
 
@@ -117,12 +132,17 @@ pub fn verdict(checks: &[Check]) -> Verdict {
 
 /// An experiment of the paper: which built-in scenario runs it and what the paper claims.
 pub struct Experiment {
+    /// The id `forage reproduce` takes (`fig3`, …, `switch-cost`).
     pub id: &'static str,
+    /// The built-in scenario that runs it.
     pub scenario: &'static str,
+    /// The heading of its section in REPRODUCTION.md.
     pub title: &'static str,
+    /// What the paper claims, in a sentence.
     pub claim: &'static str,
 }
 
+/// The paper's experiments, in the order REPRODUCTION.md reports them.
 pub const EXPERIMENTS: &[Experiment] = &[
     Experiment {
         id: "fig3",
@@ -216,29 +236,70 @@ pub const EXPERIMENTS: &[Experiment] = &[
 /// never a verdict to print.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum ClaimError {
+    /// No experiment in [`EXPERIMENTS`] has this id.
     #[error("no experiment of the paper is named `{0}`")]
     UnknownExperiment(String),
+    /// The outcome lacks what the experiment's claim needs.
     #[error("the claim of {experiment} cannot be checked: {missing}")]
-    Incomplete { experiment: String, missing: Missing },
+    Incomplete {
+        /// The experiment's id.
+        experiment: String,
+        /// What the outcome lacks.
+        missing: Missing,
+    },
 }
 
 /// What an outcome lacks that a claim needs.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum Missing {
+    /// A variant the claim compares, by name.
     #[error("the runs have no variant named `{0}`")]
     Variant(String),
+    /// Enough swept variants of a base.
     #[error("the runs sweep {base} over {found} values, the claim needs {needed}")]
-    Sweep { base: String, found: usize, needed: usize },
+    Sweep {
+        /// The base variant swept.
+        base: String,
+        /// Its swept variants in the outcome.
+        found: usize,
+        /// The fewest the claim needs.
+        needed: usize,
+    },
+    /// A point of a sweep the claim reads (fig8's L = 20).
     #[error("the sweep of {base} has no point at {value}")]
-    SweepPoint { base: String, value: String },
+    SweepPoint {
+        /// The base variant swept.
+        base: String,
+        /// The point, as the message writes it.
+        value: String,
+    },
+    /// Enough robots for a claim about some of them (fig4's lowest and highest thresholds).
     #[error("variant `{variant}` has {robots} robots, the claim needs at least {needed}")]
-    Robots { variant: String, robots: usize, needed: usize },
+    Robots {
+        /// The variant.
+        variant: String,
+        /// Its robots.
+        robots: usize,
+        /// The fewest the claim needs.
+        needed: usize,
+    },
+    /// The outcome of another experiment the claim compares with (fig13's fig3).
     #[error("the claim compares with {0}, whose outcome was not given")]
     Reference(&'static str),
+    /// A variant of that other experiment.
     #[error("its reference {reference} has no variant named `{variant}`")]
-    ReferenceVariant { reference: &'static str, variant: String },
+    ReferenceVariant {
+        /// The other experiment's id.
+        reference: &'static str,
+        /// The variant it lacks.
+        variant: String,
+    },
+    /// Exactly two tasks, red and green, for a claim about them (most of the paper's).
     #[error("the claim is about red and green, and the runs have {tasks} tasks")]
-    TwoTasks { tasks: usize },
+    TwoTasks {
+        /// The outcome's number of tasks.
+        tasks: usize,
+    },
 }
 
 /// Checks the claim of experiment `id`. `reference` is fig3's outcome, which fig13's claim

@@ -12,8 +12,9 @@ pub mod csv;
 use crate::model::measure::{self, Field, RobotTally, RunResult, StepMeasures};
 use crate::model::scenario::{Scenario, Variant};
 
-/// The key columns of each table, before the measures.
+/// The key columns of `timeseries`, before the measures: a row per variant, run and step.
 pub const TIMESERIES_KEYS: [&str; 2] = ["variant", "run"];
+/// The key columns of `robots`, before the measures: a row per variant, run and robot.
 pub const ROBOTS_KEYS: [&str; 3] = ["variant", "run", "robot"];
 
 /// The columns a swept scenario adds at the end of both tables: the base variant and the

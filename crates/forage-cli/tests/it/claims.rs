@@ -70,7 +70,9 @@ fn check_of(id: &str, start: &str) -> claims::Check {
 fn the_checks_a_prediction_decides_come_out_as_predicted() {
     let holds = |f: Finding| f == Finding::Holds;
     let does_not_fail = |f: Finding| f != Finding::Fails;
-    let cases: [(&str, &str, &dyn Fn(Finding) -> bool); 9] = [
+    // What a check's finding must be.
+    type Want = dyn Fn(Finding) -> bool;
+    let cases: [(&str, &str, &Want); 9] = [
         ("fig3", "History2 switches less than History1", &holds),
         ("fig6", "tens of times the switches", &holds),
         ("fig7", "History1 switches more than History2", &does_not_fail),

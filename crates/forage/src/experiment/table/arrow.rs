@@ -18,7 +18,9 @@ use crate::model::scenario::Scenario;
 /// One table: its schema and its batches (one per run, variant by variant, run by run).
 #[derive(Clone, Debug)]
 pub struct Table {
+    /// The columns, named and typed as the module's doc says, in the CSV file's order.
     pub schema: SchemaRef,
+    /// The rows, one batch per run, each with `schema`.
     pub batches: Vec<RecordBatch>,
 }
 

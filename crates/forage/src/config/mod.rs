@@ -2,7 +2,9 @@
 //! into a validated [`Scenario`], and back into a fully resolved file. Errors name the file, the
 //! line and column, and the key, and say what was expected.
 //!
-//! Pure: text in, `Scenario` or `ScenarioError` out. Reading the file is the caller's job.
+//! Pure: text (or a file's bytes, [`parse_bytes`]) in, `Scenario` or `ScenarioError` out.
+//! Reading the file is the caller's job; [`source`] decides whether a name is a built-in or a
+//! path for it.
 //!
 //! The text is parsed once, into the TOML parser's spanned document. The schema (`file`) is
 //! deserialized from that document, with the key path of a failure tracked as it goes; the
@@ -15,18 +17,16 @@ mod locate;
 mod range;
 mod resolve;
 mod rule;
+pub mod source;
 mod suggest;
 mod sweep;
 mod tasks;
 mod write;
 
-pub use file::{
-    EnergyFile, PhaseFile, ResponseName, RobotFile, ScenarioFile, SharesFile, StimulusName, SweepFile, SweepsFile,
-    TaskFile, VariantFile, WorldFile,
-};
 pub use locate::ScenarioError;
+pub use source::parse_bytes;
 pub use suggest::question;
-pub use write::to_toml;
+pub use write::{annotated_toml, to_toml};
 
 use crate::model::scenario::Scenario;
 
@@ -41,8 +41,8 @@ pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
         let offset = e.span().map(|s| s.start);
         ScenarioError::at(origin, text, offset, None, format!("invalid TOML: {}", e.message().trim()))
     })?;
-    let file: ScenarioFile =
-        serde_path_to_error::deserialize(toml::de::Deserializer::from(doc.clone())).map_err(|e| {
+    let file: file::ScenarioFile = serde_path_to_error::deserialize(toml::de::Deserializer::from(doc.clone()))
+        .map_err(|e| {
             let key = locate::serde_path_string(e.path());
             let e = e.into_inner();
             let message = file::in_file_terms(e.message().trim(), key.as_deref().map(file::last_key));

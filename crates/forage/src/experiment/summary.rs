@@ -16,13 +16,19 @@ use crate::model::scenario::{MAX_TASKS, Scenario, Sweep, SweepValue};
 /// it is not defined).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Stat {
+    /// The mean over runs.
     pub mean: f64,
+    /// The sample standard deviation over runs (0 for a single run): the paper's error bars.
     pub sd: f64,
+    /// The standard error of the mean, sd / √n.
     pub se: f64,
+    /// The 95 % confidence interval of the mean, `[low, high]`; `None` (`null`) for fewer than
+    /// two runs.
     pub ci95: Option<[f64; 2]>,
 }
 
 impl Stat {
+    /// The statistics of `values` (all zero, with no interval, for none).
     pub fn of(values: impl IntoIterator<Item = f64>) -> Stat {
         let values: Vec<f64> = values.into_iter().collect();
         let n = values.len();
@@ -139,14 +145,17 @@ fn t_central_probability(t: f64, df: u64) -> f64 {
 pub struct PhaseSummary {
     /// The task names, for the field names.
     pub tasks: Vec<String>,
-    /// The phase covers the steps after `start` up to and including `end`.
+    /// The phase covers the steps after `start`…
     pub start: u64,
+    /// …up to and including `end`.
     pub end: u64,
     /// The true share of each task's pucks, averaged over the phase's steps.
     pub puck_fraction: Vec<Stat>,
     /// The share of robots on each task, averaged over the second half of the phase.
     pub robot_fraction: Vec<Stat>,
+    /// The pucks of each task gripped within the phase.
     pub foraged: Vec<Stat>,
+    /// The switches to each task within the phase.
     pub switches_to: Vec<Stat>,
     /// Switches to any task.
     pub switches: Stat,
@@ -154,6 +163,8 @@ pub struct PhaseSummary {
     /// |robot share − puck share|: taken at every step and averaged (`allocation_error`), and
     /// of the half's mean shares (`allocation_error_of_means`).
     pub allocation_error: Stat,
+    /// The error of the allocation of the half's mean shares (see `allocation_error`): a rule
+    /// that draws at random is worst by the other and best by this one.
     pub allocation_error_of_means: Stat,
 }
 
@@ -185,16 +196,26 @@ impl Serialize for PhaseSummary {
     }
 }
 
-/// A variant's whole runs; per-task values as in [`PhaseSummary`].
+/// A variant's whole runs, each value taken at the last step; per-task values as in
+/// [`PhaseSummary`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct TotalSummary {
+    /// The task names, for the field names.
     pub tasks: Vec<String>,
+    /// The pucks of each task gripped in the run.
     pub foraged: Vec<Stat>,
+    /// The switches to each task in the run.
     pub switches_to: Vec<Stat>,
+    /// Switches to any task.
     pub switches: Stat,
+    /// Robot-steps spent wandering.
     pub wandering_steps: Stat,
+    /// Moves shortened or refused by a collision.
     pub blocked: Stat,
+    /// The run's energy (docs/model.md §6): move cost × moving steps + grip cost × grips +
+    /// switch cost × switches.
     pub energy: Stat,
+    /// Policy evaluations, one per observation.
     pub decisions: Stat,
 }
 
@@ -217,13 +238,17 @@ impl Serialize for TotalSummary {
     }
 }
 
+/// One variant's figures over its runs: per phase, and over the whole run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct VariantSummary {
+    /// The variant's name.
     pub name: String,
     /// In a swept scenario: the variant this one was made from (itself, when no sweep applies
-    /// to it), and its value of the first sweep (absent when that sweep does not apply to it).
+    /// to it); absent without sweeps.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub base: Option<String>,
+    /// In a swept scenario: the variant's value of the first sweep (absent when that sweep does
+    /// not apply to it).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sweep_value: Option<SweepValue>,
     /// For a swept variant of a grid (two sweeps or more): its value of every sweep that
@@ -232,25 +257,33 @@ pub struct VariantSummary {
     pub sweep_values: Option<SweepValues>,
     /// The variant's own number of steps (its schedule may differ from the scenario's).
     pub steps: u64,
+    /// Each phase of the variant's schedule, in order.
     pub phases: Vec<PhaseSummary>,
+    /// The whole run.
     pub total: TotalSummary,
 }
 
-/// The content of `summary.json`.
+/// The content of `summary.json` ([`to_json`] writes it), made by [`summarise`].
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Summary {
+    /// The scenario's name.
     pub scenario: String,
+    /// The job's seed.
     pub seed: u64,
+    /// Runs per variant.
     pub runs: u64,
     /// The first run's index (`first_run`), written only when it is not 0.
     #[serde(skip_serializing_if = "is_zero")]
     pub first_run: u64,
+    /// The length of the scenario's schedule (a variant's own is its `steps`).
     pub steps: u64,
-    /// The first sweep; with `sweeps`, for a grid, every sweep, outermost first.
+    /// The first sweep, in a swept scenario.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sweep: Option<Sweep>,
+    /// For a grid (two sweeps or more): every sweep, outermost first.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sweeps: Option<Vec<Sweep>>,
+    /// Every variant, in job order.
     pub variants: Vec<VariantSummary>,
 }
 
@@ -351,15 +384,32 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
     }
 }
 
+/// The text of `summary.json`: `summary` as pretty-printed JSON (two-space indents, keys in
+/// the order of the structures above, numbers in the shortest form that reads back to the same
+/// bits) and a final line break. Every shell writes these bytes, so the CLI's file and Python's
+/// `Result.summary_json` are the same.
+pub fn to_json(summary: &Summary) -> String {
+    // Invariant: a summary is plain data (strings, numbers, lists, maps with string keys), which
+    // serde_json always writes; a non-finite number would be written as `null`, not fail.
+    let mut text = serde_json::to_string_pretty(summary).expect("a summary serialises");
+    text.push('\n');
+    text
+}
+
 /// A run's shares of one phase, the steps after `start` up to `end`, as `summary.json` gives
 /// them: each task's robot share averaged over the phase's second half (once it has settled),
 /// its puck share averaged over the whole phase, and the allocation's error over the second
 /// half, per step and of the half's means.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PhaseShares {
+    /// Each task's share of the robots, averaged over the phase's second half.
     pub robot: [f64; MAX_TASKS],
+    /// Each task's share of the pucks, averaged over the whole phase.
     pub puck: [f64; MAX_TASKS],
+    /// The mean over tasks of |robot share − puck share| at each step of the second half,
+    /// averaged over those steps.
     pub error_per_step: f64,
+    /// The same error of the second half's mean shares.
     pub error_of_means: f64,
 }
 
@@ -406,6 +456,69 @@ fn mean(steps: &[StepMeasures], f: impl Fn(&StepMeasures) -> f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The bytes of `summary.json` for a job of two identical runs of two steps, written out:
+    /// two-space indents, the keys in their order (the first task's fractions first, the other
+    /// task's after `switches`), counts and shares in serde_json's shortest form, `ci95` as a
+    /// pair (null only for a single run), and a final line break.
+    #[test]
+    fn summary_json_is_written_byte_for_byte_as_always() {
+        let text = "name = \"tiny\"\nruns = 2\nseed = 5\n[world]\nrobots = 4\npucks = 4\n\
+                    [[phase]]\nsteps = 2\nred_fraction = 0.5\n[[variant]]\nname = \"F\"\npolicy = \"fixed\"\n";
+        let scenario = crate::config::parse(text, "tiny").unwrap();
+        let at = |step: u64, red_robots: u32, foraged: [u64; 2], to_red: u64| {
+            let mut m = StepMeasures { step, wandering_steps: step, moving_steps: 2 * step, ..StepMeasures::default() };
+            m.task_robots[..2].copy_from_slice(&[red_robots, 4 - red_robots]);
+            m.foraged[..2].copy_from_slice(&foraged);
+            m.switches_to[0] = to_red;
+            m.puck_share[..2].copy_from_slice(&[0.5, 0.5]);
+            m
+        };
+        let run =
+            RunResult { steps: vec![at(0, 2, [0, 0], 0), at(1, 2, [1, 0], 0), at(2, 3, [2, 1], 1)], robots: vec![] };
+        let summary = summarise(&scenario, &[vec![run.clone(), run]]);
+        let stat = |indent: &str, value: &str| {
+            format!(
+                "{{\n{indent}  \"mean\": {value},\n{indent}  \"sd\": 0.0,\n{indent}  \"se\": 0.0,\n{indent}  \"ci95\": [\n{indent}    {value},\n{indent}    {value}\n{indent}  ]\n{indent}}}"
+            )
+        };
+        let (p, t) = ("          ", "        ");
+        let want = format!(
+            "{{\n  \"scenario\": \"tiny\",\n  \"seed\": 5,\n  \"runs\": 2,\n  \"steps\": 2,\n  \"variants\": [\n    {{\n      \
+             \"name\": \"F\",\n      \"steps\": 2,\n      \"phases\": [\n        {{\n          \"start\": 0,\n          \"end\": 2,\n          \
+             \"red_puck_fraction\": {},\n          \"red_robot_fraction\": {},\n          \"foraged_red\": {},\n          \
+             \"foraged_green\": {},\n          \"switches_to_red\": {},\n          \"switches_to_green\": {},\n          \
+             \"switches\": {},\n          \"green_puck_fraction\": {},\n          \"green_robot_fraction\": {},\n          \
+             \"allocation_error\": {},\n          \"allocation_error_of_means\": {}\n        }}\n      ],\n      \"total\": {{\n        \
+             \"foraged_red\": {},\n        \"foraged_green\": {},\n        \"switches_to_red\": {},\n        \
+             \"switches_to_green\": {},\n        \"switches\": {},\n        \"wandering_steps\": {},\n        \
+             \"blocked\": {},\n        \"energy\": {},\n        \"decisions\": {}\n      }}\n    }}\n  ]\n}}\n",
+            // Phase (0, 2]: the puck share is 0.5 throughout; the second half is step 2 alone,
+            // with 3 of 4 robots on red, an error of 0.25 on each task.
+            stat(p, "0.5"),
+            stat(p, "0.75"),
+            stat(p, "2.0"),
+            stat(p, "1.0"),
+            stat(p, "1.0"),
+            stat(p, "0.0"),
+            stat(p, "1.0"),
+            stat(p, "0.5"),
+            stat(p, "0.25"),
+            stat(p, "0.25"),
+            stat(p, "0.25"),
+            // The run: energy = 1 × 4 moving steps + 1 × 3 grips + 0 × 1 switch.
+            stat(t, "2.0"),
+            stat(t, "1.0"),
+            stat(t, "1.0"),
+            stat(t, "0.0"),
+            stat(t, "1.0"),
+            stat(t, "2.0"),
+            stat(t, "0.0"),
+            stat(t, "7.0"),
+            stat(t, "0.0"),
+        );
+        assert_eq!(to_json(&summary), want);
+    }
 
     #[test]
     fn stat_is_mean_and_sample_sd() {

@@ -132,10 +132,7 @@ impl<T: Item> Grid<T> {
 
     /// Bytes of heap the grid's buffers hold.
     pub fn heap_bytes(&self) -> usize {
-        (self.cell_start.capacity()
-            + self.entries.capacity()
-            + self.item_cell.capacity()
-            + self.leaving.capacity())
+        (self.cell_start.capacity() + self.entries.capacity() + self.item_cell.capacity() + self.leaving.capacity())
             * std::mem::size_of::<u32>()
             + self.entries.capacity() * (std::mem::size_of::<T>() - std::mem::size_of::<u32>())
             + self.arriving.capacity() * std::mem::size_of::<(u32, T)>()

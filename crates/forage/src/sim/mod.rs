@@ -16,6 +16,7 @@
 //! nothing once the run is set up. The layout is private: observers read a run through
 //! [`Sim::robot`], [`Sim::pucks`], [`Sim::history`] and the other accessors below.
 
+mod live;
 mod parallel;
 mod run;
 mod step;
@@ -23,9 +24,11 @@ mod step;
 mod tests;
 
 pub use crate::robot::Behaviour;
+pub use live::LiveError;
 pub use parallel::{Parallelism, ThreadPool};
 pub use run::{RunOptions, StepObserver, run, simulate};
 
+use std::borrow::Cow;
 use std::f64::consts::{PI, TAU};
 
 use crate::math;
@@ -121,7 +124,8 @@ pub struct RobotView<'s> {
 /// One run of one variant: everything that changes while it runs.
 pub struct Sim<'a, P: Policy> {
     variant: &'a Variant,
-    phases: &'a [Phase],
+    /// The demand schedule: the variant's, until a live change (`live`) replaces its rest.
+    phases: Cow<'a, [Phase]>,
     policy: &'a P,
     seed: RunSeed,
     n_tasks: usize,
@@ -211,7 +215,7 @@ impl<'a, P: Policy> Sim<'a, P> {
         robot_grid.rebuild(&position, |_| true);
         let mut sim = Sim {
             variant,
-            phases: &variant.phases,
+            phases: Cow::Borrowed(&variant.phases),
             policy,
             seed,
             n_tasks,

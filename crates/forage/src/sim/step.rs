@@ -51,7 +51,7 @@ impl<P: Policy> Sim<'_, P> {
     fn begin_phase_if_due(&mut self) {
         let mut start = 0;
         let mut phase = None;
-        for p in self.phases {
+        for p in self.phases.iter() {
             if start == self.step {
                 phase = Some(p);
                 break;

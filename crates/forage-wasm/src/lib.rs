@@ -8,6 +8,12 @@
 //! `timeseries.csv` for it, header first: the bytes `forage run` writes for that variant and
 //! run, since both come from the library's `experiment::table::csv`. An invalid scenario
 //! answers with the library's message, as the command line prints it.
+//!
+//! The live lab's exports (`forage_lab_*`, over [`lab`]) set up runs from scenario text, step
+//! them, expose their robots as typed arrays over the module's memory, and change their demand
+//! while they run; `forage_check` checks a file as the command line does.
+
+pub mod lab;
 
 use std::cell::RefCell;
 
@@ -68,6 +74,129 @@ pub unsafe extern "C" fn forage_measures(text: *const u8, len: usize, variant_id
     };
     RESULT.with_borrow_mut(|r| *r = answer.into_bytes());
     code
+}
+
+/// Keeps `answer` as the last answer and gives the code: 0 for an answer, 1 for an error message.
+fn answer(result: Result<String, String>) -> u32 {
+    let (code, text) = match result {
+        Ok(text) => (0, text),
+        Err(message) => (1, message),
+    };
+    RESULT.with_borrow_mut(|r| *r = text.into_bytes());
+    code
+}
+
+/// The `len` bytes at `ptr` as text, or what is wrong (`origin` names them).
+///
+/// # Safety
+/// `ptr` must point to `len` readable bytes.
+unsafe fn text_at<'t>(ptr: *const u8, len: usize, origin: &str) -> Result<&'t str, String> {
+    // SAFETY: the caller's guarantee.
+    let bytes = unsafe { std::slice::from_raw_parts(ptr, len) };
+    std::str::from_utf8(bytes).map_err(|e| format!("{origin}: not UTF-8: {e}"))
+}
+
+/// Checks the scenario file whose bytes are the `len` at `bytes` as `forage run` does, naming it
+/// `origin` (the `origin_len` bytes at `origin`, the file's name) in the message: 0 and its
+/// resolved TOML (`forage show`'s), or 1 and the message the command line prints after
+/// `error: `.
+///
+/// # Safety
+/// Both pointers must point to their lengths of readable bytes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn forage_check(bytes: *const u8, len: usize, origin: *const u8, origin_len: usize) -> u32 {
+    // SAFETY: the caller's guarantee.
+    let (bytes, origin) = unsafe { (std::slice::from_raw_parts(bytes, len), std::slice::from_raw_parts(origin, origin_len)) };
+    answer(lab::check(bytes, &String::from_utf8_lossy(origin)))
+}
+
+/// Sets up a lab session: run `run` of variant `variant_idx` of the scenario whose TOML text is
+/// the `len` bytes at `text`. Answers its handle, or 0 with the error message as the last answer.
+///
+/// # Safety
+/// `text` must point to `len` readable bytes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn forage_lab_new(text: *const u8, len: usize, variant_idx: u32, run: u32) -> u32 {
+    // SAFETY: the caller's guarantee.
+    let made = unsafe { text_at(text, len, "scenario.toml") }
+        .and_then(|t| lab::new_session(t, "scenario.toml", variant_idx as usize, u64::from(run)));
+    match made {
+        Ok(handle) => handle,
+        Err(message) => {
+            answer(Err(message));
+            0
+        }
+    }
+}
+
+/// Frees lab session `handle`.
+#[unsafe(no_mangle)]
+pub extern "C" fn forage_lab_free(handle: u32) {
+    lab::free_session(handle);
+}
+
+/// Steps lab session `handle` up to `n` times (never past its run's end) and answers its steps
+/// done (−1 for no session).
+#[unsafe(no_mangle)]
+pub extern "C" fn forage_lab_step(handle: u32, n: u32) -> f64 {
+    lab::step(handle, n).map_or(-1.0, |s| s as f64)
+}
+
+/// Refreshes lab session `handle`'s views and answers its number of robots (−1 for no session);
+/// `forage_lab_pucks_present` then gives the present pucks in the puck view.
+#[unsafe(no_mangle)]
+pub extern "C" fn forage_lab_view(handle: u32) -> i32 {
+    match lab::view(handle) {
+        Some((robots, pucks)) => {
+            PUCKS_PRESENT.set(pucks as u32);
+            robots as i32
+        }
+        None => -1,
+    }
+}
+
+thread_local! {
+    /// The present pucks of the last `forage_lab_view`.
+    static PUCKS_PRESENT: std::cell::Cell<u32> = const { std::cell::Cell::new(0) };
+}
+
+/// The present pucks in the puck view of the last `forage_lab_view`.
+#[unsafe(no_mangle)]
+pub extern "C" fn forage_lab_pucks_present() -> u32 {
+    PUCKS_PRESENT.get()
+}
+
+/// The address of lab session `handle`'s view `which`: 0 positions (f32 x, y), 1 headings (f32
+/// radians), 2 tasks (u8), 3 behaviours (u8), 4 present pucks (f32 x, y, task), 5 counters (f64,
+/// `lab::Counter`); 0 for no session.
+#[unsafe(no_mangle)]
+pub extern "C" fn forage_lab_view_ptr(handle: u32, which: u32) -> usize {
+    lab::views(handle).get(which as usize).copied().unwrap_or(0)
+}
+
+/// Sets lab session `handle`'s demand from the next step to the `n` shares (f64) at `shares`:
+/// 0, or 1 with the reason as the last answer.
+///
+/// # Safety
+/// `shares` must point to `n` readable, aligned f64.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn forage_lab_set_demand(handle: u32, shares: *const f64, n: usize) -> u32 {
+    // SAFETY: the caller's guarantee.
+    let shares = unsafe { std::slice::from_raw_parts(shares, n) };
+    answer(lab::set_demand(handle, shares).map(|()| String::new()))
+}
+
+/// Robot `robot_idx` of lab session `handle` for the inspector as JSON, the last answer: 0, or
+/// 1 and what is wrong.
+#[unsafe(no_mangle)]
+pub extern "C" fn forage_lab_robot(handle: u32, robot_idx: u32) -> u32 {
+    answer(lab::robot(handle, robot_idx as usize))
+}
+
+/// Lab session `handle`'s demand schedule as `[[phase]]` tables, the last answer: 0, or 1.
+#[unsafe(no_mangle)]
+pub extern "C" fn forage_lab_phases(handle: u32) -> u32 {
+    answer(lab::phases(handle))
 }
 
 /// The rows of `forage_measures`, or what is wrong.

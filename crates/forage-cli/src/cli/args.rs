@@ -48,6 +48,20 @@ pub enum Command {
     /// time on 1 and N threads, and the memory per robot; prints tables of wall-clock
     /// figures (the only command that measures throughput).
     Bench(BenchArgs),
+    /// Write a live lab page (default forage-out/<scenario>/lab.html): the simulator running
+    /// in the browser, up to four arms side by side, demand changed while it runs, Export to
+    /// a scenario file; one self-contained file that opens from disk.
+    Lab(LabArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct LabArgs {
+    /// A built-in name (see `forage scenarios`) or a path to a .toml file that the page opens
+    /// with (default fig3).
+    pub scenario: Option<String>,
+    /// Where to write the page (default forage-out/<scenario name>/lab.html).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Debug, clap::Args)]

@@ -5,6 +5,7 @@ mod args;
 mod bench;
 mod beyond;
 mod job;
+mod lab;
 mod merge;
 mod output;
 mod replay;
@@ -66,6 +67,7 @@ pub fn execute(args: Args) -> anyhow::Result<()> {
         }
         Command::View(view_args) => replay::view::execute_view(&view_args),
         Command::Bench(bench_args) => bench::execute_bench(&bench_args),
+        Command::Lab(lab_args) => lab::execute_lab(&lab_args),
     }
 }
 

@@ -243,9 +243,9 @@ test("the screenshot: fig3 with two arms after a demand change", async () => {
   await page.waitForFunction(() => window.forageLab?.state.ready === true);
   await page.evaluate(() => {
     const lab = window.forageLab;
-    lab.stepAll(700);
+    for (let i = 0; i < 70; i++) lab.stepAll(10);
     lab.setDemand([0.8, 0.2]);
-    lab.stepAll(500);
+    for (let i = 0; i < 50; i++) lab.stepAll(10);
     lab.draw();
   });
   const at = await page.evaluate(() => window.forageLab.screenOf(0, 3));

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# End-to-end test of the replay page (`forage view`) in headless Chromium with playwright-core.
+# End-to-end tests of the replay page (`forage view`) and of the live lab (`forage lab`) in
+# headless Chromium with playwright-core.
 # Installs what it needs itself: Debian's chromium if /usr/bin/chromium is missing, and the
 # pinned playwright-core from package-lock.json (never a browser download). Then it builds
 # forage (or takes the binary in $FORAGE_BIN), makes a replay of fig3 and one of a 3-task scenario (three-tasks.toml) with the CLI in
@@ -28,3 +29,6 @@ export REPLAY_DIR="$tmp/fig3"
 export REPLAY_N_DIR="$tmp/three-tasks"
 export ARTEFACT_DIR="${ARTEFACT_DIR:-$root/target/browser}"
 node --test --test-reporter=spec "$here/replay.test.mjs"
+# The live lab: fig3's page, written as a user would (`forage lab`).
+"$forage" lab --out "$tmp/lab/lab.html"
+LAB_HTML="$tmp/lab/lab.html" FORAGE_BIN="$forage" node --test --test-reporter=spec "$here/lab.test.mjs"

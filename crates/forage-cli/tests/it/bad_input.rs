@@ -419,3 +419,18 @@ fn the_matrix_has_at_least_forty_distinct_inputs() {
     assert_eq!(args.len(), ARGS.len(), "an argument case is listed twice");
     assert!(texts.len() + args.len() >= 40);
 }
+
+#[test]
+fn forage_lab_refuses_every_bad_scenario_with_the_message_of_forage_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (n, &(text, _, _, words)) in SCENARIOS.iter().enumerate() {
+        let file = format!("case-{n}.toml");
+        std::fs::write(tmp.path().join(&file), text).unwrap();
+        let (_, run_stderr) = forage(tmp.path(), &["run", &file, "--quiet", "--out", "out"]);
+        let (code, stderr) = forage(tmp.path(), &["lab", &file, "--out", "lab.html"]);
+        let what = format!("forage lab {file} {text:?}");
+        assert_clean_failure(&what, code, 2, &stderr, words);
+        assert_eq!(stderr, run_stderr, "{what}");
+        assert!(!tmp.path().join("lab.html").exists(), "{what}: nothing may be written");
+    }
+}

@@ -7,6 +7,7 @@ mod cli;
 mod extreme;
 mod fidelity;
 mod fuzz_check;
+mod lab;
 mod messages;
 mod outputs;
 mod parallel;

@@ -62,7 +62,18 @@ try {
     });
     const sps = 3000 / (best / 1000);
     console.log(`fig3, one arm, 20 robots, no drawing: ${sps.toFixed(0)} steps/s (${(sps * 20).toFixed(0)} robot-steps/s; 3000 steps in ${best.toFixed(0)} ms)`);
-    for (const speed of [1, 10, "max"]) {
+    const max = await page.evaluate(async () => {
+      const lab = window.forageLab;
+      lab.reset();
+      document.getElementById("speed").value = "max";
+      const [f0, t0] = [lab.state.frames, performance.now()];
+      lab.setPlaying(true);
+      while (lab.state.playing) await new Promise((r) => setTimeout(r, 5));
+      const t = performance.now() - t0;
+      return { t, fps: ((lab.state.frames - f0) * 1000) / t };
+    });
+    console.log(`fig3, one arm, playing as fast as it goes, drawing every frame: the 3000 steps in ${max.t.toFixed(0)} ms (${(3000 / max.t * 1000).toFixed(0)} steps/s, ${max.fps.toFixed(1)} frames/s)`);
+    for (const speed of [1, 10]) {
       const r = await fps(page, speed, 3);
       console.log(`fig3, one arm, playing at ${speed} step(s)/frame, drawing every frame: ${r.fps.toFixed(1)} frames/s, ${r.stepsPerS.toFixed(0)} steps/s`);
     }

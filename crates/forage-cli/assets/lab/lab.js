@@ -482,23 +482,27 @@
     ctx.stroke();
     const v = a.view;
     if (!v) return;
-    const pr = Math.max(1, (doc.world.puck_radius_m ?? 0.05) * k * 1.5);
-    for (let i = 0; i < v.pucks.length; i += 3) {
-      ctx.fillStyle = colours[v.pucks[i + 2]];
-      ctx.fillRect(c + v.pucks[i] * k - pr, c - v.pucks[i + 1] * k - pr, 2 * pr, 2 * pr);
-    }
     const rr = Math.max(1.2, ((doc.robot.diameter_m ?? 0.3) / 2) * k);
-    const many = v.n > 2000;
-    for (let t = 0; t < nTasks; t++) {
-      ctx.fillStyle = colours[t];
-      ctx.beginPath();
-      for (let r = 0; r < v.n; r++) {
-        if (v.tasks[r] !== t) continue;
-        const x = c + v.positions[2 * r] * k, y = c - v.positions[2 * r + 1] * k;
-        if (many) ctx.rect(x - rr, y - rr, 2 * rr, 2 * rr);
-        else { ctx.moveTo(x + rr, y); ctx.arc(x, y, rr, 0, 2 * Math.PI); }
+    const many = v.n > 2000 || v.pucks.length > 6000;
+    if (many) {
+      drawPixels(ctx, a, v, k, c, colours);
+    } else {
+      const pr = Math.max(1, (doc.world.puck_radius_m ?? 0.05) * k * 1.5);
+      for (let i = 0; i < v.pucks.length; i += 3) {
+        ctx.fillStyle = colours[v.pucks[i + 2]];
+        ctx.fillRect(c + v.pucks[i] * k - pr, c - v.pucks[i + 1] * k - pr, 2 * pr, 2 * pr);
       }
-      ctx.fill();
+      for (let t = 0; t < nTasks; t++) {
+        ctx.fillStyle = colours[t];
+        ctx.beginPath();
+        for (let r = 0; r < v.n; r++) {
+          if (v.tasks[r] !== t) continue;
+          const x = c + v.positions[2 * r] * k, y = c - v.positions[2 * r + 1] * k;
+          ctx.moveTo(x + rr, y);
+          ctx.arc(x, y, rr, 0, 2 * Math.PI);
+        }
+        ctx.fill();
+      }
     }
     if (!many) {
       ctx.strokeStyle = "#000";
@@ -519,6 +523,27 @@
       ctx.arc(c + v.positions[2 * r] * k, c - v.positions[2 * r + 1] * k, rr + 4, 0, 2 * Math.PI);
       ctx.stroke();
     }
+  }
+
+  /// A large swarm drawn into the canvas's pixels: a puck a pixel, a robot two by two, in
+  /// its task's colour (thousands of path calls a frame would cost more than the step).
+  function drawPixels(ctx, a, v, k, c, colours) {
+    const W = a.canvas.width, H = a.canvas.height;
+    const image = ctx.getImageData(0, 0, W, H);
+    const px = new Uint32Array(image.data.buffer);
+    const rgba = colours.map((hex) => {
+      const n = parseInt(hex.slice(1), 16);
+      return (0xff << 24) | ((n & 0xff) << 16) | (n & 0xff00) | (n >> 16);
+    });
+    const put = (x, y, colour) => {
+      if (x >= 0 && y >= 0 && x < W && y < H) px[y * W + x] = colour;
+    };
+    for (let i = 0; i < v.pucks.length; i += 3) put(Math.round(c + v.pucks[i] * k), Math.round(c - v.pucks[i + 1] * k), rgba[v.pucks[i + 2]] & 0x99ffffff);
+    for (let r = 0; r < v.n; r++) {
+      const x = Math.round(c + v.positions[2 * r] * k), y = Math.round(c - v.positions[2 * r + 1] * k), colour = rgba[v.tasks[r]];
+      put(x, y, colour); put(x + 1, y, colour); put(x, y + 1, colour); put(x + 1, y + 1, colour);
+    }
+    ctx.putImageData(image, 0, 0);
   }
 
   function drawChart(canvas, series, column, max, withDemand) {
@@ -688,17 +713,21 @@
 
   async function start() {
     state.startMs = performance.now();
-    const text = atob(FORAGE_LAB_MODULE);
+    const text = atob(document.getElementById("forageModule").textContent);
     const bytes = new Uint8Array(text.length);
     for (let i = 0; i < text.length; i++) bytes[i] = text.charCodeAt(i);
+    state.decodedMs = performance.now();
     const { instance } = await WebAssembly.instantiate(bytes);
     w = instance.exports;
+    state.instantiatedMs = performance.now();
     const checked = check(encoder.encode(FORAGE_LAB_SCENARIO), "scenario.toml");
     if (!checked.ok) { showMessage(`error: ${checked.text}`); return; }
     adopt(checked.text);
+    state.checkedMs = performance.now();
     $("arms").value = String(Math.min(2, doc.variant.length));
     wire();
     reset();
+    state.resetMs = performance.now();
     render();
     state.ready = true;
     state.readyMs = performance.now();

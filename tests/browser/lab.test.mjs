@@ -118,7 +118,7 @@ test("two arms run side by side on the same world: the same pucks at set-up, dif
   assert.equal(await page.locator("#cRobots1_0").count(), 1);
 });
 
-test("a demand moved while it runs takes effect from the next step, and Export reproduces it", async () => {
+test("a demand, a noise and a vision period moved while it runs take effect from the next step, and Export reproduces them", async () => {
   await freshStart();
   await page.click("#play");
   await page.waitForFunction(() => window.forageLab.state.step > 100);
@@ -139,19 +139,33 @@ test("a demand moved while it runs takes effect from the next step, and Export r
   assert.equal(seen.before[0], 0.3, "fig3's first phase");
   assert.deepEqual(seen.after, [0.3, 0.9, seen.before[1]], "the demand in force changes only at the next step");
   assert.deepEqual(seen.next, [0.9, 0.9, 0.9], "after the next step both arms' pucks are 90 % red (45 of 50)");
-  await page.evaluate(() => window.forageLab.stepAll(200));
-  const end = await page.evaluate(() => ({ step: window.forageLab.state.step, c: [0, 1].map((a) => window.forageLab.counters(a)) }));
+  // Noise and the observation period, moved while it runs, are phases too.
+  const robotStep = await page.evaluate(() => {
+    const lab = window.forageLab;
+    lab.stepAll(100);
+    const input = document.querySelector('#robot input[data-key="vision_period_steps"]');
+    input.value = "3";
+    input.dispatchEvent(new Event("change"));
+    lab.setRobot("turn_noise_sd_deg", 30);
+    return { step: lab.state.step, period: lab.counters(0)[7], turn: lab.counters(1)[8] };
+  });
+  assert.deepEqual([robotStep.period, robotStep.turn], [3, 30]);
+  await page.evaluate(() => window.forageLab.stepAll(100));
+  const end = await page.evaluate(() => ({ step: window.forageLab.state.step, c: [0, 1].map((a) => window.forageLab.csvCounters(a)) }));
   const text = await page.evaluate(() => window.forageLab.exportText());
-  assert.match(text, new RegExp(`\\[\\[phase\\]\\]\\nsteps = ${seen.step}\\nshares = \\[0\\.3, 0\\.7\\]\\n\\n\\[\\[phase\\]\\]\\nsteps = ${3000 - seen.step}\\nshares = \\[0\\.9, 0\\.1\\]`));
+  const phases = [
+    `[[phase]]\nsteps = ${seen.step}\nshares = [0.3, 0.7]\n`,
+    `[[phase]]\nsteps = ${robotStep.step - seen.step}\nshares = [0.9, 0.1]\n`,
+    `[[phase]]\nsteps = ${3000 - robotStep.step}\nshares = [0.9, 0.1]\nturn_noise_sd_deg = 30\nvision_period_steps = 3\n`,
+  ].join("\n");
+  assert.ok(text.includes(phases), text);
   const file = path.join(work, "live.toml");
   fs.writeFileSync(file, text);
   const { lines } = cliRun(file);
   // The live run's counters at its last step against the command line's row for that step.
   for (const [a, name] of ["History1", "History2"].entries()) {
     const row = lines.find((l) => l.startsWith(`${name},0,${end.step},`)).split(",");
-    const c = end.c[a];
-    // red_robots, foraged_red, foraged_green, switches_to_red, switches_to_green, red_puck_fraction, wandering, blocked, decisions
-    assert.deepEqual(row.slice(3, 12).map(Number), [c[8], c[9], c[15], c[10], c[16], c[11], c[3], c[4], c[5]], `${name} at step ${end.step}`);
+    assert.deepEqual(row.slice(3, 12).map(Number), end.c[a], `${name} at step ${end.step}`);
   }
 });
 
@@ -189,9 +203,9 @@ test("Export round-trips through forage run: the same timeseries.csv for a run w
   assert.equal(all, lines.join("\n"));
   // And the live session steps to the same state: the counters at step 250.
   await page.evaluate(() => window.forageLab.stepAll(250));
-  const c = await page.evaluate(() => window.forageLab.counters(0));
+  const c = await page.evaluate(() => window.forageLab.csvCounters(0));
   const row = lines.find((l) => l.startsWith("History1,0,250,")).split(",").map(Number);
-  assert.deepEqual([c[8], c[9], c[15], c[5]], [row[3], row[4], row[5], row[11]]);
+  assert.deepEqual(c, row.slice(3, 12));
 });
 
 test("Open shows a bad file's message exactly as the command line prints it", async () => {

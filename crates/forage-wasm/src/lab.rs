@@ -11,7 +11,7 @@
 use std::cell::RefCell;
 use std::fmt::Write as _;
 
-use forage::model::scenario::{MAX_TASKS, Phase, Scenario};
+use forage::model::scenario::{MAX_TASKS, Phase, PhaseRobot, Scenario};
 use forage::policy::BuiltinPolicy;
 use forage::rng::RunSeed;
 use forage::{Sim, config};
@@ -33,13 +33,19 @@ pub enum Counter {
     Decisions = 5,
     /// Robot-steps moving forward, since step 0.
     Moving = 6,
+    /// The observation period the next step runs with.
+    VisionPeriod = 7,
+    /// The turn noise the next step runs with, in degrees.
+    TurnNoise = 8,
+    /// The heading noise the next step runs with, in degrees.
+    HeadingNoise = 9,
 }
 
 /// Where the per-task counters start; task t's `k`-th is at `PER_TASK + t·TASK_SLOTS + k`, with k
 /// 0 robots on it, 1 pucks foraged, 2 switches to it, 3 its share of the pucks present, 4 the
 /// demand the last step ran with (the first phase's before the first step), 5 the demand the
 /// next step will run with.
-pub const PER_TASK: usize = 8;
+pub const PER_TASK: usize = 10;
 /// Counters per task.
 pub const TASK_SLOTS: usize = 6;
 
@@ -153,6 +159,11 @@ impl Session {
         c[Counter::Blocked as usize] = m.blocked as f64;
         c[Counter::Decisions as usize] = m.decisions as f64;
         c[Counter::Moving as usize] = m.moving_steps as f64;
+        let base = &sim.variant().robot;
+        let robot = next.map(|p| p.robot).unwrap_or_default();
+        c[Counter::VisionPeriod as usize] = f64::from(robot.vision_period_steps.unwrap_or(base.vision_period_steps));
+        c[Counter::TurnNoise as usize] = robot.turn_noise_sd_deg.unwrap_or(base.turn_noise_sd_deg);
+        c[Counter::HeadingNoise as usize] = robot.heading_noise_sd_deg.unwrap_or(base.heading_noise_sd_deg);
         for t in 0..n_tasks {
             let at = PER_TASK + t * TASK_SLOTS;
             c[at] = f64::from(m.task_robots[t]);
@@ -174,7 +185,8 @@ impl Session {
         let robot = sim.robot(robot_idx);
         let n = sim.n_tasks();
         let list = |values: &[f64]| values.iter().map(|v| json_number(*v)).collect::<Vec<_>>().join(",");
-        let mut out = format!("{{\"robot\":{robot_idx},\"task\":{},\"thresholds\":[{}]", robot.task.0, list(robot.thresholds));
+        let mut out =
+            format!("{{\"robot\":{robot_idx},\"task\":{},\"thresholds\":[{}]", robot.task.0, list(robot.thresholds));
         match sim.stimuli(robot_idx) {
             Some(s) => write!(out, ",\"stimuli\":[{}]", list(&s[..n])),
             None => write!(out, ",\"stimuli\":null"),
@@ -191,8 +203,19 @@ impl Session {
         let mut out = String::new();
         for phase in self.sim().phases() {
             let shares: Vec<String> = phase.shares.iter().map(|s| format!("{s:?}")).collect();
-            write!(out, "[[phase]]\nsteps = {}\nshares = [{}]\n\n", phase.steps, shares.join(", "))
+            write!(out, "[[phase]]\nsteps = {}\nshares = [{}]\n", phase.steps, shares.join(", "))
                 .expect("writing to a String");
+            let r = &phase.robot;
+            if let Some(v) = r.turn_noise_sd_deg {
+                writeln!(out, "turn_noise_sd_deg = {v:?}").expect("writing to a String");
+            }
+            if let Some(v) = r.heading_noise_sd_deg {
+                writeln!(out, "heading_noise_sd_deg = {v:?}").expect("writing to a String");
+            }
+            if let Some(v) = r.vision_period_steps {
+                writeln!(out, "vision_period_steps = {v}").expect("writing to a String");
+            }
+            out.push('\n');
         }
         out
     }
@@ -278,6 +301,25 @@ pub fn set_demand(handle: u32, shares: &[f64]) -> Result<(), String> {
         .unwrap_or_else(|| Err(format!("no lab session {handle}")))
 }
 
+/// Sets session `handle`'s robot keys from the next step (`forage::Sim::set_robot`): the noises
+/// in degrees and the observation period, each left as it is when not finite (negative for the
+/// period).
+pub fn set_robot(
+    handle: u32,
+    turn_noise_sd_deg: f64,
+    heading_noise_sd_deg: f64,
+    vision_period_steps: f64,
+) -> Result<(), String> {
+    let given = |v: f64| v.is_finite().then_some(v);
+    let robot = PhaseRobot {
+        turn_noise_sd_deg: given(turn_noise_sd_deg),
+        heading_noise_sd_deg: given(heading_noise_sd_deg),
+        vision_period_steps: (vision_period_steps >= 0.0).then_some(vision_period_steps as u32),
+    };
+    with_session(handle, |s| s.sim_mut().set_robot(robot).map_err(|e| e.to_string()))
+        .unwrap_or_else(|| Err(format!("no lab session {handle}")))
+}
+
 /// Robot `robot_idx` of session `handle` for the inspector, as JSON.
 pub fn robot(handle: u32, robot_idx: usize) -> Result<String, String> {
     with_session(handle, |s| s.robot_json(robot_idx)).unwrap_or_else(|| Err(format!("no lab session {handle}")))
@@ -307,7 +349,25 @@ mod tests {
         assert_eq!(step(h, 10), Some(10));
         set_demand(h, &[0.6, 0.4]).unwrap();
         assert_eq!(step(h, 1000), Some(100), "a session stops at the run's end");
-        assert_eq!(phases(h).unwrap(), "[[phase]]\nsteps = 10\nshares = [0.3, 0.7]\n\n[[phase]]\nsteps = 90\nshares = [0.6, 0.4]\n\n");
+        assert_eq!(
+            phases(h).unwrap(),
+            "[[phase]]\nsteps = 10\nshares = [0.3, 0.7]\n\n[[phase]]\nsteps = 90\nshares = [0.6, 0.4]\n\n"
+        );
+        set_robot(h, 40.0, f64::NAN, 2.0).unwrap_err();
+        free_session(h);
+        let h = new_session(TEXT, "t.toml", 0, 0).unwrap();
+        step(h, 5);
+        set_robot(h, 40.0, f64::NAN, 2.0).unwrap();
+        view(h);
+        let counters = views(h)[5] as *const f64;
+        // SAFETY: the counters' buffer, just filled by `view`, outlives this read.
+        let (period, turn) =
+            unsafe { (*counters.add(Counter::VisionPeriod as usize), *counters.add(Counter::TurnNoise as usize)) };
+        assert_eq!((period, turn), (2.0, 40.0));
+        assert_eq!(
+            phases(h).unwrap(),
+            "[[phase]]\nsteps = 5\nshares = [0.3, 0.7]\n\n[[phase]]\nsteps = 95\nshares = [0.3, 0.7]\nturn_noise_sd_deg = 40.0\nvision_period_steps = 2\n\n"
+        );
         assert!(robot(h, 3).unwrap().starts_with("{\"robot\":3,"));
         assert!(robot(h, 20).is_err());
         free_session(h);

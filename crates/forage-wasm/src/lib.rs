@@ -106,7 +106,8 @@ unsafe fn text_at<'t>(ptr: *const u8, len: usize, origin: &str) -> Result<&'t st
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn forage_check(bytes: *const u8, len: usize, origin: *const u8, origin_len: usize) -> u32 {
     // SAFETY: the caller's guarantee.
-    let (bytes, origin) = unsafe { (std::slice::from_raw_parts(bytes, len), std::slice::from_raw_parts(origin, origin_len)) };
+    let (bytes, origin) =
+        unsafe { (std::slice::from_raw_parts(bytes, len), std::slice::from_raw_parts(origin, origin_len)) };
     answer(lab::check(bytes, &String::from_utf8_lossy(origin)))
 }
 
@@ -184,6 +185,19 @@ pub unsafe extern "C" fn forage_lab_set_demand(handle: u32, shares: *const f64, 
     // SAFETY: the caller's guarantee.
     let shares = unsafe { std::slice::from_raw_parts(shares, n) };
     answer(lab::set_demand(handle, shares).map(|()| String::new()))
+}
+
+/// Sets lab session `handle`'s turn and heading noise (degrees) and observation period (steps)
+/// from the next step, each left as it is when not finite (negative for the period): 0, or 1
+/// with the reason as the last answer.
+#[unsafe(no_mangle)]
+pub extern "C" fn forage_lab_set_robot(
+    handle: u32,
+    turn_noise_sd_deg: f64,
+    heading_noise_sd_deg: f64,
+    vision_period_steps: f64,
+) -> u32 {
+    answer(lab::set_robot(handle, turn_noise_sd_deg, heading_noise_sd_deg, vision_period_steps).map(|()| String::new()))
 }
 
 /// Robot `robot_idx` of lab session `handle` for the inspector as JSON, the last answer: 0, or

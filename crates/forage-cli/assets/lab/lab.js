@@ -12,7 +12,7 @@
   const TASK_NAMES = ["red", "green", "blue", "amber", "violet", "teal", "pink", "grey"];
   const DASHES = [[], [6, 3], [2, 3], [8, 3, 2, 3]];
   // Where the counters' per-task slots start and how many a task has (crates/forage-wasm lab.rs).
-  const PER_TASK = 8, TASK_SLOTS = 6;
+  const PER_TASK = 10, TASK_SLOTS = 6;
   // The variant keys the page offers and their values; the library's resolved file says which
   // apply to a variant (a key that does not apply is not written, so no control is shown).
   const CHOICES = {
@@ -27,7 +27,11 @@
   // Per-arm robot keys (written as the variant's [variant.robot] table).
   const ARM_ROBOT_KEYS = ["vision_period_steps", "vision_clock", "camera_half_angle_deg", "camera_range_m", "switch_pause_steps"];
   const WORLD_KEYS = ["robots", "pucks", "regenerate", "pucks_are_obstacles"];
-  const ROBOT_KEYS = ["turn_noise_sd_deg", "speed_noise_sd", "heading_noise_sd_deg", "ir_noise_sd_m", "vision_period_steps", "vision_clock"];
+  const ROBOT_KEYS = ["speed_noise_sd", "ir_noise_sd_m", "vision_clock"];
+  // The robot keys a phase may set: changed while it runs, they act from the next step.
+  const LIVE_ROBOT_KEYS = ["turn_noise_sd_deg", "heading_noise_sd_deg", "vision_period_steps"];
+  // Their counters' slots (crates/forage-wasm lab.rs `Counter`): the values the next step runs with.
+  const LIVE_ROBOT_SLOTS = { vision_period_steps: 7, turn_noise_sd_deg: 8, heading_noise_sd_deg: 9 };
 
   // ---------------------------------------------------------------------------------------
   // TOML: the subset the library's resolved file uses (tables, arrays of tables, strings,
@@ -286,6 +290,24 @@
     return true;
   }
 
+  /// Robot key `key` (one a phase may set) at `value` from the next step, in every arm; before
+  /// the first step, the scenario's.
+  function setRobot(key, value) {
+    if (state.step === 0) return tryEdit((d) => { d.robot[key] = value; });
+    const v = (k) => (k === key ? value : k === "vision_period_steps" ? -1 : NaN);
+    for (const a of arms) {
+      if (w.forage_lab_set_robot(a.handle, v("turn_noise_sd_deg"), v("heading_noise_sd_deg"), v("vision_period_steps")) !== 0) {
+        showMessage(`error: ${lastAnswer()}`);
+        refresh();
+        renderSide();
+        return false;
+      }
+    }
+    showMessage(null);
+    refresh();
+    return true;
+  }
+
   /// The set-up as a scenario file: the arms, the seed and run, and the demand schedule in
   /// force (the live changes as the phases they made).
   function exportText() {
@@ -400,6 +422,10 @@
     for (const k of WORLD_KEYS) world.append(control(k, doc.world[k], "reset", (v) => tryEdit((d) => { d.world[k] = v; })));
     const robot = $("robot");
     robot.textContent = "";
+    for (const k of LIVE_ROBOT_KEYS) {
+      const value = arms.length ? arms[0].view.counters[LIVE_ROBOT_SLOTS[k]] : doc.robot[k];
+      robot.append(control(k, value, "now", (v) => setRobot(k, v)));
+    }
     for (const k of ROBOT_KEYS) robot.append(control(k, doc.robot[k], "reset", (v) => tryEdit((d) => { d.robot[k] = v; }), CHOICES[k]));
   }
 
@@ -742,6 +768,13 @@
     check: (text, name) => check(encoder.encode(text), name),
     exportText, stepAll, setDemand, draw, reset: () => { reset(); render(); }, setPlaying,
     counters: (a) => Array.from(arms[a].view.counters),
+    /// Arm `a`'s counters in the order of timeseries.csv's columns for two tasks from
+    /// red_robots to decisions.
+    csvCounters: (a) => {
+      const c = arms[a].view.counters, t = (task, k) => c[PER_TASK + task * TASK_SLOTS + k];
+      return [t(0, 0), t(0, 1), t(1, 1), t(0, 2), t(1, 2), t(0, 3), c[3], c[4], c[5]];
+    },
+    setRobot,
     taskCounter, robotInfo,
     screenOf: (armIdx, robot) => {
       const a = arms[armIdx];

@@ -55,6 +55,31 @@ const SCENARIOS: &[(&str, usize, &str, &[&str])] = &[
     ("[[phase]]\nsteps = -10\nred_fraction = 0.5\n", 2, "phase[0].steps", &["from 1 to"]),
     ("[[phase]]\nsteps = 1000000001\nred_fraction = 0.5\n", 2, "phase[0].steps", &["from 1 to 1000000000"]),
     ("[[phase]]\nsteps = 10\n", 1, "phase[0].red_fraction", &["needs `red_fraction`"]),
+    // The robot keys a phase may set.
+    (
+        "[[phase]]\nsteps = 10\nred_fraction = 0.5\nvision_period_steps = 0\n",
+        4,
+        "phase[0].vision_period_steps",
+        &["a period in steps from 1 to"],
+    ),
+    (
+        "[[phase]]\nsteps = 10\nred_fraction = 0.5\nturn_noise_sd_deg = -1\n",
+        4,
+        "phase[0].turn_noise_sd_deg",
+        &["a standard deviation in degrees"],
+    ),
+    (
+        "[[phase]]\nsteps = 10\nred_fraction = 0.5\nheading_noise_sd_deg = \"x\"\n",
+        4,
+        "phase[0].heading_noise_sd_deg",
+        &["invalid type"],
+    ),
+    (
+        "[[phase]]\nsteps = 10\nred_fraction = 0.5\nspeed_noise_sd = 0.1\n",
+        4,
+        "phase[0].speed_noise_sd",
+        &["unknown field", "turn_noise_sd_deg"],
+    ),
     ("[[variant]]\nhistory_length = 0\n", 2, "variant[0].history_length", &["from 1 to"]),
     ("[[variant]]\nhistory_length = 1000000\n", 2, "variant[0].history_length", &["from 1 to 100000"]),
     ("[robot]\nvision_period_steps = 0\n", 2, "robot.vision_period_steps", &["from 1 to"]),

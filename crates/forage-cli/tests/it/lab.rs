@@ -9,7 +9,8 @@ const MAX_BYTES: u64 = 3_000_000;
 
 /// The scenario text the page embeds, decoded from its JSON string.
 fn embedded_scenario(html: &str) -> String {
-    let start = html.find("const FORAGE_LAB_SCENARIO = ").expect("the scenario mark") + "const FORAGE_LAB_SCENARIO = ".len();
+    let start =
+        html.find("const FORAGE_LAB_SCENARIO = ").expect("the scenario mark") + "const FORAGE_LAB_SCENARIO = ".len();
     let end = start + html[start..].find(";\n").expect("the end of the scenario");
     serde_json::from_str::<String>(&html[start..end].replace("<\\/", "</")).expect("a JSON string")
 }

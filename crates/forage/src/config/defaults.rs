@@ -60,7 +60,10 @@ pub(super) fn default_tasks() -> Vec<Task> {
 
 /// fig3's schedule: 30 % → 80 % → 50 % red, 1000 steps each.
 pub(super) fn default_phases() -> Vec<Phase> {
-    [0.3, 0.8, 0.5].iter().map(|&red: &f64| Phase { steps: 1000, shares: vec![red, 1.0 - red] }).collect()
+    [0.3, 0.8, 0.5]
+        .iter()
+        .map(|&red: &f64| Phase { steps: 1000, shares: vec![red, 1.0 - red], ..Phase::default() })
+        .collect()
 }
 
 /// fig3's variants: the first three policies, each with its default parameters.

@@ -174,6 +174,13 @@ pub struct PhaseFile {
     pub red_fraction: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub shares: Option<SharesFile>,
+    /// The robot keys a phase may set for its steps (`model::scenario::PhaseRobot`).
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub turn_noise_sd_deg: Option<f64>,
+    #[serde(default, deserialize_with = "number", skip_serializing_if = "Option::is_none")]
+    pub heading_noise_sd_deg: Option<f64>,
+    #[serde(default, deserialize_with = "whole", skip_serializing_if = "Option::is_none")]
+    pub vision_period_steps: Option<i64>,
 }
 
 /// A phase's shares as the file writes them: a list in task order, or a table by task name
@@ -567,11 +574,16 @@ impl PhaseFile {
     /// file written before tasks could be listed has them; a list of shares otherwise.
     pub fn of(p: &Phase, red_green: bool) -> PhaseFile {
         let steps = Some(p.steps as i64);
+        let r = &p.robot;
+        let robot = PhaseFile {
+            turn_noise_sd_deg: r.turn_noise_sd_deg,
+            heading_noise_sd_deg: r.heading_noise_sd_deg,
+            vision_period_steps: r.vision_period_steps.map(i64::from),
+            ..PhaseFile::default()
+        };
         match p.shares.as_slice() {
-            &[red, green] if red_green && green == 1.0 - red => {
-                PhaseFile { steps, red_fraction: Some(red), shares: None }
-            }
-            shares => PhaseFile { steps, red_fraction: None, shares: Some(SharesFile::List(shares.to_vec())) },
+            &[red, green] if red_green && green == 1.0 - red => PhaseFile { steps, red_fraction: Some(red), ..robot },
+            shares => PhaseFile { steps, shares: Some(SharesFile::List(shares.to_vec())), ..robot },
         }
     }
 }

@@ -122,6 +122,9 @@ fn variant_schema() -> toml::Table {
             steps: Some(1),
             red_fraction: Some(0.5),
             shares: Some(SharesFile::List(vec![0.5, 0.5])),
+            turn_noise_sd_deg: Some(0.0),
+            heading_noise_sd_deg: Some(0.0),
+            vision_period_steps: Some(1),
         }]),
     };
     // Invariant: a variant file of plain values always converts to a table.

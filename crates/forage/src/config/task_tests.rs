@@ -84,7 +84,7 @@ fn three_tasks_with_every_key() {
     assert_eq!(variant(&s, "adaptive").rule.adapt, Some(Adapt { learn: 0.02, forget: 0.001 }));
     let deficit = variant(&s, "deficit");
     assert_eq!(deficit.rule.stimulus, Stimulus::Deficit { gain: 0.1, max: 3.0 });
-    assert_eq!(deficit.phases, [Phase { steps: 5, shares: vec![0.0, 1.0, 0.0] }]);
+    assert_eq!(deficit.phases, [Phase { steps: 5, shares: vec![0.0, 1.0, 0.0], ..Phase::default() }]);
     let ratio = variant(&s, "ratio");
     assert_eq!((ratio.rule, ratio.thresholds), (Rule::default(), ThresholdScheme::Even));
     round_trips(&s);
@@ -255,7 +255,7 @@ fn sweeps_over_the_new_keys() {
     let text = "[[task]]\nname = \"a\"\n[[task]]\nname = \"b\"\n[[task]]\nname = \"c\"\n\
                 [[phase]]\nsteps = 5\nshares = { c = 1 }\n[sweep]\nkey = \"phase.steps\"\nvalues = [3, 4]\n";
     let s = parse(text, "x").unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(s.variants[1].phases, [Phase { steps: 4, shares: vec![0.0, 0.0, 1.0] }]);
+    assert_eq!(s.variants[1].phases, [Phase { steps: 4, shares: vec![0.0, 0.0, 1.0], ..Phase::default() }]);
     round_trips(&s);
 }
 

@@ -7,7 +7,7 @@ use super::file::{PhaseFile, SharesFile, TaskFile};
 use super::locate::{Path, Problem, Seg, problem, with};
 use super::range::{computed_text, count, float_in, int_in};
 use super::suggest::did_you_mean;
-use crate::model::scenario::{MAX_TASKS, Phase, Rgb, Task};
+use crate::model::scenario::{MAX_TASKS, Phase, PhaseRobot, Rgb, Task};
 
 /// The `[[task]]` tables, or the paper's red and green when the file has none.
 pub(super) fn resolve_tasks(files: Option<&[TaskFile]>) -> Result<Vec<Task>, Problem> {
@@ -132,7 +132,39 @@ pub(super) fn resolve_phase(file: &PhaseFile, prefix: &[Seg], idx: usize, tasks:
         }
         (None, Some(shares)) => resolve_shares(shares, &with(&base, "shares"), tasks)?,
     };
-    Ok(Phase { steps, shares })
+    let robot = PhaseRobot {
+        turn_noise_sd_deg: match file.turn_noise_sd_deg {
+            Some(v) => Some(float_in(
+                Some(v),
+                0.0,
+                0.0,
+                false,
+                360.0,
+                with(&base, "turn_noise_sd_deg"),
+                "a standard deviation in degrees",
+            )?),
+            None => None,
+        },
+        heading_noise_sd_deg: match file.heading_noise_sd_deg {
+            Some(v) => Some(float_in(
+                Some(v),
+                0.0,
+                0.0,
+                false,
+                360.0,
+                with(&base, "heading_noise_sd_deg"),
+                "a standard deviation in degrees",
+            )?),
+            None => None,
+        },
+        vision_period_steps: match file.vision_period_steps {
+            Some(v) => {
+                Some(int_in(Some(v), 1, 1, 1_000_000, with(&base, "vision_period_steps"), "a period in steps")? as u32)
+            }
+            None => None,
+        },
+    };
+    Ok(Phase { steps, shares, robot })
 }
 
 /// A phase's `shares` (at `path`), one per task in task order: each in [0, 1], summing to 1.

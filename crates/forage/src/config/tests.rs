@@ -338,3 +338,26 @@ fn suggestions_for_misspelt_keys_and_names() {
         assert!(e.message.contains(want), "{text:?} → {e}");
     }
 }
+
+#[test]
+fn a_phase_sets_its_robot_keys_and_the_resolved_file_keeps_them() {
+    let text = "[[phase]]\nsteps = 10\nred_fraction = 0.5\n[[phase]]\nsteps = 20\nred_fraction = 0.2\n\
+                turn_noise_sd_deg = 30\nheading_noise_sd_deg = 4.5\nvision_period_steps = 3\n";
+    let s = parse(text, "t").unwrap();
+    use crate::model::scenario::PhaseRobot;
+    assert_eq!(s.phases[0].robot, PhaseRobot::default());
+    let set =
+        PhaseRobot { turn_noise_sd_deg: Some(30.0), heading_noise_sd_deg: Some(4.5), vision_period_steps: Some(3) };
+    assert_eq!(s.phases[1].robot, set);
+    assert_eq!(s.variants[0].phases[1].robot, set, "every variant runs the scenario's phases");
+    let written = to_toml(&s);
+    assert!(
+        written.contains(
+            "red_fraction = 0.2\nturn_noise_sd_deg = 30.0\nheading_noise_sd_deg = 4.5\nvision_period_steps = 3\n"
+        ),
+        "{written}"
+    );
+    assert_eq!(parse(&written, "t").unwrap(), s);
+    // Without the keys, the file and the scenario are what they were.
+    assert!(defaults().phases.iter().all(|p| p.robot.is_empty()));
+}

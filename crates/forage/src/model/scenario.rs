@@ -167,12 +167,33 @@ pub struct EnergyParams {
 
 /// One demand phase (docs/model.md §5). Invariants: steps ≥ 1; one share per task of the
 /// scenario, each ≥ 0, summing to 1 within 10⁻⁹.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Phase {
     /// How many steps the phase lasts.
     pub steps: u64,
     /// The demand: each task's target share of the pucks, in task order.
     pub shares: Vec<f64>,
+    /// The robot keys the phase sets for its steps (the variant's values where it sets none).
+    pub robot: PhaseRobot,
+}
+
+/// The robot keys a phase may set (docs/model.md §5): the noises that no geometry of the run
+/// depends on and the observation period. `None` keeps the variant's value.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhaseRobot {
+    /// `turn_noise_sd_deg` for the phase's steps.
+    pub turn_noise_sd_deg: Option<f64>,
+    /// `heading_noise_sd_deg` for the phase's steps.
+    pub heading_noise_sd_deg: Option<f64>,
+    /// `vision_period_steps` for the phase's steps.
+    pub vision_period_steps: Option<u32>,
+}
+
+impl PhaseRobot {
+    /// Whether the phase sets no robot key.
+    pub fn is_empty(&self) -> bool {
+        *self == PhaseRobot::default()
+    }
 }
 
 impl Phase {

@@ -130,6 +130,8 @@ pub struct Sim<'a, P: Policy> {
     seed: RunSeed,
     n_tasks: usize,
     body: Body,
+    /// The observation period in force: the variant's, or the phase's (`live`).
+    vision_period_steps: u32,
     /// Steps done so far.
     step: u64,
     robots: Robots,
@@ -221,6 +223,7 @@ impl<'a, P: Policy> Sim<'a, P> {
             n_tasks,
             robot_grid,
             body,
+            vision_period_steps: variant.robot.vision_period_steps,
             step: 0,
             memories: (0..n_robots).map(|_| policy.memory(variant.history_length)).collect(),
             robots: Robots {
@@ -249,6 +252,7 @@ impl<'a, P: Policy> Sim<'a, P> {
         if world.pucks_are_obstacles {
             sim.move_pucks_off_robots(&mut rng);
         }
+        sim.enter_phase_robot(0);
         sim.pucks.refresh();
         sim.measures.task_robots = sim.task_robots;
         sim.measures.puck_share = sim.pucks.share();

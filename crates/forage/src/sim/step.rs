@@ -51,17 +51,19 @@ impl<P: Policy> Sim<'_, P> {
     fn begin_phase_if_due(&mut self) {
         let mut start = 0;
         let mut phase = None;
-        for p in self.phases.iter() {
+        for (idx, p) in self.phases.iter().enumerate() {
             if start == self.step {
-                phase = Some(p);
+                phase = Some(idx);
                 break;
             }
             start += p.steps;
         }
-        let Some(phase) = phase else { return };
+        let Some(phase_idx) = phase else { return };
         if self.step == 0 {
-            return; // Set-up already coloured the pucks for the first phase.
+            return; // Set-up already coloured the pucks and set the robot keys of the first phase.
         }
+        self.enter_phase_robot(phase_idx);
+        let phase = &self.phases[phase_idx];
         let mut rng = self.seed.world_step(self.step);
         let mut present = self.pucks.present_by_colour();
         let targets = demand::target_counts(&phase.shares, present.iter().sum());
@@ -169,7 +171,7 @@ impl<P: Policy> Sim<'_, P> {
         self.scratch.regenerations.clear();
         self.scratch.moved_cell.clear();
         let clock = self.variant.robot.vision_clock;
-        let period = self.variant.robot.vision_period_steps;
+        let period = self.vision_period_steps;
         for robot_idx in 0..n_robots {
             let mut moved = false;
             match self.scratch.actions[robot_idx] {

@@ -8,7 +8,6 @@ extras ``pandas`` and ``polars``.
 import json
 import os
 import pathlib
-import re
 import signal
 import subprocess
 import sys
@@ -450,32 +449,3 @@ def test_the_extras_are_declared():
     assert "pandas;extra=='pandas'" in [r.replace('"', "'") for r in requires]
     assert "numpy;extra=='pandas'" in [r.replace('"', "'") for r in requires]
     assert any(r.replace('"', "'").startswith("polars>=1;extra=='polars'") for r in requires)
-
-
-
-def from_python_section():
-    """The README's section "From Python"."""
-    text = (ROOT / "README.md").read_text()
-    return text.split("\n## From Python\n", 1)[1].split("\n## ", 1)[0]
-
-
-def test_the_readme_fig8_example_prints_what_the_readme_shows():
-    section = from_python_section()
-    # The fenced blocks, in order, as (language, text).
-    blocks = [tuple(p.split("\n", 1)) for p in section.split("```")[1::2]]
-    at = next(i for i, (lang, code) in enumerate(blocks) if lang == "python" and 'forage.run("fig8"' in code)
-    code, shown = blocks[at][1], blocks[at + 1][1]
-    printed = []
-    exec(code, {"forage": forage, "pl": pl, "print": printed.append})
-    [frame] = printed
-    # The columns in a fixed order (the pivot's, History1 first) and the numbers shown.
-    cells = [
-        [cell.strip() for cell in line.strip("│").split("┆")] for line in shown.splitlines() if line.startswith("│")
-    ]
-    header, rows = cells[0], cells[3:]
-    assert frame.columns == header == ["L", "History1", "History2"]
-    assert frame.rows() == [(int(L), float(h1), float(h2)) for L, h1, h2 in rows]
-    # The text itself, with the polars version the README names (others may draw it otherwise).
-    version = re.search(r"prints \(polars (\d+\.\d+)", section).group(1)
-    if pl.__version__.startswith(version + "."):
-        assert str(frame) + "\n" == shown

@@ -149,3 +149,10 @@ pub use model::scenario::{Scenario, TaskIdx, Variant};
 pub use policy::{Observation, Policy};
 pub use sim::Behaviour;
 pub use sim::{Parallelism, RobotView, RunOptions, Sim, simulate};
+
+/// The guide's page on writing a policy (docs/guide/src/policy.md), whose Rust blocks
+/// `cargo test` compiles and runs as doctests, so that the page cannot drift from the library.
+/// Only doctests see it: the file lies outside the published crate.
+#[cfg(doctest)]
+#[doc = include_str!("../../../docs/guide/src/policy.md")]
+pub struct GuidePolicyPage;

@@ -7,10 +7,14 @@ use clap::{Parser, Subcommand};
 use forage::experiment::job::{self, JobSettingError};
 use forage::model::scenario::MAX_RUNS;
 
+/// What `forage --version` prints after the name: the version and the commit the build script
+/// stamped (`-dirty` when the sources differed from it), so that a result names its build.
+pub const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("FORAGE_COMMIT"), ")");
+
 /// Simulate division of labour in robot swarms (Lee & Kim 2017): robots forage red and green
 /// pucks and choose their task from a history of what they saw.
 #[derive(Debug, Parser)]
-#[command(name = "forage", version, about, long_about = None)]
+#[command(name = "forage", version = VERSION, about, long_about = None)]
 pub struct Args {
     #[command(subcommand)]
     pub command: Command,
@@ -48,6 +52,22 @@ pub enum Command {
     /// time on 1 and N threads, and the memory per robot; prints tables of wall-clock
     /// figures (the only command that measures throughput).
     Bench(BenchArgs),
+    /// Print a completion script for a shell, e.g. `forage completions bash >
+    /// ~/.local/share/bash-completion/completions/forage`.
+    Completions {
+        /// The shell the script is for.
+        shell: Shell,
+    },
+    /// Print forage's man page (roff), e.g. `forage man > ~/.local/share/man/man1/forage.1`.
+    Man,
+}
+
+/// The shells `forage completions` writes scripts for.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum Shell {
+    Bash,
+    Zsh,
+    Fish,
 }
 
 #[derive(Debug, clap::Args)]

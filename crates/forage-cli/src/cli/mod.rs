@@ -13,6 +13,7 @@ mod run;
 mod slurm;
 mod source;
 
+use anyhow::Context as _;
 pub use args::Args;
 use args::Command;
 pub use job::interrupt;
@@ -66,6 +67,21 @@ pub fn execute(args: Args) -> anyhow::Result<()> {
         }
         Command::View(view_args) => replay::view::execute_view(&view_args),
         Command::Bench(bench_args) => bench::execute_bench(&bench_args),
+        Command::Completions { shell } => {
+            let shell = match shell {
+                args::Shell::Bash => clap_complete::Shell::Bash,
+                args::Shell::Zsh => clap_complete::Shell::Zsh,
+                args::Shell::Fish => clap_complete::Shell::Fish,
+            };
+            let mut command = <Args as clap::CommandFactory>::command();
+            clap_complete::generate(shell, &mut command, "forage", &mut std::io::stdout().lock());
+            Ok(())
+        }
+        Command::Man => {
+            let page = clap_mangen::Man::new(<Args as clap::CommandFactory>::command());
+            page.render(&mut std::io::stdout().lock()).context("writing the man page")?;
+            Ok(())
+        }
     }
 }
 

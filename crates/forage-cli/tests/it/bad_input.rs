@@ -339,6 +339,9 @@ const ARGS: &[(&[&str], i32, &[&str])] = &[
     (&["view", "nowhere", "--gif", "x.gif", "--size", "10x10"], 2, &["--size", "from 400x240 to 4096x4096", "`10x10`"]),
     (&["view", "nowhere", "--gif", "x.gif", "--size", "800by480"], 2, &["--size", "WIDTHxHEIGHT", "`800by480`"]),
     (&["reproduce", "fig99"], 2, &["no experiment is named `fig99`"]),
+    (&["completions", "tcsh"], 2, &["invalid value 'tcsh'", "bash, zsh, fish"]),
+    (&["completions"], 2, &["<SHELL>"]),
+    (&["man", "extra"], 2, &["unexpected argument 'extra'"]),
 ];
 
 const OK: &str = "runs = 1\n[[phase]]\nsteps = 5\nred_fraction = 0.5\n";

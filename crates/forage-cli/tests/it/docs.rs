@@ -159,7 +159,10 @@ fn the_fig3_table_shown_is_what_the_build_prints() {
     let printed = lines[..=end].join("\n");
     for block in shown {
         if let Err(e) = same_within_rounding(&block.text, &printed) {
-            panic!("the fig3 table at {} is not what `forage run fig3` prints ({e}); it prints:\n{printed}", block.origin);
+            panic!(
+                "the fig3 table at {} is not what `forage run fig3` prints ({e}); it prints:\n{printed}",
+                block.origin
+            );
         }
     }
 }

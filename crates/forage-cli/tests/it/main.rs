@@ -4,6 +4,7 @@
 mod bad_input;
 mod claims;
 mod cli;
+mod conventions;
 mod docs;
 mod extreme;
 mod fidelity;

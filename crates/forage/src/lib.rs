@@ -156,3 +156,8 @@ pub use sim::{Parallelism, RobotView, RunOptions, Sim, simulate};
 #[cfg(doctest)]
 #[doc = include_str!("../../../docs/guide/src/policy.md")]
 pub struct GuidePolicyPage;
+
+/// The crate's README (the registry's page), whose Rust block runs as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct CrateReadme;

@@ -13,11 +13,13 @@ deterministic response this reproduces the built-in's results exactly:
     assert python.summary_json == builtin.summary_json
 """
 
+import forage
+
 TIE = 1e-12
 
 
 class History1:
-    def decide(self, observation):
+    def decide(self, observation: forage.Observation) -> int:
         history = observation.history
         if not history:
             return observation.task

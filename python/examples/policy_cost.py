@@ -12,6 +12,7 @@ import argparse
 import pathlib
 import sys
 import time
+from typing import Callable, TypeVar, Union
 
 import forage
 
@@ -36,8 +37,11 @@ policy = "history1"
 """
 
 
-def best_of(repeat, job):
-    times = []
+T = TypeVar("T")
+
+
+def best_of(repeat: int, job: Callable[[], T]) -> tuple[float, T]:
+    times: list[float] = []
     for _ in range(repeat):
         start = time.perf_counter()
         result = job()
@@ -45,13 +49,14 @@ def best_of(repeat, job):
     return min(times), result
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def main() -> None:
+    parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
     alone = forage.Scenario(HISTORY1_ALONE)
     print(f"{'job':<34} {'threads':>7} {'built-in s':>10} {'Python s':>9} {'ratio':>6} {'µs/decision':>12}")
-    for name, scenario in [("fig3, History1 alone", alone), ("fig3, all three variants", "fig3")]:
+    jobs: list[tuple[str, Union[forage.Scenario, str]]] = [("fig3, History1 alone", alone), ("fig3, all three variants", "fig3")]
+    for name, scenario in jobs:
         for threads in (1, 2):
             builtin_s, builtin = best_of(args.repeat, lambda: forage.run(scenario, threads=threads))
             python_s, python = best_of(

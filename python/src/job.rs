@@ -65,10 +65,25 @@ impl JobHooks for Hooks<'_> {
     }
 }
 
-/// Runs a scenario's job: `runs` and `seed` override the scenario's, `threads` sets the
-/// workers (default: one per core; the results do not depend on it), and `policies` maps
-/// variant names to Python policy objects that replace those variants' built-ins (a swept
-/// variant's base name stands for all the variants swept from it).
+/// Runs a scenario's job on the command line's runner, so its numbers are `forage run`'s bit
+/// for bit, and returns a `forage.Result`.
+///
+/// Arguments:
+///     scenario: a built-in name (`forage.scenarios()` lists them), a path to a .toml file,
+///         TOML text, a dict with the file's structure, or a `forage.Scenario`.
+///     runs: runs per variant, overriding the scenario's (1 to 1,000,000).
+///     seed: the job's seed, overriding the scenario's (0 to 2**63 - 1).
+///     threads: worker threads (default: one per core; the results do not depend on it).
+///     policies: variant name -> an object with `decide(self, observation) -> task index`
+///         that decides for that variant instead of its built-in policy (a swept variant's
+///         base name stands for all the variants swept from it).
+///
+/// Returns: a `forage.Result`: `.timeseries` and `.robots` (Arrow tables with the CSV files'
+/// columns), `.summary` (summary.json as dicts), `.summary_json` (its text), `.scenario`.
+///
+/// Raises: `forage.ScenarioError` (a `ValueError`) for a scenario that cannot run, with its
+/// line, column and key; `ValueError` for a bad `runs`, `seed`, `threads` or policy name;
+/// `KeyboardInterrupt` on Ctrl-C; and whatever a Python policy's `decide` raised.
 #[pyfunction]
 #[pyo3(signature = (scenario, runs = None, seed = None, threads = None, policies = None))]
 pub fn run(

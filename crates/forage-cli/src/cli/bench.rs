@@ -1,4 +1,4 @@
-//! `forage bench`: the throughput, scaling and memory figures of the README's Performance
+//! `forage bench`: the throughput, scaling and memory figures of the guide's Performance
 //! section, measured on this machine and printed as tables, without a bench harness.
 //!
 //! This is the only command whose output holds wall-clock figures; runs' outputs never do.

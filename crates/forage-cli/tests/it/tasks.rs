@@ -1,19 +1,19 @@
-//! More than two tasks through the command: the README's scenario files run as shown, the
-//! outputs carry one column per task, named after it, the table has a total row and every
-//! count with its ±, and the figures two tasks get are drawn for N tasks too.
+//! More than two tasks through the command: the guide's scenario files (docs/guide/src/tasks.md)
+//! run as shown, the outputs carry one column per task, named after it, the table has a total
+//! row and every count with its ±, and the figures two tasks get are drawn for N tasks too.
 
 use crate::cli::{forage, read, write};
 
-/// The ```toml block of README.md that sets `name = "{name}"`.
+/// The ```toml block of the guide's page on tasks that sets `name = "{name}"`.
 fn readme_scenario(name: &str) -> String {
-    let readme = read(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md"));
+    let readme = read(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/guide/src/tasks.md"));
     let marker = format!("name = \"{name}\"");
     readme
         .split("```toml\n")
         .skip(1)
         .filter_map(|block| block.split("```").next())
         .find(|block| block.contains(&marker))
-        .unwrap_or_else(|| panic!("README.md has no scenario named {name}"))
+        .unwrap_or_else(|| panic!("docs/guide/src/tasks.md has no scenario named {name}"))
         .to_string()
 }
 

@@ -7,10 +7,14 @@ use clap::{Parser, Subcommand};
 use forage::experiment::job::{self, JobSettingError};
 use forage::model::scenario::MAX_RUNS;
 
+/// What `forage --version` prints after the name: the version and the commit the build script
+/// stamped (`-dirty` when the sources differed from it), so that a result names its build.
+pub const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("FORAGE_COMMIT"), ")");
+
 /// Simulate division of labour in robot swarms (Lee & Kim 2017): robots forage red and green
 /// pucks and choose their task from a history of what they saw.
 #[derive(Debug, Parser)]
-#[command(name = "forage", version, about, long_about = None)]
+#[command(name = "forage", version = VERSION, about, long_about = None)]
 pub struct Args {
     #[command(subcommand)]
     pub command: Command,
@@ -52,6 +56,14 @@ pub enum Command {
     /// in the browser, up to four arms side by side, demand changed while it runs, Export to
     /// a scenario file; one self-contained file that opens from disk.
     Lab(LabArgs),
+    /// Print a completion script for a shell, e.g. `forage completions bash >
+    /// ~/.local/share/bash-completion/completions/forage`.
+    Completions {
+        /// The shell the script is for.
+        shell: Shell,
+    },
+    /// Print forage's man page (roff), e.g. `forage man > ~/.local/share/man/man1/forage.1`.
+    Man,
 }
 
 #[derive(Debug, clap::Args)]
@@ -62,6 +74,14 @@ pub struct LabArgs {
     /// Where to write the page (default forage-out/<scenario name>/lab.html).
     #[arg(long)]
     pub out: Option<PathBuf>,
+}
+
+/// The shells `forage completions` writes scripts for.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum Shell {
+    Bash,
+    Zsh,
+    Fish,
 }
 
 #[derive(Debug, clap::Args)]

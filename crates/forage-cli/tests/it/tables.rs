@@ -42,6 +42,8 @@ fn the_tables_hold_every_value_of_the_results_in_the_csv_order() {
                         FieldKind::Count32 => u64::from(column.as_primitive::<UInt32Type>().value(row)),
                         FieldKind::Count => column.as_primitive::<UInt64Type>().value(row),
                         FieldKind::Real => column.as_primitive::<Float64Type>().value(row).to_bits(),
+                        FieldKind::Step if column.is_null(row) => forage::model::measure::NEVER,
+                        FieldKind::Step => column.as_primitive::<UInt64Type>().value(row),
                     };
                     assert_eq!(raw, field.read(m), "{} at row {row}", field.name);
                 }

@@ -8,6 +8,8 @@ use std::sync::LazyLock;
 use serde::de::{self, Deserializer, Visitor};
 use serde::{Deserialize, Serialize, Serializer};
 
+pub use super::events::EventFile;
+
 use crate::model::scenario::{
     Choice, EnergyParams, Phase, PolicySpec, RatioHistory, RatioSwitch, RobotParams, ThresholdScheme, VisionClock,
     Weights, WorldParams,
@@ -42,6 +44,9 @@ pub struct ScenarioFile {
     pub sweeps: Option<SweepsFile>,
     #[serde(rename = "variant", skip_serializing_if = "Option::is_none")]
     pub variants: Option<Vec<VariantFile>>,
+    /// Changes to the swarm during a run (`config::events`).
+    #[serde(rename = "event", skip_serializing_if = "Option::is_none")]
+    pub events: Option<Vec<EventFile>>,
 }
 
 /// The sweeps as the file writes them: one `[sweep]` table, or `[[sweep]]` tables that make a
@@ -319,6 +324,9 @@ pub struct VariantFile {
     /// The variant's own demand schedule, replacing the scenario's.
     #[serde(rename = "phase", skip_serializing_if = "Option::is_none")]
     pub phases: Option<Vec<PhaseFile>>,
+    /// The variant's own events, replacing the scenario's.
+    #[serde(rename = "event", skip_serializing_if = "Option::is_none")]
+    pub events: Option<Vec<EventFile>>,
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -445,7 +453,7 @@ fn policy_name<S: Serializer>(policy: &Option<PolicySpec>, serializer: S) -> Res
 
 /// A whole number. Its own reader, so that a type error says "a whole number" and an integer
 /// beyond i64 says so with the range, where serde would name `i64` and `i128`.
-fn whole<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<i64>, D::Error> {
+pub(super) fn whole<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<i64>, D::Error> {
     deserializer.deserialize_i64(WholeVisitor).map(Some)
 }
 

@@ -12,6 +12,7 @@
 //! (`locate`) place it in the text.
 
 mod defaults;
+mod events;
 mod file;
 mod locate;
 mod range;

@@ -7,7 +7,8 @@ use super::defaults::{
     DEFAULT_HISTORY_LENGTH, DEFAULT_POLICY, MAX_ARENA_AREA_M2, MAX_HISTORY_LENGTH, MAX_PUCKS, MAX_ROBOTS, MAX_RUNS,
     default_energy, default_phases, default_robot, default_variants, default_world,
 };
-use super::file::{EnergyFile, PhaseFile, RobotFile, ScenarioFile, VariantFile, WorldFile, policies_with};
+use super::events::{EventContext, resolve_events};
+use super::file::{EnergyFile, EventFile, PhaseFile, RobotFile, ScenarioFile, VariantFile, WorldFile, policies_with};
 use super::locate::{Path, Problem, Seg, problem, with};
 use super::range::{float_in, int_in};
 use super::rule::resolve_rule;
@@ -67,6 +68,8 @@ pub(super) fn resolve(file: &ScenarioFile, origin: &str) -> Result<Scenario, Pro
     };
     let phases = resolve_phases(&phase_files, &[Seg::Key("phase")], &tasks)?;
     let axes = resolve_sweeps(file.sweeps.as_ref(), &tasks)?;
+    let event_files = file.events.clone().unwrap_or_default();
+    let events = resolve_events(&event_files, &[Seg::Key("event")], &event_context(&tasks, &phases, &world, &robot))?;
 
     let variant_files = match &file.variants {
         None => default_variants(),
@@ -80,6 +83,7 @@ pub(super) fn resolve(file: &ScenarioFile, origin: &str) -> Result<Scenario, Pro
         energy: &energy,
         phases: &phases,
         world_file: file.world.as_ref(),
+        event_files: &event_files,
     };
     let bases: Vec<Variant> = variant_files
         .iter()
@@ -113,6 +117,7 @@ pub(super) fn resolve(file: &ScenarioFile, origin: &str) -> Result<Scenario, Pro
         robot,
         energy,
         phases,
+        events,
         sweeps: axes.into_iter().map(|a| a.sweep).collect(),
         variants,
     })
@@ -126,6 +131,24 @@ struct VariantContext<'a> {
     energy: &'a EnergyParams,
     phases: &'a [Phase],
     world_file: Option<&'a WorldFile>,
+    /// The scenario's `[[event]]`s, which a variant without its own is checked against.
+    event_files: &'a [EventFile],
+}
+
+/// What events are checked against in a world with these tasks, phases, and robots.
+fn event_context<'a>(
+    tasks: &'a [Task],
+    phases: &[Phase],
+    world: &WorldParams,
+    robot: &RobotParams,
+) -> EventContext<'a> {
+    let centre_limit = world.arena_radius_m() - robot.radius_m();
+    EventContext {
+        tasks,
+        total_steps: phases.iter().map(|p| p.steps).sum(),
+        robots: world.robots,
+        capacity: placement::robot_capacity(centre_limit, robot.radius_m()),
+    }
 }
 
 fn default_name(origin: &str) -> String {
@@ -394,6 +417,11 @@ fn resolve_variant(file: &VariantFile, idx: usize, context: &VariantContext<'_>)
         None => context.phases.to_vec(),
         Some(files) => resolve_phases(files, &with(&base, "phase"), context.tasks)?,
     };
+    let events_context = event_context(context.tasks, &phases, &v_world, &v_robot);
+    let events = match &file.events {
+        None => resolve_events(context.event_files, &[Seg::Key("event")], &events_context)?,
+        Some(files) => resolve_events(files, &with(&base, "event"), &events_context)?,
+    };
     Ok(Variant {
         name,
         policy,
@@ -404,6 +432,7 @@ fn resolve_variant(file: &VariantFile, idx: usize, context: &VariantContext<'_>)
         robot: v_robot,
         energy: v_energy,
         phases,
+        events,
         overridden: overridden_keys(file),
         sweep: None,
     })

@@ -123,6 +123,8 @@ fn variant_schema() -> toml::Table {
             red_fraction: Some(0.5),
             shares: Some(SharesFile::List(vec![0.5, 0.5])),
         }]),
+        // Events are tables of their own, not a value a sweep could set.
+        events: None,
     };
     // Invariant: a variant file of plain values always converts to a table.
     toml::Table::try_from(&every_key).unwrap_or_default()

@@ -8,6 +8,7 @@
 
 use serde::Serialize;
 
+use super::events::event_file;
 use super::file::{
     EnergyFile, PhaseFile, ResponseName, RobotFile, ScenarioFile, StimulusName, SweepFile, SweepsFile, TaskFile,
     VariantFile, WorldFile, policies_with,
@@ -163,6 +164,9 @@ pub fn to_toml(scenario: &Scenario) -> String {
         if v.phases != scenario.phases {
             f.phases = Some(v.phases.iter().map(|p| PhaseFile::of(p, red_green)).collect());
         }
+        if v.events != scenario.events {
+            f.events = Some(v.events.iter().map(|e| event_file(e, &scenario.tasks)).collect());
+        }
         if let Some(point) = &v.sweep {
             f.name = Some(point.base.clone());
             let keys: Vec<&str> = point.coords.iter().map(|c| scenario.sweeps[c.sweep].key.as_str()).collect();
@@ -189,6 +193,8 @@ pub fn to_toml(scenario: &Scenario) -> String {
         phases: Some(scenario.phases.iter().map(|p| PhaseFile::of(p, red_green)).collect()),
         sweeps,
         variants: Some(variants),
+        events: (!scenario.events.is_empty())
+            .then(|| scenario.events.iter().map(|e| event_file(e, &scenario.tasks)).collect()),
     };
     // Invariant: every field is a plain TOML value, so serialisation cannot fail.
     toml::to_string(&file).expect("a resolved scenario serialises")

@@ -426,20 +426,30 @@ impl PhaseShares {
 }
 
 /// The [`PhaseShares`] of the phase (`start`, `end`] of a run with these `steps`, `n_robots`
-/// and `n_tasks`.
+/// and `n_tasks`. Robot shares are of the robots active at each step ([`robot_share`]), which
+/// are `n_robots` throughout a run without events.
 pub fn phase_shares(steps: &[StepMeasures], n_robots: usize, n_tasks: usize, start: u64, end: u64) -> PhaseShares {
     let second_half = &steps[(start + (end - start) / 2 + 1) as usize..=end as usize];
     let phase = &steps[start as usize + 1..=end as usize];
-    let robots = n_robots as f64;
-    let robot: [f64; MAX_TASKS] = std::array::from_fn(|t| mean(second_half, |m| f64::from(m.task_robots[t]) / robots));
+    let robot_share = |m: &StepMeasures, t: usize| robot_share(m, t, n_robots);
+    let robot: [f64; MAX_TASKS] = std::array::from_fn(|t| mean(second_half, |m| robot_share(m, t)));
     let puck: [f64; MAX_TASKS] = std::array::from_fn(|t| mean(phase, |m| m.puck_share[t]));
     let error = |robot_share: &dyn Fn(usize) -> f64, puck_share: &dyn Fn(usize) -> f64| {
         (0..n_tasks).map(|t| (robot_share(t) - puck_share(t)).abs()).sum::<f64>() / n_tasks as f64
     };
-    let error_per_step = mean(second_half, |m| error(&|t| f64::from(m.task_robots[t]) / robots, &|t| m.puck_share[t]));
+    let error_per_step = mean(second_half, |m| error(&|t| robot_share(m, t), &|t| m.puck_share[t]));
     let half_puck: [f64; MAX_TASKS] = std::array::from_fn(|t| mean(second_half, |m| m.puck_share[t]));
     let error_of_means = error(&|t| robot[t], &|t| half_puck[t]);
     PhaseShares { robot, puck, error_per_step, error_of_means }
+}
+
+/// Task `task`'s share of the robots active after the step of `m`: 0 when none is active. A
+/// record without the count of active robots (one that a test builds by hand) counts the
+/// swarm's `n_robots`.
+pub fn robot_share(m: &StepMeasures, task: usize, n_robots: usize) -> f64 {
+    let active =
+        if m.active_robots == 0 && m.task_robots.iter().any(|&r| r > 0) { n_robots as u32 } else { m.active_robots };
+    if active == 0 { 0.0 } else { f64::from(m.task_robots[task]) / f64::from(active) }
 }
 
 fn is_zero(value: &u64) -> bool {

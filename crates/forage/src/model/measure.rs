@@ -25,6 +25,8 @@ pub struct StepMeasures {
     pub decisions: u64,
     /// Robot-steps in which the robot moved forward (for the energy measure).
     pub moving_steps: u64,
+    /// Robots present and not failed (`model::event`): the robots the shares are of.
+    pub active_robots: u32,
 }
 
 impl StepMeasures {
@@ -40,7 +42,7 @@ impl StepMeasures {
 }
 
 /// One robot's totals over a run.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RobotTally {
     /// The robot's thresholds at the start of the run, by task.
     pub theta: [f64; MAX_TASKS],
@@ -50,6 +52,39 @@ pub struct RobotTally {
     pub foraged: [u64; MAX_TASKS],
     /// Its task switches, by the task switched to.
     pub switches_to: [u64; MAX_TASKS],
+    /// The steps it spent on each task while active (a step counts for the task the robot held
+    /// in it): row i of the matrix the division-of-labour indices are computed from.
+    pub steps_on: [u64; MAX_TASKS],
+    /// Its decisions (observations), the denominator of its switching frequency.
+    pub decisions: u64,
+    /// The step of its last removal, failure, addition and return, [`NEVER`] when it had none.
+    pub removed_at: u64,
+    /// See `removed_at`.
+    pub failed_at: u64,
+    /// See `removed_at`.
+    pub added_at: u64,
+    /// See `removed_at`.
+    pub restored_at: u64,
+}
+
+/// A tally's step of an event that never happened to the robot (written as an empty cell).
+pub const NEVER: u64 = u64::MAX;
+
+impl Default for RobotTally {
+    fn default() -> RobotTally {
+        RobotTally {
+            theta: [0.0; MAX_TASKS],
+            theta_end: [0.0; MAX_TASKS],
+            foraged: [0; MAX_TASKS],
+            switches_to: [0; MAX_TASKS],
+            steps_on: [0; MAX_TASKS],
+            decisions: 0,
+            removed_at: NEVER,
+            failed_at: NEVER,
+            added_at: NEVER,
+            restored_at: NEVER,
+        }
+    }
 }
 
 /// Everything a run produces: measures for steps 0..=total, and per-robot tallies.
@@ -78,6 +113,8 @@ pub enum FieldKind {
     Count,
     /// A real number, stored as its IEEE bits so that a round trip is exact.
     Real,
+    /// The step something happened at, or [`NEVER`]: an empty cell, a JSON `null`.
+    Step,
 }
 
 impl FieldKind {
@@ -85,7 +122,7 @@ impl FieldKind {
     pub const fn width(self) -> usize {
         match self {
             FieldKind::Count32 => 4,
-            FieldKind::Count | FieldKind::Real => 8,
+            FieldKind::Count | FieldKind::Real | FieldKind::Step => 8,
         }
     }
 
@@ -103,6 +140,8 @@ impl FieldKind {
         let _ = match self {
             FieldKind::Count32 | FieldKind::Count => write!(out, "{raw}"),
             FieldKind::Real => write!(out, "{}", f64::from_bits(raw)),
+            FieldKind::Step if raw == NEVER => Ok(()),
+            FieldKind::Step => write!(out, "{raw}"),
         };
     }
 
@@ -112,6 +151,8 @@ impl FieldKind {
             FieldKind::Count32 => text.parse::<u32>().ok().map(u64::from),
             FieldKind::Count => text.parse().ok(),
             FieldKind::Real => text.parse::<f64>().ok().map(f64::to_bits),
+            FieldKind::Step if text.is_empty() => Some(NEVER),
+            FieldKind::Step => text.parse().ok().filter(|&s| s != NEVER),
         }
     }
 
@@ -120,6 +161,8 @@ impl FieldKind {
         match self {
             FieldKind::Count32 | FieldKind::Count => raw.into(),
             FieldKind::Real => f64::from_bits(raw).into(),
+            FieldKind::Step if raw == NEVER => serde_json::Value::Null,
+            FieldKind::Step => raw.into(),
         }
     }
 }
@@ -214,6 +257,13 @@ pub fn step_fields(tasks: &[&str]) -> Vec<Field<StepMeasures>> {
     fields.push(field("moving_steps".into(), Count, 0, |m, _| m.moving_steps, |m, _, v| m.moving_steps = v));
     fields.extend((1..tasks.len()).map(robots));
     fields.extend((1..tasks.len()).map(puck_share));
+    fields.push(field(
+        "active_robots".into(),
+        Count32,
+        0,
+        |m, _| u64::from(m.active_robots),
+        |m, _, v| m.active_robots = v as u32,
+    ));
     fields
 }
 
@@ -222,7 +272,7 @@ pub fn step_fields(tasks: &[&str]) -> Vec<Field<StepMeasures>> {
 /// two-task columns first (`theta_red`, foraged and switches per task), then the other tasks'
 /// starting thresholds, then every task's threshold at the end of the run.
 pub fn robot_fields(tasks: &[&str]) -> Vec<Field<RobotTally>> {
-    use FieldKind::{Count, Real};
+    use FieldKind::{Count, Real, Step};
     let theta = |t: usize| -> Field<RobotTally> {
         field(
             format!("theta_{}", tasks[t]),
@@ -255,6 +305,15 @@ pub fn robot_fields(tasks: &[&str]) -> Vec<Field<RobotTally>> {
             |r, t, v| r.theta_end[t] = f64::from_bits(v),
         ));
     }
+    // The columns events brought, after every column there was before them.
+    for (t, name) in tasks.iter().enumerate() {
+        fields.push(field(format!("steps_on_{name}"), Count, t, |r, t| r.steps_on[t], |r, t, v| r.steps_on[t] = v));
+    }
+    fields.push(field("removed_at".into(), Step, 0, |r, _| r.removed_at, |r, _, v| r.removed_at = v));
+    fields.push(field("failed_at".into(), Step, 0, |r, _| r.failed_at, |r, _, v| r.failed_at = v));
+    fields.push(field("added_at".into(), Step, 0, |r, _| r.added_at, |r, _, v| r.added_at = v));
+    fields.push(field("restored_at".into(), Step, 0, |r, _| r.restored_at, |r, _, v| r.restored_at = v));
+    fields.push(field("decisions".into(), Count, 0, |r, _| r.decisions, |r, _, v| r.decisions = v));
     fields
 }
 
@@ -289,8 +348,8 @@ mod tests {
             check(&step_fields(&names[..n]));
             check(&robot_fields(&names[..n]));
         }
-        assert_eq!(record_width(&step_fields(&names[..2])), 84 + 4 + 8);
-        assert_eq!(record_width(&robot_fields(&names[..2])), 40 + 8 + 16);
+        assert_eq!(record_width(&step_fields(&names[..2])), 84 + 4 + 8 + 4);
+        assert_eq!(record_width(&robot_fields(&names[..2])), 40 + 8 + 16 + 16 + 4 * 8 + 8);
     }
 
     /// Two tasks named red and green have the columns they had before tasks could be more,
@@ -302,13 +361,13 @@ mod tests {
         assert_eq!(
             names(step),
             "step,red_robots,foraged_red,foraged_green,switches_to_red,switches_to_green,red_puck_fraction,\
-             wandering_steps,blocked,decisions,moving_steps,green_robots,green_puck_fraction"
+             wandering_steps,blocked,decisions,moving_steps,green_robots,green_puck_fraction,active_robots"
         );
         let robot: Vec<String> = robot_fields(&["red", "green"]).into_iter().map(|f| f.name).collect();
         assert_eq!(
             names(robot),
             "theta_red,foraged_red,foraged_green,switches_to_red,switches_to_green,theta_green,theta_red_end,\
-             theta_green_end"
+             theta_green_end,steps_on_red,steps_on_green,removed_at,failed_at,added_at,restored_at,decisions"
         );
     }
 }

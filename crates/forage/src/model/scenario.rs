@@ -379,6 +379,9 @@ pub struct Variant {
     pub energy: EnergyParams,
     /// The demand schedule: the scenario's, unless the variant (or its sweep) sets its own.
     pub phases: Vec<Phase>,
+    /// Changes to the swarm during the run: the scenario's, unless the variant sets its own;
+    /// empty for a swarm that keeps its robots.
+    pub events: Vec<crate::model::event::Event>,
     /// Which `[world]`, `[robot]` and `[energy]` keys the variant set itself, so that the
     /// resolved scenario file writes them back as overrides.
     pub overridden: Vec<String>,
@@ -513,6 +516,9 @@ pub struct Scenario {
     pub energy: EnergyParams,
     /// The scenario's demand schedule; each variant holds the one it runs with.
     pub phases: Vec<Phase>,
+    /// The scenario's `[[event]]`s, checked against its own schedule and world; each variant
+    /// holds the ones it runs with.
+    pub events: Vec<crate::model::event::Event>,
     /// The sweeps, outermost first; empty when the scenario has none.
     pub sweeps: Vec<Sweep>,
     /// The variants in job order, a swept variant expanded into one per point of its sweeps.

@@ -3,7 +3,8 @@
 //! A run owns one seed. Every random draw of the run comes from a stream derived from that
 //! seed and a fixed label: the set-up stream, and per step one stream per robot for what it
 //! senses and does, one per robot for where the puck it grips reappears, one per robot for its
-//! policy's decision, and one for the step's world event (a phase's recolouring). A robot's draws in a step therefore do not depend on how many draws
+//! policy's decision, one for the step's world event (a phase's recolouring), and one per
+//! event that changes the swarm (`model::event`). A robot's draws in a step therefore do not depend on how many draws
 //! other robots made, nor on the order in which threads visit robots, which is what lets a
 //! step be computed in parallel and still give the same bytes as a sequential one.
 //!
@@ -33,6 +34,7 @@ const LABEL_PUCK_PLACEMENT: u64 = 4;
 const LABEL_RESAMPLING: u64 = 5;
 const LABEL_REGENERATION: u64 = 6;
 const LABEL_OBSERVATION: u64 = 7;
+const LABEL_EVENTS: u64 = 8;
 
 impl RunSeed {
     /// The seed of run `run_idx` of a job seeded with `job_seed`. Variants share run seeds, so
@@ -71,6 +73,13 @@ impl RunSeed {
     /// The stream for world events in step `step` (the recolouring at a phase change).
     pub fn world_step(self, step: u64) -> Rng {
         self.stream(LABEL_WORLD_STEP, step, 0)
+    }
+
+    /// The stream for the `event_idx`-th event of step `step` (which robots an event takes,
+    /// where robots it brings in are placed, the thresholds new ones draw), apart from every
+    /// stream a run without events draws from.
+    pub fn events(self, step: u64, event_idx: u64) -> Rng {
+        self.stream(LABEL_EVENTS, step, event_idx)
     }
 
     /// The stream for moving regenerated pucks off robots' bodies at the end of step `step`

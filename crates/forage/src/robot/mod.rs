@@ -34,6 +34,9 @@ pub enum Action {
     /// `clear` when no other robot can be in the way whatever it does in this step, so that
     /// act, which runs robot by robot, need not look.
     Move { distance_m: f64, wandering: bool, clear: bool },
+    /// Nothing at all: a robot that failed, left the arena or has not joined yet (`sim::events`).
+    /// Sense never picks it; its observation clock does not run.
+    Idle,
 }
 
 // Invariant: an action stays within 16 bytes (one is kept per robot).
@@ -64,7 +67,8 @@ impl Behaviour {
     /// What a robot taking `action` is seen doing.
     pub(crate) fn of(action: &Action) -> Behaviour {
         match action {
-            Action::Pause => Behaviour::Pause,
+            // A failed robot stands still, as a pausing one does.
+            Action::Pause | Action::Idle => Behaviour::Pause,
             Action::Turn => Behaviour::Avoid,
             Action::Grip { .. } => Behaviour::Grip,
             Action::Move { wandering: false, .. } => Behaviour::Approach,

@@ -16,6 +16,7 @@
 //! nothing once the run is set up. The layout is private: observers read a run through
 //! [`Sim::robot`], [`Sim::pucks`], [`Sim::history`] and the other accessors below.
 
+mod events;
 mod parallel;
 mod run;
 mod step;
@@ -23,6 +24,7 @@ mod step;
 mod tests;
 
 pub use crate::robot::Behaviour;
+pub use events::Status;
 pub use parallel::{Parallelism, ThreadPool};
 pub use run::{RunOptions, StepObserver, run, simulate};
 
@@ -116,6 +118,8 @@ pub struct RobotView<'s> {
     pub behaviour: Behaviour,
     /// Its thresholds, one per task.
     pub thresholds: &'s [f64],
+    /// Whether it is active, failed, out of the arena or yet to join (`model::event`).
+    pub status: Status,
 }
 
 /// One run of one variant: everything that changes while it runs.
@@ -148,6 +152,8 @@ pub struct Sim<'a, P: Policy> {
     task_robots: [u32; MAX_TASKS],
     measures: StepMeasures,
     scratch: Scratch,
+    /// Which robots are present and active, and what each spent its steps on (`events`).
+    swarm: events::Swarm,
 }
 
 /// Robot grid cells are as wide as a robot's neighbour gather (the box it scans), so that the
@@ -191,6 +197,16 @@ impl<'a, P: Policy> Sim<'a, P> {
             })
             .collect();
         let thresholds: Vec<f64> = thresholds.iter().flat_map(|t| t[..n_tasks].iter().copied()).collect();
+        // Robots that `add` events bring in have their slots from the start, after the first
+        // `n_robots`, so that every per-robot buffer keeps its size; nothing is drawn for them
+        // here, so the set-up's draws are those of a run without events.
+        let swarm = events::Swarm::new(n_robots, n_tasks, &variant.events);
+        let slots = swarm.slots();
+        let (mut position, mut heading, mut thresholds) = (position, heading, thresholds);
+        position.resize(slots, Vec2::new(0.0, 0.0));
+        heading.resize(slots, Vec2::new(1.0, 0.0));
+        task.resize(slots, TaskIdx::RED);
+        thresholds.resize(slots * n_tasks, 0.0);
         let theta_start = if variant.rule.adapt.is_some() { thresholds.clone() } else { Vec::new() };
 
         // The first target count of pucks by index take task 0, the next task 1, and so on.
@@ -204,11 +220,13 @@ impl<'a, P: Policy> Sim<'a, P> {
         let pucks = Pucks::new(puck_positions, colours, body.arena_radius_m, puck_cell_m(&body), n_tasks);
 
         let mut task_robots = [0u32; MAX_TASKS];
-        for t in &task {
+        for t in &task[..n_robots] {
             task_robots[t.index()] += 1;
         }
-        let mut robot_grid = Grid::new(body.arena_radius_m, robot_cell_m(&body), n_robots);
-        robot_grid.rebuild(&position, |_| true);
+        let mut robot_grid = Grid::new(body.arena_radius_m, robot_cell_m(&body), slots);
+        robot_grid.rebuild(&position, |idx| idx < n_robots);
+        let mut actions = vec![Action::Pause; n_robots];
+        actions.resize(slots, Action::Idle);
         let mut sim = Sim {
             variant,
             phases: &variant.phases,
@@ -218,35 +236,37 @@ impl<'a, P: Policy> Sim<'a, P> {
             robot_grid,
             body,
             step: 0,
-            memories: (0..n_robots).map(|_| policy.memory(variant.history_length)).collect(),
+            memories: (0..slots).map(|_| policy.memory(variant.history_length)).collect(),
             robots: Robots {
                 position,
                 heading,
                 task,
-                pause_left: vec![0; n_robots],
-                vision_clock: vec![0; n_robots],
-                history: (0..n_robots).map(|_| PuckHistory::new(variant.history_length)).collect(),
+                pause_left: vec![0; slots],
+                vision_clock: vec![0; slots],
+                history: (0..slots).map(|_| PuckHistory::new(variant.history_length)).collect(),
             },
             thresholds,
             theta_start,
-            foraged: vec![0; n_robots * n_tasks],
-            switches_to: vec![0; n_robots * n_tasks],
+            foraged: vec![0; slots * n_tasks],
+            switches_to: vec![0; slots * n_tasks],
             pucks,
             task_robots,
             measures: StepMeasures::default(),
             scratch: Scratch {
                 // Sized once here, so the step never grows a buffer that depends on n_robots.
-                actions: vec![Action::Pause; n_robots],
-                new_tasks: vec![TaskIdx::RED; n_robots],
-                cameras: (0..n_robots.div_ceil(CHUNK_ROBOTS).max(1)).map(|_| CameraScratch::default()).collect(),
+                actions,
+                new_tasks: vec![TaskIdx::RED; slots],
+                cameras: (0..slots.div_ceil(CHUNK_ROBOTS).max(1)).map(|_| CameraScratch::default()).collect(),
                 ..Scratch::default()
             },
+            swarm,
         };
         if world.pucks_are_obstacles {
             sim.move_pucks_off_robots(&mut rng);
         }
         sim.pucks.refresh();
         sim.measures.task_robots = sim.task_robots;
+        sim.measures.active_robots = n_robots as u32;
         sim.measures.puck_share = sim.pucks.share();
         sim
     }
@@ -290,6 +310,7 @@ impl<'a, P: Policy> Sim<'a, P> {
             + cameras
             + vec(&s.recolour)
             + vec(&s.candidates)
+            + self.swarm.heap_bytes()
     }
 
     /// The steps done so far (0 after set-up).
@@ -302,7 +323,8 @@ impl<'a, P: Policy> Sim<'a, P> {
         &self.measures
     }
 
-    /// The number of robots.
+    /// The number of robot slots: the robots at the start and every robot an `add` event
+    /// brings in, present or not (`RobotView::status` says which).
     pub fn n_robots(&self) -> usize {
         self.robots.position.len()
     }
@@ -318,6 +340,7 @@ impl<'a, P: Policy> Sim<'a, P> {
             task: self.robots.task[robot_idx],
             behaviour: if self.step == 0 { Behaviour::Start } else { Behaviour::of(&self.scratch.actions[robot_idx]) },
             thresholds: &self.thresholds[robot_idx * n..(robot_idx + 1) * n],
+            status: self.swarm.status[robot_idx],
         }
     }
 
@@ -353,6 +376,10 @@ impl<'a, P: Policy> Sim<'a, P> {
                 tally.theta_end[..n].copy_from_slice(&self.thresholds[slots.clone()]);
                 tally.foraged[..n].copy_from_slice(&self.foraged[slots.clone()]);
                 tally.switches_to[..n].copy_from_slice(&self.switches_to[slots]);
+                tally.steps_on = self.swarm.steps_on(robot_idx, self.robots.task[robot_idx], n, self.step);
+                tally.decisions = self.swarm.decisions[robot_idx];
+                [tally.removed_at, tally.failed_at, tally.added_at, tally.restored_at] =
+                    self.swarm.event_steps(robot_idx);
                 tally
             })
             .collect()

@@ -37,6 +37,7 @@ impl<P: Policy> Sim<'_, P> {
     /// Advances the run by one step with the given parallelism.
     pub fn step_with(&mut self, parallelism: Parallelism<'_>) {
         self.begin_phase_if_due();
+        self.apply_events_if_due();
         self.pucks.refresh();
         self.sense(parallelism);
         self.act();
@@ -114,10 +115,10 @@ impl<P: Policy> Sim<'_, P> {
         let actions = &mut self.scratch.actions;
         let order = self.robot_grid.entries();
         // Invariant: the per-robot buffers were sized for the swarm at set-up, and the robot
-        // grid holds every robot once (it follows every robot), so `order` is a permutation of
-        // the robot indices.
-        assert!(actions.len() == task.len() && order.len() == task.len());
-        debug_assert!(is_permutation(order), "the robot grid's order is not a permutation");
+        // grid holds every robot in the arena once, so `order` holds no robot index twice (every
+        // index, in a run without events).
+        assert!(actions.len() == task.len() && order.len() <= task.len());
+        debug_assert!(is_distinct(order, task.len()), "the robot grid's order holds a robot twice");
         let sense_one = |robot_idx: usize, heading: Vec2, near: &mut Neighbours| {
             let mut rng = streams.stream(step, robot_idx as u64);
             let pose = Pose {
@@ -147,7 +148,7 @@ impl<P: Policy> Sim<'_, P> {
                         let mut near = Neighbours::default();
                         for &robot_idx in chunk {
                             let robot_idx = robot_idx as usize;
-                            // SAFETY: `order` is a permutation (asserted above), so each index is
+                            // SAFETY: `order` holds no index twice (asserted above), so each index is
                             // read and written by exactly one chunk, and nothing else touches the
                             // buffers until `pool.install` returns.
                             unsafe {
@@ -160,9 +161,12 @@ impl<P: Policy> Sim<'_, P> {
                 });
             }
         }
+        // Failed robots are in the grid, so sense visited them; they keep still.
+        self.swarm.hold_failed(&mut self.robots.heading, &mut self.scratch.actions);
     }
 
-    /// Act: actions take effect in robot order.
+    /// Act: actions take effect in robot order. A robot that failed or is out of the arena is
+    /// idle: nothing happens to it, and its observation clock stands.
     fn act(&mut self) {
         let n_robots = self.n_robots();
         self.scratch.due.clear();
@@ -173,6 +177,7 @@ impl<P: Policy> Sim<'_, P> {
         for robot_idx in 0..n_robots {
             let mut moved = false;
             match self.scratch.actions[robot_idx] {
+                Action::Idle => continue,
                 Action::Pause => self.robots.pause_left[robot_idx] -= 1,
                 Action::Turn => {}
                 Action::Grip { puck_idx } => self.grip(robot_idx, puck_idx as usize),
@@ -363,10 +368,15 @@ impl<P: Policy> Sim<'_, P> {
     /// robots that changed cell, and records the step's measures.
     fn finish_step(&mut self) {
         let pause = self.variant.robot.switch_pause_steps;
+        let swarm = &mut self.swarm;
         for &robot_idx in &self.scratch.due {
             let robot_idx = robot_idx as usize;
             let (old, new) = (self.robots.task[robot_idx], self.scratch.new_tasks[robot_idx]);
+            swarm.decisions[robot_idx] += 1;
             if new != old {
+                // The old task held through this step.
+                swarm.steps_on[robot_idx * self.n_tasks + old.index()] += self.step + 1 - swarm.since[robot_idx];
+                swarm.since[robot_idx] = self.step + 1;
                 self.robots.task[robot_idx] = new;
                 self.robots.pause_left[robot_idx] = pause;
                 self.task_robots[old.index()] -= 1;
@@ -375,8 +385,8 @@ impl<P: Policy> Sim<'_, P> {
                 self.switches_to[robot_idx * self.n_tasks + new.index()] += 1;
             }
         }
-        let positions = &self.robots.position;
-        self.robot_grid.moved(&mut self.scratch.moved_cell, |idx| Some(positions[idx]));
+        let (positions, status) = (&self.robots.position, &self.swarm.status);
+        self.robot_grid.moved(&mut self.scratch.moved_cell, |idx| status[idx].in_arena().then(|| positions[idx]));
         for &(puck_idx, position) in &self.scratch.regenerations {
             self.pucks.put(puck_idx, position);
         }
@@ -387,6 +397,7 @@ impl<P: Policy> Sim<'_, P> {
         self.step += 1;
         self.measures.step = self.step;
         self.measures.task_robots = self.task_robots;
+        self.measures.active_robots = self.swarm.active;
         self.measures.puck_share = self.pucks.share();
     }
 
@@ -418,10 +429,10 @@ impl<P: Policy> Sim<'_, P> {
     }
 }
 
-/// Whether `order` holds every index below its length exactly once (the parallel sense phase's
-/// safety rests on it; checked in debug builds, since the check costs a pass and an allocation).
-fn is_permutation(order: &[u32]) -> bool {
-    let mut seen = vec![false; order.len()];
+/// Whether `order` holds no index twice, each below `n` (the parallel sense phase's safety rests
+/// on it; checked in debug builds, since the check costs a pass and an allocation).
+fn is_distinct(order: &[u32], n: usize) -> bool {
+    let mut seen = vec![false; n];
     order.iter().all(|&idx| seen.get_mut(idx as usize).is_some_and(|s| !std::mem::replace(s, true)))
 }
 

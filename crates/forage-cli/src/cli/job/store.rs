@@ -268,6 +268,7 @@ mod tests {
                 blocked: 12,
                 decisions: 13,
                 moving_steps: 14,
+                active_robots: 15,
             })
             .collect();
         let robots = vec![
@@ -276,12 +277,18 @@ mod tests {
                 theta_end: [0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.75],
                 foraged: [1, 2, 0, 0, 0, 0, 0, 3],
                 switches_to: [3, 4, 0, 0, 0, 0, 5, 0],
+                steps_on: [6, 7, 0, 0, 0, 0, 0, 1],
+                decisions: 8,
+                removed_at: 9,
+                ..RobotTally::default()
             },
             RobotTally {
                 theta: [f64::MIN_POSITIVE; 8],
                 theta_end: [0.3; 8],
                 foraged: [0; 8],
                 switches_to: [0, 9, 0, 0, 0, 0, 0, 0],
+                restored_at: 0,
+                ..RobotTally::default()
             },
         ];
         RunResult { steps, robots }

@@ -129,6 +129,7 @@ fn for_each_row<T: Default>(
                     field.name,
                     match field.kind {
                         forage::model::measure::FieldKind::Real => "number",
+                        forage::model::measure::FieldKind::Step => "step (or empty)",
                         _ => "count",
                     }
                 )

@@ -12,7 +12,7 @@ use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt32Array,
 use arrow_schema::{DataType, Field as Column, Schema, SchemaRef};
 
 use crate::experiment::table::{self, ROBOTS_KEYS, TIMESERIES_KEYS};
-use crate::model::measure::{Field, FieldKind, RunResult};
+use crate::model::measure::{Field, FieldKind, NEVER, RunResult};
 use crate::model::scenario::Scenario;
 
 /// One table: its schema and its batches (one per run, variant by variant, run by run).
@@ -46,7 +46,7 @@ pub fn robots(scenario: &Scenario, results: &[Vec<RunResult>]) -> Table {
 fn data_type(kind: FieldKind) -> DataType {
     match kind {
         FieldKind::Count32 => DataType::UInt32,
-        FieldKind::Count => DataType::UInt64,
+        FieldKind::Count | FieldKind::Step => DataType::UInt64,
         FieldKind::Real => DataType::Float64,
     }
 }
@@ -57,10 +57,11 @@ fn schema<T>(keys: &[&'static str], fields: &[Field<T>], scenario: &Scenario) ->
     let names = table::columns(keys, fields, scenario);
     let n_sweep = names.len() - keys.len() - fields.len();
     let key_types = keys.iter().map(|&k| if k == "variant" { DataType::Utf8 } else { DataType::UInt64 });
-    let measure_types = fields.iter().map(|f| data_type(f.kind));
+    // A step that never happened is a null.
+    let measure_types = fields.iter().map(|f| (data_type(f.kind), f.kind == FieldKind::Step));
     let columns = names
         .into_iter()
-        .zip(key_types.chain(measure_types).map(|t| (t, false)).chain((0..n_sweep).map(|i| (DataType::Utf8, i > 0))))
+        .zip(key_types.map(|t| (t, false)).chain(measure_types).chain((0..n_sweep).map(|i| (DataType::Utf8, i > 0))))
         .map(|(name, (data_type, nullable))| Column::new(name, data_type, nullable));
     Arc::new(Schema::new(columns.collect::<Vec<_>>()))
 }
@@ -93,6 +94,7 @@ fn build<T>(
                     FieldKind::Count32 => Arc::new(UInt32Array::from_iter_values(raw.map(|v| v as u32))),
                     FieldKind::Count => Arc::new(UInt64Array::from_iter_values(raw)),
                     FieldKind::Real => Arc::new(Float64Array::from_iter_values(raw.map(f64::from_bits))),
+                    FieldKind::Step => Arc::new(UInt64Array::from_iter(raw.map(|v| (v != NEVER).then_some(v)))),
                 });
             }
             for cell in &sweep {

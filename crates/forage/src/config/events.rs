@@ -37,7 +37,8 @@ pub(super) struct EventContext<'a> {
     pub(super) total_steps: u64,
     /// The robots at the start.
     pub(super) robots: usize,
-    /// The most robots the arena holds (bodies of failed robots count).
+    /// The most robots the arena holds at random free places (bodies of failed robots count),
+    /// or the robots at the start when they are more.
     pub(super) capacity: usize,
 }
 
@@ -111,7 +112,8 @@ pub(super) fn resolve_events(
             return Err(problem(
                 with(base, event.kind.key()),
                 format!(
-                    "after this event {present} robots would be in the arena, and at most {} fit",
+                    "after this event {present} robots would be in the arena, and at most {} fit at random free places \
+                     (bodies covering an eighth of it)",
                     context.capacity
                 ),
             ));

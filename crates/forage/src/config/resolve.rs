@@ -142,12 +142,17 @@ fn event_context<'a>(
     world: &WorldParams,
     robot: &RobotParams,
 ) -> EventContext<'a> {
+    // A robot an event brings in is placed at a random free place, which a crowd as dense
+    // as the packing lattice may not leave: events keep the bodies present to the density
+    // below which `check_fit` calls a crowd loose (bodies covering an eighth of the arena).
     let centre_limit = world.arena_radius_m() - robot.radius_m();
+    let diameter = 2.0 * robot.radius_m();
+    let loose = (0.5 * centre_limit * centre_limit / (diameter * diameter)).floor() as usize;
     EventContext {
         tasks,
         total_steps: phases.iter().map(|p| p.steps).sum(),
         robots: world.robots,
-        capacity: placement::robot_capacity(centre_limit, robot.radius_m()),
+        capacity: loose.max(world.robots),
     }
 }
 

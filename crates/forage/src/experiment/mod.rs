@@ -7,6 +7,7 @@
 pub mod allocation;
 pub mod builtin;
 pub mod claims;
+pub mod dol;
 pub mod job;
 pub mod meanfield;
 pub mod nonspatial;

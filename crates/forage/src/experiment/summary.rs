@@ -6,6 +6,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use serde::Serialize;
 
+use crate::experiment::dol;
 use crate::math::{self, powi};
 use crate::model::measure::{RunResult, StepMeasures};
 use crate::model::scenario::{MAX_TASKS, Scenario, Sweep, SweepValue};
@@ -217,6 +218,15 @@ pub struct TotalSummary {
     pub energy: Stat,
     /// Policy evaluations, one per observation.
     pub decisions: Stat,
+    /// The division-of-labour indices of the whole run (`experiment::dol`): Gorelick et al.'s
+    /// robots → tasks, tasks → robots and symmetric, and Gautrais et al.'s F.
+    pub dol_robots_to_tasks: Stat,
+    /// See `dol_robots_to_tasks`.
+    pub dol_tasks_to_robots: Stat,
+    /// See `dol_robots_to_tasks`.
+    pub dol_symmetric: Stat,
+    /// See `dol_robots_to_tasks`.
+    pub specialisation_f: Stat,
 }
 
 impl Serialize for TotalSummary {
@@ -234,6 +244,10 @@ impl Serialize for TotalSummary {
         map.serialize_entry("blocked", &self.blocked)?;
         map.serialize_entry("energy", &self.energy)?;
         map.serialize_entry("decisions", &self.decisions)?;
+        map.serialize_entry("dol_robots_to_tasks", &self.dol_robots_to_tasks)?;
+        map.serialize_entry("dol_tasks_to_robots", &self.dol_tasks_to_robots)?;
+        map.serialize_entry("dol_symmetric", &self.dol_symmetric)?;
+        map.serialize_entry("specialisation_f", &self.specialisation_f)?;
         map.end()
     }
 }
@@ -339,6 +353,8 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
                 })
                 .collect();
             let last = |f: &dyn Fn(&StepMeasures) -> f64| Stat::of(runs.iter().map(|r| f(r.last())));
+            let indices: Vec<dol::Indices> = runs.iter().map(|r| dol::of_run(&r.robots, n_tasks)).collect();
+            let dol = |f: fn(&dol::Indices) -> f64| Stat::of(indices.iter().map(f));
             let energy = &variant.energy;
             VariantSummary {
                 name: variant.name.clone(),
@@ -368,6 +384,10 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
                             + energy.switch_cost * m.switches() as f64
                     }),
                     decisions: last(&|m| m.decisions as f64),
+                    dol_robots_to_tasks: dol(|i| i.robots_to_tasks),
+                    dol_tasks_to_robots: dol(|i| i.tasks_to_robots),
+                    dol_symmetric: dol(|i| i.symmetric),
+                    specialisation_f: dol(|i| i.specialisation_f),
                 },
             }
         })
@@ -466,6 +486,7 @@ fn mean(steps: &[StepMeasures], f: impl Fn(&StepMeasures) -> f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::measure::RobotTally;
 
     /// The bytes of `summary.json` for a job of two identical runs of two steps, written out:
     /// two-space indents, the keys in their order (the first task's fractions first, the other
@@ -484,8 +505,18 @@ mod tests {
             m.puck_share[..2].copy_from_slice(&[0.5, 0.5]);
             m
         };
-        let run =
-            RunResult { steps: vec![at(0, 2, [0, 0], 0), at(1, 2, [1, 0], 0), at(2, 3, [2, 1], 1)], robots: vec![] };
+        // Two specialists, one on each task, one of which switched at one of its two decisions:
+        // the indices of perfect specialists (1), and F = (1 + 0) / 2.
+        let robot = |steps_on: [u64; 2], switches: u64| {
+            let mut r = RobotTally { decisions: 2, ..RobotTally::default() };
+            r.steps_on[..2].copy_from_slice(&steps_on);
+            r.switches_to[0] = switches;
+            r
+        };
+        let run = RunResult {
+            steps: vec![at(0, 2, [0, 0], 0), at(1, 2, [1, 0], 0), at(2, 3, [2, 1], 1)],
+            robots: vec![robot([2, 0], 0), robot([0, 2], 1)],
+        };
         let summary = summarise(&scenario, &[vec![run.clone(), run]]);
         let stat = |indent: &str, value: &str| {
             format!(
@@ -502,7 +533,9 @@ mod tests {
              \"allocation_error\": {},\n          \"allocation_error_of_means\": {}\n        }}\n      ],\n      \"total\": {{\n        \
              \"foraged_red\": {},\n        \"foraged_green\": {},\n        \"switches_to_red\": {},\n        \
              \"switches_to_green\": {},\n        \"switches\": {},\n        \"wandering_steps\": {},\n        \
-             \"blocked\": {},\n        \"energy\": {},\n        \"decisions\": {}\n      }}\n    }}\n  ]\n}}\n",
+             \"blocked\": {},\n        \"energy\": {},\n        \"decisions\": {},\n        \
+             \"dol_robots_to_tasks\": {},\n        \"dol_tasks_to_robots\": {},\n        \"dol_symmetric\": {},\n        \
+             \"specialisation_f\": {}\n      }}\n    }}\n  ]\n}}\n",
             // Phase (0, 2]: the puck share is 0.5 throughout; the second half is step 2 alone,
             // with 3 of 4 robots on red, an error of 0.25 on each task.
             stat(p, "0.5"),
@@ -526,6 +559,10 @@ mod tests {
             stat(t, "0.0"),
             stat(t, "7.0"),
             stat(t, "0.0"),
+            stat(t, "1.0"),
+            stat(t, "1.0"),
+            stat(t, "1.0"),
+            stat(t, "0.5"),
         );
         assert_eq!(to_json(&summary), want);
     }

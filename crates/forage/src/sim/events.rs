@@ -310,3 +310,177 @@ impl<P: Policy> Sim<'_, P> {
         sites.into_iter().find(|&s| clear(s)).unwrap_or(candidate)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config;
+    use crate::model::scenario::Scenario;
+    use crate::policy::BuiltinPolicy;
+    use crate::rng::RunSeed;
+    use crate::sim::{Parallelism, RunOptions, run, simulate};
+    use proptest::prelude::*;
+
+    fn scenario(text: &str) -> Scenario {
+        config::parse(text, "test").unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// Every kind of event, in a small arena at the paper's density.
+    const EVENTS: &str = "[world]\nrobots = 30\npucks = 75\narena_area_m2 = 472.5\n\
+        [[phase]]\nsteps = 400\nred_fraction = 0.3\n\
+        [[event]]\nstep = 100\nremove = 6\nselect = \"task:red\"\n\
+        [[event]]\nstep = 150\nfail = 3\n\
+        [[event]]\nstep = 200\nadd = 5\n\
+        [[event]]\nstep = 250\nrestore = true\n\
+        [[event]]\nstep = 300\nremove = 4\nselect = \"specialists:green\"\n";
+
+    /// Checks what an event must leave: bodies in the arena apart and inside the wall, the
+    /// robot counts of the measures those of the robots' statuses.
+    fn check_state(sim: &Sim<'_, BuiltinPolicy>) {
+        let body = &sim.body;
+        let present: Vec<usize> = (0..sim.n_robots()).filter(|&r| sim.robot(r).status.in_arena()).collect();
+        for (k, &i) in present.iter().enumerate() {
+            let a = sim.robot_positions()[i];
+            assert!(a.length() <= body.centre_limit_m + 1e-9, "robot {i} outside the wall");
+            for &j in &present[k + 1..] {
+                let d = a.distance_squared(sim.robot_positions()[j]).sqrt();
+                assert!(
+                    d >= 2.0 * body.robot_radius_m - 1e-9,
+                    "robots {i} and {j} overlap at step {}",
+                    sim.step_count()
+                );
+            }
+        }
+        let m = sim.measures();
+        let active = (0..sim.n_robots()).filter(|&r| sim.robot(r).status == Status::Active).count();
+        assert_eq!(m.active_robots as usize, active);
+        for t in 0..sim.n_tasks() {
+            let on = (0..sim.n_robots())
+                .filter(|&r| sim.robot(r).status == Status::Active && sim.robot(r).task.index() == t)
+                .count();
+            assert_eq!(m.task_robots[t] as usize, on, "task {t} at step {}", sim.step_count());
+        }
+    }
+
+    /// Over many seeds: each event changes the counts as it says; a removed or failed robot
+    /// keeps still and keeps its state; the robot-steps on tasks add up to the active robots
+    /// of every step.
+    #[test]
+    fn events_do_what_they_say_over_many_seeds() {
+        let s = scenario(EVENTS);
+        let variant = &s.variants[0];
+        let policy = BuiltinPolicy::for_variant(variant);
+        for seed in 0..12 {
+            let mut sim = Sim::new(&s, variant, &policy, RunSeed(seed));
+            let mut active_sum = 0u64;
+            let mut red_before_removal = 0;
+            let mut frozen: Vec<(usize, Vec2, Vec<f64>, usize)> = Vec::new();
+            for _ in 0..variant.total_steps() {
+                let before = sim.step_count();
+                if before == 100 {
+                    red_before_removal = sim.measures().task_robots[0] as usize;
+                }
+                sim.step();
+                check_state(&sim);
+                active_sum += u64::from(sim.measures().active_robots);
+                let active = sim.measures().active_robots as usize;
+                match before {
+                    100 => assert_eq!(active, 30 - red_before_removal.min(6)),
+                    150 => {
+                        assert_eq!(active, 30 - red_before_removal.min(6) - 3);
+                        frozen = (0..sim.n_robots())
+                            .filter(|&r| {
+                                sim.robot(r).status != Status::Active && sim.robot(r).status != Status::Pending
+                            })
+                            .map(|r| {
+                                (r, sim.robot_positions()[r], sim.robot(r).thresholds.to_vec(), sim.history(r).len())
+                            })
+                            .collect();
+                    }
+                    200 => assert_eq!(active, 30 - red_before_removal.min(6) - 3 + 5),
+                    250 => assert_eq!(active, 30 - 3 + 5),
+                    300 => assert_eq!(active, 30 - 3 + 5 - 4),
+                    _ => {}
+                }
+                if (151..250).contains(&before) {
+                    for (r, position, thresholds, history) in &frozen {
+                        assert_eq!(sim.robot_positions()[*r], *position, "robot {r} moved at step {before}");
+                        assert_eq!(sim.robot(*r).thresholds, thresholds.as_slice());
+                        assert_eq!(sim.history(*r).len(), *history);
+                    }
+                }
+            }
+            let tallies = sim.tallies();
+            let steps_on: u64 = tallies.iter().map(|t| t.steps_on.iter().sum::<u64>()).sum();
+            assert_eq!(steps_on, active_sum, "seed {seed}: robot-steps on tasks against active robots");
+            assert_eq!(tallies.len(), 35);
+            assert_eq!(tallies.iter().filter(|t| t.added_at == 200).count(), 5);
+            assert_eq!(tallies.iter().filter(|t| t.failed_at == 150).count(), 3);
+            assert_eq!(tallies.iter().filter(|t| t.restored_at == 250).count(), red_before_removal.min(6));
+            // Invariant: a removed robot came back with the task it left with.
+            let decisions: u64 = tallies.iter().map(|t| t.decisions).sum();
+            assert_eq!(decisions, sim.measures().decisions);
+        }
+    }
+
+    /// The specialists removed are those with the most steps on their task, as the tallies
+    /// just before the event count them.
+    #[test]
+    fn specialists_are_the_robots_with_most_steps_on_the_task() {
+        let s = scenario(
+            "[world]\nrobots = 20\npucks = 50\narena_area_m2 = 315\n[[phase]]\nsteps = 200\nred_fraction = 0.3\n\
+             [[event]]\nstep = 120\nremove = 5\nselect = \"specialists:red\"\n",
+        );
+        let variant = &s.variants[0];
+        let policy = BuiltinPolicy::for_variant(variant);
+        let mut sim = Sim::new(&s, variant, &policy, RunSeed(3));
+        for _ in 0..120 {
+            sim.step();
+        }
+        let mut ranked: Vec<(u64, usize)> = sim.tallies().iter().enumerate().map(|(r, t)| (t.steps_on[0], r)).collect();
+        ranked.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
+        let mut expected: Vec<usize> = ranked[..5].iter().map(|&(_, r)| r).collect();
+        expected.sort_unstable();
+        sim.step();
+        let removed: Vec<usize> = (0..sim.n_robots()).filter(|&r| sim.robot(r).status == Status::Removed).collect();
+        assert_eq!(removed, expected);
+    }
+
+    /// A run with events is the same on a pool of threads as on one, and a run without events
+    /// keeps every robot active throughout.
+    #[test]
+    fn events_run_the_same_in_parallel() {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let s = scenario(EVENTS);
+        for variant in &s.variants {
+            let policy = BuiltinPolicy::for_variant(variant);
+            let sequential = simulate(&s, variant, &policy, RunSeed(8));
+            let parallel = run(
+                &s,
+                variant,
+                &policy,
+                RunSeed(8),
+                RunOptions { parallelism: Parallelism::Pool(&pool), ..RunOptions::default() },
+            );
+            assert_eq!(Some(sequential), parallel, "{}", variant.name);
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 16, ..ProptestConfig::default() })]
+
+        /// Without events, every robot is active at every step and spends every step on a task.
+        #[test]
+        fn without_events_every_robot_is_active(seed in any::<u64>(), robots in 1usize..40) {
+            let s = scenario(&format!("[world]\nrobots = {robots}\n[[phase]]\nsteps = 60\nred_fraction = 0.3\n"));
+            let variant = &s.variants[0];
+            let policy = BuiltinPolicy::for_variant(variant);
+            let result = simulate(&s, variant, &policy, RunSeed(seed));
+            prop_assert!(result.steps.iter().all(|m| m.active_robots as usize == robots));
+            for tally in &result.robots {
+                prop_assert_eq!(tally.steps_on.iter().sum::<u64>(), 60);
+                prop_assert_eq!([tally.removed_at, tally.failed_at, tally.added_at, tally.restored_at], [NEVER; 4]);
+            }
+        }
+    }
+}

@@ -35,8 +35,8 @@ fn the_tables_hold_every_value_of_the_results_in_the_csv_order() {
             let batch = batches.next().unwrap();
             assert!(batch.column(0).as_string::<i32>().iter().all(|v| v == Some(variant.name.as_str())));
             assert_eq!(batch.column(1).as_primitive::<UInt64Type>().value(0), 3 + run_idx as u64);
-            for (col, field) in fields.iter().enumerate() {
-                let column = batch.column(2 + col);
+            for field in &fields {
+                let column = batch.column_by_name(&field.name).unwrap();
                 for (row, m) in run.steps.iter().enumerate() {
                     let raw = match field.kind {
                         FieldKind::Count32 => u64::from(column.as_primitive::<UInt32Type>().value(row)),

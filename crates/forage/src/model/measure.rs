@@ -179,6 +179,9 @@ pub struct Field<T> {
     pub kind: FieldKind,
     /// The task a per-task measure is about (0 for the others).
     task: usize,
+    /// A column that came with events (`model::event`): a table writes it after the sweep
+    /// columns, so that every column a swept table had before keeps its place.
+    pub late: bool,
     get: fn(&T, usize) -> u64,
     set: fn(&mut T, usize, u64),
 }
@@ -207,7 +210,7 @@ fn field<T>(
     get: fn(&T, usize) -> u64,
     set: fn(&mut T, usize, u64),
 ) -> Field<T> {
-    Field { name, kind, task, get, set }
+    Field { name, kind, task, get, set, late: false }
 }
 
 /// The per-step measures of a scenario with tasks `tasks` (their names, in order), in the
@@ -257,13 +260,16 @@ pub fn step_fields(tasks: &[&str]) -> Vec<Field<StepMeasures>> {
     fields.push(field("moving_steps".into(), Count, 0, |m, _| m.moving_steps, |m, _, v| m.moving_steps = v));
     fields.extend((1..tasks.len()).map(robots));
     fields.extend((1..tasks.len()).map(puck_share));
-    fields.push(field(
-        "active_robots".into(),
-        Count32,
-        0,
-        |m, _| u64::from(m.active_robots),
-        |m, _, v| m.active_robots = v as u32,
-    ));
+    fields.push(Field {
+        late: true,
+        ..field(
+            "active_robots".into(),
+            Count32,
+            0,
+            |m, _| u64::from(m.active_robots),
+            |m, _, v| m.active_robots = v as u32,
+        )
+    });
     fields
 }
 
@@ -306,14 +312,21 @@ pub fn robot_fields(tasks: &[&str]) -> Vec<Field<RobotTally>> {
         ));
     }
     // The columns events brought, after every column there was before them.
+    let late = |f: Field<RobotTally>| Field { late: true, ..f };
     for (t, name) in tasks.iter().enumerate() {
-        fields.push(field(format!("steps_on_{name}"), Count, t, |r, t| r.steps_on[t], |r, t, v| r.steps_on[t] = v));
+        fields.push(late(field(
+            format!("steps_on_{name}"),
+            Count,
+            t,
+            |r, t| r.steps_on[t],
+            |r, t, v| r.steps_on[t] = v,
+        )));
     }
-    fields.push(field("removed_at".into(), Step, 0, |r, _| r.removed_at, |r, _, v| r.removed_at = v));
-    fields.push(field("failed_at".into(), Step, 0, |r, _| r.failed_at, |r, _, v| r.failed_at = v));
-    fields.push(field("added_at".into(), Step, 0, |r, _| r.added_at, |r, _, v| r.added_at = v));
-    fields.push(field("restored_at".into(), Step, 0, |r, _| r.restored_at, |r, _, v| r.restored_at = v));
-    fields.push(field("decisions".into(), Count, 0, |r, _| r.decisions, |r, _, v| r.decisions = v));
+    fields.push(late(field("removed_at".into(), Step, 0, |r, _| r.removed_at, |r, _, v| r.removed_at = v)));
+    fields.push(late(field("failed_at".into(), Step, 0, |r, _| r.failed_at, |r, _, v| r.failed_at = v)));
+    fields.push(late(field("added_at".into(), Step, 0, |r, _| r.added_at, |r, _, v| r.added_at = v)));
+    fields.push(late(field("restored_at".into(), Step, 0, |r, _| r.restored_at, |r, _, v| r.restored_at = v)));
+    fields.push(late(field("decisions".into(), Count, 0, |r, _| r.decisions, |r, _, v| r.decisions = v)));
     fields
 }
 

@@ -51,17 +51,24 @@ fn data_type(kind: FieldKind) -> DataType {
     }
 }
 
-/// The schema of a table: the keys (`variant` text, the others counts), the measures, and the
-/// sweep columns (text, nullable).
+/// The schema of a table: the keys (`variant` text, the others counts), the measures, the
+/// sweep columns (text, nullable), and the late measures (`Field::late`).
 fn schema<T>(keys: &[&'static str], fields: &[Field<T>], scenario: &Scenario) -> SchemaRef {
     let names = table::columns(keys, fields, scenario);
     let n_sweep = names.len() - keys.len() - fields.len();
     let key_types = keys.iter().map(|&k| if k == "variant" { DataType::Utf8 } else { DataType::UInt64 });
     // A step that never happened is a null.
-    let measure_types = fields.iter().map(|f| (data_type(f.kind), f.kind == FieldKind::Step));
+    let (early, late) = table::split_fields(fields);
+    let measure_type = |f: &&Field<T>| (data_type(f.kind), f.kind == FieldKind::Step);
     let columns = names
         .into_iter()
-        .zip(key_types.map(|t| (t, false)).chain(measure_types).chain((0..n_sweep).map(|i| (DataType::Utf8, i > 0))))
+        .zip(
+            key_types
+                .map(|t| (t, false))
+                .chain(early.iter().map(measure_type))
+                .chain((0..n_sweep).map(|i| (DataType::Utf8, i > 0)))
+                .chain(late.iter().map(measure_type)),
+        )
         .map(|(name, (data_type, nullable))| Column::new(name, data_type, nullable));
     Arc::new(Schema::new(columns.collect::<Vec<_>>()))
 }
@@ -88,18 +95,21 @@ fn build<T>(
                     rows.iter().map(|(key, _)| key.map_or(0, |k| k as u64)),
                 )));
             }
-            for field in fields {
+            let (early, late) = table::split_fields(fields);
+            let measure = |field: &Field<T>| -> ArrayRef {
                 let raw = rows.iter().map(|(_, record)| field.read(record));
-                columns.push(match field.kind {
+                match field.kind {
                     FieldKind::Count32 => Arc::new(UInt32Array::from_iter_values(raw.map(|v| v as u32))),
                     FieldKind::Count => Arc::new(UInt64Array::from_iter_values(raw)),
                     FieldKind::Real => Arc::new(Float64Array::from_iter_values(raw.map(f64::from_bits))),
                     FieldKind::Step => Arc::new(UInt64Array::from_iter(raw.map(|v| (v != NEVER).then_some(v)))),
-                });
-            }
+                }
+            };
+            columns.extend(early.iter().map(|f| measure(f)));
             for cell in &sweep {
                 columns.push(Arc::new(StringArray::from(vec![cell.as_deref(); n])));
             }
+            columns.extend(late.iter().map(|f| measure(f)));
             // Invariant: the columns were built in the schema's order with its types and lengths.
             let batch = RecordBatch::try_new(schema.clone(), columns).expect("a batch built from its own schema");
             batches.push(batch);

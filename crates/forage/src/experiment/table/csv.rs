@@ -6,7 +6,10 @@
 
 use std::fmt::Write as _;
 
-use super::{ROBOTS_KEYS, TIMESERIES_KEYS, columns, robot_fields, robots_rows, run_number, step_fields, sweep_cells};
+use super::{
+    ROBOTS_KEYS, TIMESERIES_KEYS, columns, robot_fields, robots_rows, run_number, split_fields, step_fields,
+    sweep_cells,
+};
 use crate::model::measure::{Field, RunResult};
 use crate::model::scenario::Scenario;
 
@@ -85,6 +88,7 @@ fn push_rows<T>(
     let variant = &scenario.variants[variant_idx];
     let sweep: Vec<String> = sweep_cells(scenario, variant).into_iter().map(Option::unwrap_or_default).collect();
     let run_text = run_number(scenario, run_idx).to_string();
+    let (early, late) = split_fields(fields);
     // One cell at a time through one reused buffer, so that a row allocates nothing.
     let mut cell = String::new();
     for &(key, record) in rows {
@@ -94,7 +98,7 @@ fn push_rows<T>(
         if let Some(key) = key {
             let _ = write!(out, ",{key}");
         }
-        for field in fields {
+        for field in &early {
             cell.clear();
             field.kind.write_text(field.read(record), &mut cell);
             out.push(',');
@@ -103,6 +107,12 @@ fn push_rows<T>(
         for value in &sweep {
             out.push(',');
             push_cell(out, value);
+        }
+        for field in &late {
+            cell.clear();
+            field.kind.write_text(field.read(record), &mut cell);
+            out.push(',');
+            push_cell(out, &cell);
         }
         out.push('\n');
     }

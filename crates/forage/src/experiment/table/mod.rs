@@ -21,15 +21,23 @@ pub const ROBOTS_KEYS: [&str; 3] = ["variant", "run", "robot"];
 /// value of the first sweep; a grid adds `sweep_value_I` for sweep I (from 1) after them.
 pub const SWEEP_COLUMNS: [&str; 2] = ["base_variant", "sweep_value"];
 
-/// Every column of a table: its keys, its measures, and the sweep columns when there is a sweep.
+/// Every column of a table: its keys, its measures, the sweep columns when there is a sweep,
+/// and then the measures that came with events ([`Field::late`]).
 pub fn columns<T>(keys: &[&'static str], fields: &[Field<T>], scenario: &Scenario) -> Vec<String> {
     let mut columns: Vec<String> = keys.iter().map(|k| k.to_string()).collect();
-    columns.extend(fields.iter().map(|f| f.name.to_string()));
+    columns.extend(fields.iter().filter(|f| !f.late).map(|f| f.name.to_string()));
     if !scenario.sweeps.is_empty() {
         columns.extend(SWEEP_COLUMNS.map(String::from));
         columns.extend((1..scenario.sweeps.len()).map(|i| format!("sweep_value_{i}")));
     }
+    columns.extend(fields.iter().filter(|f| f.late).map(|f| f.name.to_string()));
     columns
+}
+
+/// The measures in the order of a table's columns: those written before the sweep columns,
+/// then the late ones.
+pub fn split_fields<T>(fields: &[Field<T>]) -> (Vec<&Field<T>>, Vec<&Field<T>>) {
+    fields.iter().partition(|f| !f.late)
 }
 
 /// The timeseries measures of `scenario`'s tasks.

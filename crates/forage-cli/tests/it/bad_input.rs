@@ -311,11 +311,26 @@ const SCENARIOS: &[(&str, usize, &str, &[&str])] = &[
         "event[1].fail",
         &["fail 6 robots at step 20", "only 5 are active"],
     ),
-    ("[[event]]\nstep = 10\nfail = 1\nselect = \"task:blue\"\n", 4, "event[0].select", &["unknown task `blue`", "`red`, `green`"]),
-    ("[[event]]\nstep = 10\nremove = 1\nselect = \"best\"\n", 4, "event[0].select", &["unknown selection `best`", "\"random\", \"task:NAME\" or \"specialists:NAME\""]),
+    (
+        "[[event]]\nstep = 10\nfail = 1\nselect = \"task:blue\"\n",
+        4,
+        "event[0].select",
+        &["unknown task `blue`", "`red`, `green`"],
+    ),
+    (
+        "[[event]]\nstep = 10\nremove = 1\nselect = \"best\"\n",
+        4,
+        "event[0].select",
+        &["unknown selection `best`", "\"random\", \"task:NAME\" or \"specialists:NAME\""],
+    ),
     ("[[event]]\nstep = 10\nrestore = true\n", 3, "event[0].restore", &["no robot removed before it"]),
     ("[[event]]\nstep = 10\nrestore = false\n", 3, "event[0].restore", &["expected `restore = true`"]),
-    ("[[event]]\nstep = 10\nadd = 100000\n", 3, "event[0].add", &["100020 robots would be in the arena", "fit at random free places"]),
+    (
+        "[[event]]\nstep = 10\nadd = 100000\n",
+        3,
+        "event[0].add",
+        &["100020 robots would be in the arena", "fit at random free places"],
+    ),
     ("[[event]]\nstep = 10\nadd = 0\n", 3, "event[0].add", &["a number of robots from 1 to"]),
     (
         "[[event]]\nstep = 10\nadd = 1\n[[event]]\nstep = 10\nadd = 2\n",
@@ -326,7 +341,12 @@ const SCENARIOS: &[(&str, usize, &str, &[&str])] = &[
     ("[[event]]\nstep = 10\n", 2, "event[0].step", &["gives one of `remove`, `fail`, `add`"]),
     ("[[event]]\nstep = 10\nremove = 1\nfail = 1\n", 4, "event[0].fail", &["gives both `remove` and `fail`"]),
     ("[[event]]\nremove = 1\n", 1, "event[0].step", &["every [[event]] needs `step`"]),
-    ("[[event]]\nstep = 10\nadd = 1\nselect = \"random\"\n", 4, "event[0].select", &["`select` is for `remove` and `fail`"]),
+    (
+        "[[event]]\nstep = 10\nadd = 1\nselect = \"random\"\n",
+        4,
+        "event[0].select",
+        &["`select` is for `remove` and `fail`"],
+    ),
     ("[[event]]\nstep = 10\nkill = 1\n", 3, "event[0].kill", &["unknown field `kill`"]),
     ("[[event]]\nstep = 2.5\nadd = 1\n", 2, "event[0].step", &["invalid type", "whole number"]),
 ];

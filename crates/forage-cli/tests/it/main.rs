@@ -4,6 +4,7 @@
 mod bad_input;
 mod claims;
 mod cli;
+mod events;
 mod extreme;
 mod fidelity;
 mod fuzz_check;

@@ -1,0 +1,196 @@
+//! Events through the real command: a scenario with every kind of event runs to the same bytes
+//! on one and two threads, its tables carry the counts each event leaves, the resolved
+//! scenario.toml writes the events back, and the division-of-labour indices of summary.json
+//! are those an independent computation gets from robots.csv.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use super::cli::{forage, read, write};
+
+/// Thirty robots at the paper's density; every kind of event, on the scenario and on a variant
+/// of its own.
+const EVENTS: &str = r#"
+name = "events"
+runs = 2
+seed = 3
+[world]
+robots = 30
+pucks = 75
+arena_area_m2 = 472.5
+[[phase]]
+steps = 150
+red_fraction = 0.3
+[[phase]]
+steps = 150
+red_fraction = 0.6
+[[event]]
+step = 60
+remove = 6
+select = "task:red"
+[[event]]
+step = 90
+fail = 4
+[[event]]
+step = 120
+add = 5
+[[event]]
+step = 200
+restore = true
+[[event]]
+step = 240
+remove = 3
+select = "specialists:green"
+[[variant]]
+name = "History1"
+policy = "history1"
+[[variant]]
+name = "Ratio"
+policy = "ratio"
+[[variant]]
+name = "Stochastic, own events"
+policy = "stochastic"
+[[variant.event]]
+step = 100
+fail = 10
+select = "random"
+"#;
+
+fn table(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut reader = csv::Reader::from_path(path).unwrap();
+    let header = reader.headers().unwrap().iter().map(String::from).collect();
+    (header, reader.records().map(|r| r.unwrap().iter().map(String::from).collect()).collect())
+}
+
+fn column(header: &[String], name: &str) -> usize {
+    header.iter().position(|c| c == name).unwrap_or_else(|| panic!("no column {name}"))
+}
+
+#[test]
+fn every_event_kind_runs_to_the_same_bytes_on_one_and_two_threads() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "events.toml", EVENTS);
+    for threads in ["1", "2"] {
+        let run = forage(tmp.path(), &["run", "events.toml", "--threads", threads, "--out", threads, "--quiet"]);
+        assert_eq!(run.code(), 0, "{}", run.stderr());
+    }
+    for file in ["timeseries.csv", "robots.csv", "summary.json"] {
+        let one = std::fs::read(tmp.path().join("1").join(file)).unwrap();
+        let two = std::fs::read(tmp.path().join("2").join(file)).unwrap();
+        assert!(one == two, "{file} differs between --threads 1 and --threads 2");
+    }
+
+    // The active robots after each event, row by row: 30 until step 60; 30 − (those on red, at
+    // most 6) after it; 4 fewer from step 90; 5 more from 120; the removed back at 200; 3 fewer
+    // at 240. The stochastic variant fails 10 robots at step 100 and nothing else.
+    let (header, rows) = table(&tmp.path().join("1/timeseries.csv"));
+    let (variant, step, active) =
+        (column(&header, "variant"), column(&header, "step"), column(&header, "active_robots"));
+    assert_eq!(active, header.len() - 1, "active_robots is the last column");
+    let (r_header, robots) = table(&tmp.path().join("1/robots.csv"));
+    let removed_at = column(&r_header, "removed_at");
+    for row in &rows {
+        let (s, a): (u64, usize) = (row[step].parse().unwrap(), row[active].parse().unwrap());
+        let run = &row[column(&header, "run")];
+        let removed_first =
+            robots.iter().filter(|r| r[0] == row[variant] && &r[1] == run && r[removed_at] == "60").count();
+        let expected = if row[variant].starts_with("Stochastic") {
+            if s <= 100 { 30 } else { 20 }
+        } else {
+            match s {
+                0..=60 => 30,
+                61..=90 => 30 - removed_first,
+                91..=120 => 26 - removed_first,
+                121..=200 => 31 - removed_first,
+                201..=240 => 31,
+                _ => 28,
+            }
+        };
+        // The second removal overwrites `removed_at` of a robot removed twice, which leaves the
+        // first removal's count in doubt only after step 240, where it no longer matters.
+        if !(s > 240 && !row[variant].starts_with("Stochastic")) {
+            assert!(removed_first <= 6);
+        }
+        assert_eq!(a, expected, "{} run {run} step {s}", row[variant]);
+    }
+    let per_run = |name: &str| robots.iter().filter(|r| r[0] == name && r[1] == "0").count();
+    assert_eq!(per_run("History1"), 35, "a row for every robot, the 5 added too");
+    assert_eq!(per_run("Stochastic, own events"), 30);
+
+    // The resolved scenario writes the events back and runs to the same rows.
+    let again = forage(tmp.path(), &["run", "1/scenario.toml", "--out", "again", "--quiet"]);
+    assert_eq!(again.code(), 0, "{}", again.stderr());
+    assert_eq!(read(&tmp.path().join("again/timeseries.csv")), read(&tmp.path().join("1/timeseries.csv")));
+}
+
+/// Gorelick et al.'s indices and Gautrais et al.'s F, computed here from robots.csv alone (by
+/// the formulas of docs/model.md, with the standard library's logarithm), against summary.json.
+#[test]
+fn the_indices_in_summary_json_are_those_of_robots_csv() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "events.toml", EVENTS);
+    let run = forage(tmp.path(), &["run", "events.toml", "--out", "out", "--quiet"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    let (header, robots) = table(&tmp.path().join("out/robots.csv"));
+    let (on_red, on_green) = (column(&header, "steps_on_red"), column(&header, "steps_on_green"));
+    let (decisions, to_red, to_green) =
+        (column(&header, "decisions"), column(&header, "switches_to_red"), column(&header, "switches_to_green"));
+    let mut runs: BTreeMap<(String, String), Vec<&Vec<String>>> = BTreeMap::new();
+    for r in &robots {
+        runs.entry((r[0].clone(), r[1].clone())).or_default().push(r);
+    }
+    let summary: serde_json::Value = serde_json::from_str(&read(&tmp.path().join("out/summary.json"))).unwrap();
+    for variant in summary["variants"].as_array().unwrap() {
+        let name = variant["name"].as_str().unwrap();
+        let mut sums = [0.0; 4];
+        let mut n_runs = 0.0;
+        for ((v, _), rows) in &runs {
+            if v != name {
+                continue;
+            }
+            n_runs += 1.0;
+            let n: Vec<[f64; 2]> =
+                rows.iter().map(|r| [r[on_red].parse().unwrap(), r[on_green].parse().unwrap()]).collect();
+            let total: f64 = n.iter().map(|c| c[0] + c[1]).sum();
+            let p_robot: Vec<f64> = n.iter().map(|c| (c[0] + c[1]) / total).collect();
+            let p_task = [n.iter().map(|c| c[0]).sum::<f64>() / total, n.iter().map(|c| c[1]).sum::<f64>() / total];
+            let h =
+                |p: &mut dyn Iterator<Item = f64>| -> f64 { -p.filter(|&x| x > 0.0).map(|x| x * x.ln()).sum::<f64>() };
+            let (h_robots, h_tasks) = (h(&mut p_robot.iter().copied()), h(&mut p_task.iter().copied()));
+            let mut info = 0.0;
+            for (c, pr) in n.iter().zip(&p_robot) {
+                for t in 0..2 {
+                    if c[t] > 0.0 {
+                        let p = c[t] / total;
+                        info += p * (p / (pr * p_task[t])).ln();
+                    }
+                }
+            }
+            let f: Vec<f64> = rows
+                .iter()
+                .filter(|r| r[decisions] != "0")
+                .map(|r| {
+                    let switches: f64 = r[to_red].parse::<f64>().unwrap() + r[to_green].parse::<f64>().unwrap();
+                    1.0 - 2.0 * switches / r[decisions].parse::<f64>().unwrap()
+                })
+                .collect();
+            sums[0] += info / h_tasks;
+            sums[1] += info / h_robots;
+            sums[2] += info / (h_robots * h_tasks).sqrt();
+            sums[3] += f.iter().sum::<f64>() / f.len() as f64;
+        }
+        for (key, sum) in
+            ["dol_robots_to_tasks", "dol_tasks_to_robots", "dol_symmetric", "specialisation_f"].iter().zip(sums)
+        {
+            let reported = variant["total"][key]["mean"].as_f64().unwrap();
+            assert!(
+                (reported - sum / n_runs).abs() < 1e-9,
+                "{name} {key}: summary {reported}, robots.csv {}",
+                sum / n_runs
+            );
+            if *key != "specialisation_f" {
+                assert!((0.0..=1.0).contains(&reported), "{name} {key} = {reported}");
+            }
+        }
+    }
+}

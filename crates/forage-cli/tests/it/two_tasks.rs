@@ -44,6 +44,9 @@ const OLD_ROBOTS: &[&str] = &[
 ];
 const NEW_PHASE_FIELDS: &[&str] =
     &["green_puck_fraction", "green_robot_fraction", "allocation_error", "allocation_error_of_means"];
+/// The whole-run fields of summary.json that came with events and the division-of-labour
+/// indices.
+const NEW_TOTAL_FIELDS: &[&str] = &["dol_robots_to_tasks", "dol_tasks_to_robots", "dol_symmetric", "specialisation_f"];
 
 /// (scenario, digest of timeseries.csv, of robots.csv, of summary.json), reduced as above.
 const GOLDEN: &[(&str, u64, u64, u64)] = &[
@@ -72,7 +75,7 @@ fn csv_digest(path: &Path, keep: &[&str]) -> u64 {
     fnv1a(&writer.into_inner().unwrap())
 }
 
-/// summary.json without the fields the N-task build added, as compact JSON with sorted keys.
+/// summary.json without the fields the N-task build and events added, as compact JSON with sorted keys.
 fn summary_digest(path: &Path) -> u64 {
     let mut summary: serde_json::Value = serde_json::from_str(&read(path)).unwrap();
     for variant in summary["variants"].as_array_mut().unwrap() {
@@ -81,6 +84,10 @@ fn summary_digest(path: &Path) -> u64 {
             for field in NEW_PHASE_FIELDS {
                 phase.remove(*field);
             }
+        }
+        let total = variant["total"].as_object_mut().unwrap();
+        for field in NEW_TOTAL_FIELDS {
+            total.remove(*field);
         }
     }
     fnv1a(summary.to_string().as_bytes())

@@ -142,6 +142,16 @@ fn the_indices_in_summary_json_are_those_of_robots_csv() {
     let summary: serde_json::Value = serde_json::from_str(&read(&tmp.path().join("out/summary.json"))).unwrap();
     for variant in summary["variants"].as_array().unwrap() {
         let name = variant["name"].as_str().unwrap();
+        // Recovery per event: the events in order, each run counted once.
+        let events = variant["events"].as_array().unwrap();
+        let kinds: Vec<&str> = events.iter().map(|e| e["kind"].as_str().unwrap()).collect();
+        let expected: &[&str] =
+            if name.starts_with("Stochastic") { &["fail"] } else { &["remove", "fail", "add", "restore", "remove"] };
+        assert_eq!(kinds, expected, "{name}");
+        for event in events {
+            assert!(event["not_recovered"].as_u64().unwrap() <= 2);
+            assert!(event["allocation_error_before"]["mean"].as_f64().unwrap() >= 0.0);
+        }
         let mut sums = [0.0; 4];
         let mut n_runs = 0.0;
         for ((v, _), rows) in &runs {

@@ -11,6 +11,7 @@ pub mod dol;
 pub mod job;
 pub mod meanfield;
 pub mod nonspatial;
+pub mod recovery;
 pub mod specialisation;
 pub mod summary;
 pub mod table;

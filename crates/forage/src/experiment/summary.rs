@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use serde::Serialize;
 
-use crate::experiment::dol;
+use crate::experiment::{dol, recovery};
 use crate::math::{self, powi};
 use crate::model::measure::{RunResult, StepMeasures};
 use crate::model::scenario::{MAX_TASKS, Scenario, Sweep, SweepValue};
@@ -275,6 +275,25 @@ pub struct VariantSummary {
     pub phases: Vec<PhaseSummary>,
     /// The whole run.
     pub total: TotalSummary,
+    /// Each of the variant's events, in order, and how the runs recovered from it; absent for a
+    /// variant without events.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub events: Vec<EventSummary>,
+}
+
+/// One event of a variant over its runs (`experiment::recovery`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EventSummary {
+    /// The steps run before it.
+    pub step: u64,
+    /// `remove`, `fail`, `add` or `restore`.
+    pub kind: &'static str,
+    /// The allocation error over the 200 steps before it.
+    pub allocation_error_before: Stat,
+    /// The steps to recover, over the runs that recovered before the next event or the end.
+    pub recovery_steps: Stat,
+    /// The runs that did not.
+    pub not_recovered: u64,
 }
 
 /// The content of `summary.json` ([`to_json`] writes it), made by [`summarise`].
@@ -355,6 +374,29 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
             let last = |f: &dyn Fn(&StepMeasures) -> f64| Stat::of(runs.iter().map(|r| f(r.last())));
             let indices: Vec<dol::Indices> = runs.iter().map(|r| dol::of_run(&r.robots, n_tasks)).collect();
             let dol = |f: fn(&dol::Indices) -> f64| Stat::of(indices.iter().map(f));
+            let total_steps = variant.total_steps();
+            let events = variant
+                .events
+                .iter()
+                .enumerate()
+                .map(|(idx, event)| {
+                    // Events of one step recover together, until the next step with an event.
+                    let until =
+                        variant.events[idx..].iter().map(|e| e.step).find(|&s| s > event.step).unwrap_or(total_steps);
+                    let n_robots = variant.world.robots;
+                    let recoveries: Vec<recovery::Recovery> = runs
+                        .iter()
+                        .map(|r| recovery::recovery(&r.steps, n_robots, n_tasks, event.step, until))
+                        .collect();
+                    EventSummary {
+                        step: event.step,
+                        kind: event.kind.key(),
+                        allocation_error_before: Stat::of(recoveries.iter().map(|r| r.error_before)),
+                        recovery_steps: Stat::of(recoveries.iter().filter_map(|r| r.recovery_steps.map(|d| d as f64))),
+                        not_recovered: recoveries.iter().filter(|r| r.recovery_steps.is_none()).count() as u64,
+                    }
+                })
+                .collect();
             let energy = &variant.energy;
             VariantSummary {
                 name: variant.name.clone(),
@@ -389,6 +431,7 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
                     dol_symmetric: dol(|i| i.symmetric),
                     specialisation_f: dol(|i| i.specialisation_f),
                 },
+                events,
             }
         })
         .collect();

@@ -23,6 +23,7 @@ pub const BUILTINS: &[(&str, &str)] = &[
     ("tasks3", include_str!("../../scenarios/tasks3.toml")),
     ("response", include_str!("../../scenarios/response.toml")),
     ("specialisation", include_str!("../../scenarios/specialisation.toml")),
+    ("removal", include_str!("../../scenarios/removal.toml")),
     ("scale-10k", include_str!("../../scenarios/scale-10k.toml")),
     ("scale-100k", include_str!("../../scenarios/scale-100k.toml")),
     ("scale-1m", include_str!("../../scenarios/scale-1m.toml")),

@@ -299,8 +299,8 @@ mod tests {
         let unit = Unit { variant_idx: 3, run_idx: 17 };
         let bytes = encode(unit, &sample());
         // The sample's thresholds fill every slot, so all eight are stored: a step is
-        // 8 + 8 × (4 + 8 + 8 + 8) + 4 × 8 bytes, a robot 4 × 8 × 8.
-        assert_eq!(bytes.len(), 8 + 40 + 5 * 264 + 2 * 256 + 8);
+        // 8 + 8 × (4 + 8 + 8 + 8) + 4 × 8 + 4 bytes, a robot 5 × 8 × 8 + 5 × 8.
+        assert_eq!(bytes.len(), 8 + 40 + 5 * 268 + 2 * 360 + 8);
         let (back_unit, back) = decode(&bytes).unwrap();
         assert_eq!(back_unit, unit);
         assert_eq!(back, sample());
@@ -323,10 +323,15 @@ mod tests {
                 r.theta_end[2..].fill(0.0);
                 r.foraged[2..].fill(0);
                 r.switches_to[2..].fill(0);
+                r.steps_on[2..].fill(0);
             }
             result.steps[1].puck_share[last_slot] = 0.25;
             let bytes = encode(unit, &result);
-            assert_eq!(bytes.len(), 8 + 40 + 5 * (40 + 28 * want_slots) + 2 * 32 * want_slots + 8, "slot {last_slot}");
+            assert_eq!(
+                bytes.len(),
+                8 + 40 + 5 * (44 + 28 * want_slots) + 2 * (40 + 40 * want_slots) + 8,
+                "slot {last_slot}"
+            );
             assert_eq!(decode(&bytes).unwrap(), (unit, result), "slot {last_slot}");
         };
         check(0, 2);

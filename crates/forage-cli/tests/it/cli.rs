@@ -89,7 +89,7 @@ fn a_short_scenario_writes_all_four_files() {
     let mut lines = timeseries.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "variant,run,step,red_robots,foraged_red,foraged_green,switches_to_red,switches_to_green,red_puck_fraction,wandering_steps,blocked,decisions,moving_steps,green_robots,green_puck_fraction"
+        "variant,run,step,red_robots,foraged_red,foraged_green,switches_to_red,switches_to_green,red_puck_fraction,wandering_steps,blocked,decisions,moving_steps,green_robots,green_puck_fraction,active_robots"
     );
     // 2 variants × 3 runs × (80 steps + step 0).
     assert_eq!(lines.count(), 2 * 3 * 81);
@@ -98,7 +98,7 @@ fn a_short_scenario_writes_all_four_files() {
     let robots = read(out.join("robots.csv"));
     assert!(
         robots.starts_with(
-            "variant,run,robot,theta_red,foraged_red,foraged_green,switches_to_red,switches_to_green,theta_green,theta_red_end,theta_green_end\n"
+            "variant,run,robot,theta_red,foraged_red,foraged_green,switches_to_red,switches_to_green,theta_green,theta_red_end,theta_green_end,steps_on_red,steps_on_green,removed_at,failed_at,added_at,restored_at,decisions\n"
         )
     );
     assert_eq!(robots.lines().count(), 1 + 2 * 3 * 20);

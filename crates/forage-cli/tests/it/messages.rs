@@ -34,7 +34,12 @@ fn a_file_given_for_a_folder_names_the_folder() {
 #[test]
 fn a_job_estimated_above_max_hours_is_refused_before_it_starts() {
     let tmp = tempfile::tempdir().unwrap();
-    let run = forage(tmp.path(), &["run", "scale-1m", "--runs", "50", "--max-hours", "0.01", "--out", "big"]);
+    // The memory guard, which fifty runs of a million robots' tallies would also trip, is raised
+    // out of the way: this is the hours guard's test.
+    let run = forage(
+        tmp.path(),
+        &["run", "scale-1m", "--runs", "50", "--max-hours", "0.01", "--max-memory-gb", "64", "--out", "big"],
+    );
     check_error(&run, 2, &["refusing to start", "scale-1m", "--max-hours 0.01", "--force"]);
     assert!(!tmp.path().join("big").exists(), "nothing is written for a refused job");
     check_error(&forage(tmp.path(), &["run", "--max-hours", "0"]), 2, &["hours above 0"]);

@@ -311,7 +311,8 @@ fn a_grid_of_two_sweeps_runs_every_combination() {
     );
     assert_eq!(summary["sweeps"].as_array().unwrap().len(), 2);
     let header = read(tmp.path().join("g/timeseries.csv")).lines().next().unwrap().to_string();
-    assert!(header.ends_with(",base_variant,sweep_value,sweep_value_1"), "{header}");
+    // The sweep columns, then the columns that came with events.
+    assert!(header.ends_with(",base_variant,sweep_value,sweep_value_1,active_robots"), "{header}");
 }
 
 #[test]

@@ -88,12 +88,14 @@ fn every_event_kind_runs_to_the_same_bytes_on_one_and_two_threads() {
         (column(&header, "variant"), column(&header, "step"), column(&header, "active_robots"));
     assert_eq!(active, header.len() - 1, "active_robots is the last column");
     let (r_header, robots) = table(&tmp.path().join("1/robots.csv"));
-    let removed_at = column(&r_header, "removed_at");
+    // The robots removed at step 60 are those restored at 200 (a robot's `removed_at` is its
+    // last removal, which a second one at 240 would overwrite).
+    let restored_at = column(&r_header, "restored_at");
     for row in &rows {
         let (s, a): (u64, usize) = (row[step].parse().unwrap(), row[active].parse().unwrap());
         let run = &row[column(&header, "run")];
         let removed_first =
-            robots.iter().filter(|r| r[0] == row[variant] && &r[1] == run && r[removed_at] == "60").count();
+            robots.iter().filter(|r| r[0] == row[variant] && &r[1] == run && r[restored_at] == "200").count();
         let expected = if row[variant].starts_with("Stochastic") {
             if s <= 100 { 30 } else { 20 }
         } else {
@@ -106,11 +108,7 @@ fn every_event_kind_runs_to_the_same_bytes_on_one_and_two_threads() {
                 _ => 28,
             }
         };
-        // The second removal overwrites `removed_at` of a robot removed twice, which leaves the
-        // first removal's count in doubt only after step 240, where it no longer matters.
-        if !(s > 240 && !row[variant].starts_with("Stochastic")) {
-            assert!(removed_first <= 6);
-        }
+        assert!(removed_first <= 6);
         assert_eq!(a, expected, "{} run {run} step {s}", row[variant]);
     }
     let per_run = |name: &str| robots.iter().filter(|r| r[0] == name && r[1] == "0").count();
@@ -120,7 +118,7 @@ fn every_event_kind_runs_to_the_same_bytes_on_one_and_two_threads() {
     // The resolved scenario writes the events back and runs to the same rows.
     let again = forage(tmp.path(), &["run", "1/scenario.toml", "--out", "again", "--quiet"]);
     assert_eq!(again.code(), 0, "{}", again.stderr());
-    assert_eq!(read(&tmp.path().join("again/timeseries.csv")), read(&tmp.path().join("1/timeseries.csv")));
+    assert_eq!(read(tmp.path().join("again/timeseries.csv")), read(tmp.path().join("1/timeseries.csv")));
 }
 
 /// Gorelick et al.'s indices and Gautrais et al.'s F, computed here from robots.csv alone (by
@@ -139,7 +137,7 @@ fn the_indices_in_summary_json_are_those_of_robots_csv() {
     for r in &robots {
         runs.entry((r[0].clone(), r[1].clone())).or_default().push(r);
     }
-    let summary: serde_json::Value = serde_json::from_str(&read(&tmp.path().join("out/summary.json"))).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(&read(tmp.path().join("out/summary.json"))).unwrap();
     for variant in summary["variants"].as_array().unwrap() {
         let name = variant["name"].as_str().unwrap();
         // Recovery per event: the events in order, each run counted once.

@@ -107,9 +107,10 @@ mod tests {
         check(&[1, 0, 1, 0, 0, 1, 0, 1], 2, [1.0, 0.5, 1.0 / 2f64.sqrt()]);
         // Two robots, one a specialist on task 0 and one that splits evenly: p = [[1/2, 0],
         // [1/4, 1/4]]; H(robots) = ln 2, H(tasks) = H(3/4, 1/4), I = H(tasks) − ½·ln 2.
-        let h_tasks = -(0.75 * 0.75f64.ln() + 0.25 * 0.25f64.ln());
-        let info = h_tasks - 0.5 * 2f64.ln();
-        let ln2 = 2f64.ln();
+        let ln = math::ln;
+        let h_tasks = -(0.75 * ln(0.75) + 0.25 * ln(0.25));
+        let info = h_tasks - 0.5 * ln(2.0);
+        let ln2 = ln(2.0);
         check(&[2, 0, 1, 1], 2, [info / h_tasks, info / ln2, info / (ln2 * h_tasks).sqrt()]);
     }
 

@@ -63,14 +63,16 @@ fn a_sweep_adds_its_columns_with_nulls_where_it_does_not_apply() {
          [[variant]]\npolicy = \"history1\"\n[[variant]]\npolicy = \"fixed\"\n\
          [sweep]\nkey = \"history_length\"\nvalues = [3, 4]\n");
     let ts = timeseries(&scenario, &results);
+    // The sweep columns, then the columns that came with events.
     let n = ts.schema.fields().len();
-    assert_eq!(ts.schema.field(n - 2).name(), "base_variant");
-    assert_eq!(ts.schema.field(n - 1).name(), "sweep_value");
+    assert_eq!(ts.schema.field(n - 3).name(), "base_variant");
+    assert_eq!(ts.schema.field(n - 2).name(), "sweep_value");
+    assert_eq!(ts.schema.field(n - 1).name(), "active_robots");
     let values: Vec<Option<String>> = ts
         .batches
         .iter()
-        .map(|b| b.column(n - 1).as_string::<i32>().iter().next().unwrap().map(String::from))
+        .map(|b| b.column(n - 2).as_string::<i32>().iter().next().unwrap().map(String::from))
         .collect();
     assert_eq!(values, [Some("3".into()), Some("4".into()), None]);
-    assert_eq!(ts.batches[2].column(n - 1).null_count(), 6);
+    assert_eq!(ts.batches[2].column(n - 2).null_count(), 6);
 }

@@ -6,6 +6,7 @@ mod claims;
 mod cli;
 mod conventions;
 mod docs;
+mod events;
 mod extreme;
 mod fidelity;
 mod fuzz_check;

@@ -35,13 +35,15 @@ fn the_tables_hold_every_value_of_the_results_in_the_csv_order() {
             let batch = batches.next().unwrap();
             assert!(batch.column(0).as_string::<i32>().iter().all(|v| v == Some(variant.name.as_str())));
             assert_eq!(batch.column(1).as_primitive::<UInt64Type>().value(0), 3 + run_idx as u64);
-            for (col, field) in fields.iter().enumerate() {
-                let column = batch.column(2 + col);
+            for field in &fields {
+                let column = batch.column_by_name(&field.name).unwrap();
                 for (row, m) in run.steps.iter().enumerate() {
                     let raw = match field.kind {
                         FieldKind::Count32 => u64::from(column.as_primitive::<UInt32Type>().value(row)),
                         FieldKind::Count => column.as_primitive::<UInt64Type>().value(row),
                         FieldKind::Real => column.as_primitive::<Float64Type>().value(row).to_bits(),
+                        FieldKind::Step if column.is_null(row) => forage::model::measure::NEVER,
+                        FieldKind::Step => column.as_primitive::<UInt64Type>().value(row),
                     };
                     assert_eq!(raw, field.read(m), "{} at row {row}", field.name);
                 }
@@ -61,14 +63,16 @@ fn a_sweep_adds_its_columns_with_nulls_where_it_does_not_apply() {
          [[variant]]\npolicy = \"history1\"\n[[variant]]\npolicy = \"fixed\"\n\
          [sweep]\nkey = \"history_length\"\nvalues = [3, 4]\n");
     let ts = timeseries(&scenario, &results);
+    // The sweep columns, then the columns that came with events.
     let n = ts.schema.fields().len();
-    assert_eq!(ts.schema.field(n - 2).name(), "base_variant");
-    assert_eq!(ts.schema.field(n - 1).name(), "sweep_value");
+    assert_eq!(ts.schema.field(n - 3).name(), "base_variant");
+    assert_eq!(ts.schema.field(n - 2).name(), "sweep_value");
+    assert_eq!(ts.schema.field(n - 1).name(), "active_robots");
     let values: Vec<Option<String>> = ts
         .batches
         .iter()
-        .map(|b| b.column(n - 1).as_string::<i32>().iter().next().unwrap().map(String::from))
+        .map(|b| b.column(n - 2).as_string::<i32>().iter().next().unwrap().map(String::from))
         .collect();
     assert_eq!(values, [Some("3".into()), Some("4".into()), None]);
-    assert_eq!(ts.batches[2].column(n - 1).null_count(), 6);
+    assert_eq!(ts.batches[2].column(n - 2).null_count(), 6);
 }

@@ -126,6 +126,8 @@ fn variant_schema() -> toml::Table {
             heading_noise_sd_deg: Some(0.0),
             vision_period_steps: Some(1),
         }]),
+        // Events are tables of their own, not a value a sweep could set.
+        events: None,
     };
     // Invariant: a variant file of plain values always converts to a table.
     toml::Table::try_from(&every_key).unwrap_or_default()

@@ -7,9 +7,11 @@
 pub mod allocation;
 pub mod builtin;
 pub mod claims;
+pub mod dol;
 pub mod job;
 pub mod meanfield;
 pub mod nonspatial;
+pub mod recovery;
 pub mod specialisation;
 pub mod summary;
 pub mod table;

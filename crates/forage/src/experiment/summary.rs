@@ -6,6 +6,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use serde::Serialize;
 
+use crate::experiment::{dol, recovery};
 use crate::math::{self, powi};
 use crate::model::measure::{RunResult, StepMeasures};
 use crate::model::scenario::{MAX_TASKS, Scenario, Sweep, SweepValue};
@@ -217,6 +218,15 @@ pub struct TotalSummary {
     pub energy: Stat,
     /// Policy evaluations, one per observation.
     pub decisions: Stat,
+    /// The division-of-labour indices of the whole run (`experiment::dol`): Gorelick et al.'s
+    /// robots → tasks, tasks → robots and symmetric, and Gautrais et al.'s F.
+    pub dol_robots_to_tasks: Stat,
+    /// See `dol_robots_to_tasks`.
+    pub dol_tasks_to_robots: Stat,
+    /// See `dol_robots_to_tasks`.
+    pub dol_symmetric: Stat,
+    /// See `dol_robots_to_tasks`.
+    pub specialisation_f: Stat,
 }
 
 impl Serialize for TotalSummary {
@@ -234,6 +244,10 @@ impl Serialize for TotalSummary {
         map.serialize_entry("blocked", &self.blocked)?;
         map.serialize_entry("energy", &self.energy)?;
         map.serialize_entry("decisions", &self.decisions)?;
+        map.serialize_entry("dol_robots_to_tasks", &self.dol_robots_to_tasks)?;
+        map.serialize_entry("dol_tasks_to_robots", &self.dol_tasks_to_robots)?;
+        map.serialize_entry("dol_symmetric", &self.dol_symmetric)?;
+        map.serialize_entry("specialisation_f", &self.specialisation_f)?;
         map.end()
     }
 }
@@ -261,6 +275,25 @@ pub struct VariantSummary {
     pub phases: Vec<PhaseSummary>,
     /// The whole run.
     pub total: TotalSummary,
+    /// Each of the variant's events, in order, and how the runs recovered from it; absent for a
+    /// variant without events.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub events: Vec<EventSummary>,
+}
+
+/// One event of a variant over its runs (`experiment::recovery`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EventSummary {
+    /// The steps run before it.
+    pub step: u64,
+    /// `remove`, `fail`, `add` or `restore`.
+    pub kind: &'static str,
+    /// The allocation error over the 200 steps before it.
+    pub allocation_error_before: Stat,
+    /// The steps to recover, over the runs that recovered before the next event or the end.
+    pub recovery_steps: Stat,
+    /// The runs that did not.
+    pub not_recovered: u64,
 }
 
 /// The content of `summary.json` ([`to_json`] writes it), made by [`summarise`].
@@ -339,6 +372,31 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
                 })
                 .collect();
             let last = |f: &dyn Fn(&StepMeasures) -> f64| Stat::of(runs.iter().map(|r| f(r.last())));
+            let indices: Vec<dol::Indices> = runs.iter().map(|r| dol::of_run(&r.robots, n_tasks)).collect();
+            let dol = |f: fn(&dol::Indices) -> f64| Stat::of(indices.iter().map(f));
+            let total_steps = variant.total_steps();
+            let events = variant
+                .events
+                .iter()
+                .enumerate()
+                .map(|(idx, event)| {
+                    // Events of one step recover together, until the next step with an event.
+                    let until =
+                        variant.events[idx..].iter().map(|e| e.step).find(|&s| s > event.step).unwrap_or(total_steps);
+                    let n_robots = variant.world.robots;
+                    let recoveries: Vec<recovery::Recovery> = runs
+                        .iter()
+                        .map(|r| recovery::recovery(&r.steps, n_robots, n_tasks, event.step, until))
+                        .collect();
+                    EventSummary {
+                        step: event.step,
+                        kind: event.kind.key(),
+                        allocation_error_before: Stat::of(recoveries.iter().map(|r| r.error_before)),
+                        recovery_steps: Stat::of(recoveries.iter().filter_map(|r| r.recovery_steps.map(|d| d as f64))),
+                        not_recovered: recoveries.iter().filter(|r| r.recovery_steps.is_none()).count() as u64,
+                    }
+                })
+                .collect();
             let energy = &variant.energy;
             VariantSummary {
                 name: variant.name.clone(),
@@ -368,7 +426,12 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
                             + energy.switch_cost * m.switches() as f64
                     }),
                     decisions: last(&|m| m.decisions as f64),
+                    dol_robots_to_tasks: dol(|i| i.robots_to_tasks),
+                    dol_tasks_to_robots: dol(|i| i.tasks_to_robots),
+                    dol_symmetric: dol(|i| i.symmetric),
+                    specialisation_f: dol(|i| i.specialisation_f),
                 },
+                events,
             }
         })
         .collect();
@@ -426,20 +489,30 @@ impl PhaseShares {
 }
 
 /// The [`PhaseShares`] of the phase (`start`, `end`] of a run with these `steps`, `n_robots`
-/// and `n_tasks`.
+/// and `n_tasks`. Robot shares are of the robots active at each step ([`robot_share`]), which
+/// are `n_robots` throughout a run without events.
 pub fn phase_shares(steps: &[StepMeasures], n_robots: usize, n_tasks: usize, start: u64, end: u64) -> PhaseShares {
     let second_half = &steps[(start + (end - start) / 2 + 1) as usize..=end as usize];
     let phase = &steps[start as usize + 1..=end as usize];
-    let robots = n_robots as f64;
-    let robot: [f64; MAX_TASKS] = std::array::from_fn(|t| mean(second_half, |m| f64::from(m.task_robots[t]) / robots));
+    let robot_share = |m: &StepMeasures, t: usize| robot_share(m, t, n_robots);
+    let robot: [f64; MAX_TASKS] = std::array::from_fn(|t| mean(second_half, |m| robot_share(m, t)));
     let puck: [f64; MAX_TASKS] = std::array::from_fn(|t| mean(phase, |m| m.puck_share[t]));
     let error = |robot_share: &dyn Fn(usize) -> f64, puck_share: &dyn Fn(usize) -> f64| {
         (0..n_tasks).map(|t| (robot_share(t) - puck_share(t)).abs()).sum::<f64>() / n_tasks as f64
     };
-    let error_per_step = mean(second_half, |m| error(&|t| f64::from(m.task_robots[t]) / robots, &|t| m.puck_share[t]));
+    let error_per_step = mean(second_half, |m| error(&|t| robot_share(m, t), &|t| m.puck_share[t]));
     let half_puck: [f64; MAX_TASKS] = std::array::from_fn(|t| mean(second_half, |m| m.puck_share[t]));
     let error_of_means = error(&|t| robot[t], &|t| half_puck[t]);
     PhaseShares { robot, puck, error_per_step, error_of_means }
+}
+
+/// Task `task`'s share of the robots active after the step of `m`: 0 when none is active. A
+/// record without the count of active robots (one that a test builds by hand) counts the
+/// swarm's `n_robots`.
+pub fn robot_share(m: &StepMeasures, task: usize, n_robots: usize) -> f64 {
+    let active =
+        if m.active_robots == 0 && m.task_robots.iter().any(|&r| r > 0) { n_robots as u32 } else { m.active_robots };
+    if active == 0 { 0.0 } else { f64::from(m.task_robots[task]) / f64::from(active) }
 }
 
 fn is_zero(value: &u64) -> bool {
@@ -456,6 +529,7 @@ fn mean(steps: &[StepMeasures], f: impl Fn(&StepMeasures) -> f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::measure::RobotTally;
 
     /// The bytes of `summary.json` for a job of two identical runs of two steps, written out:
     /// two-space indents, the keys in their order (the first task's fractions first, the other
@@ -474,8 +548,18 @@ mod tests {
             m.puck_share[..2].copy_from_slice(&[0.5, 0.5]);
             m
         };
-        let run =
-            RunResult { steps: vec![at(0, 2, [0, 0], 0), at(1, 2, [1, 0], 0), at(2, 3, [2, 1], 1)], robots: vec![] };
+        // Two specialists, one on each task, one of which switched at one of its two decisions:
+        // the indices of perfect specialists (1), and F = (1 + 0) / 2.
+        let robot = |steps_on: [u64; 2], switches: u64| {
+            let mut r = RobotTally { decisions: 2, ..RobotTally::default() };
+            r.steps_on[..2].copy_from_slice(&steps_on);
+            r.switches_to[0] = switches;
+            r
+        };
+        let run = RunResult {
+            steps: vec![at(0, 2, [0, 0], 0), at(1, 2, [1, 0], 0), at(2, 3, [2, 1], 1)],
+            robots: vec![robot([2, 0], 0), robot([0, 2], 1)],
+        };
         let summary = summarise(&scenario, &[vec![run.clone(), run]]);
         let stat = |indent: &str, value: &str| {
             format!(
@@ -492,7 +576,9 @@ mod tests {
              \"allocation_error\": {},\n          \"allocation_error_of_means\": {}\n        }}\n      ],\n      \"total\": {{\n        \
              \"foraged_red\": {},\n        \"foraged_green\": {},\n        \"switches_to_red\": {},\n        \
              \"switches_to_green\": {},\n        \"switches\": {},\n        \"wandering_steps\": {},\n        \
-             \"blocked\": {},\n        \"energy\": {},\n        \"decisions\": {}\n      }}\n    }}\n  ]\n}}\n",
+             \"blocked\": {},\n        \"energy\": {},\n        \"decisions\": {},\n        \
+             \"dol_robots_to_tasks\": {},\n        \"dol_tasks_to_robots\": {},\n        \"dol_symmetric\": {},\n        \
+             \"specialisation_f\": {}\n      }}\n    }}\n  ]\n}}\n",
             // Phase (0, 2]: the puck share is 0.5 throughout; the second half is step 2 alone,
             // with 3 of 4 robots on red, an error of 0.25 on each task.
             stat(p, "0.5"),
@@ -516,6 +602,10 @@ mod tests {
             stat(t, "0.0"),
             stat(t, "7.0"),
             stat(t, "0.0"),
+            stat(t, "1.0"),
+            stat(t, "1.0"),
+            stat(t, "1.0"),
+            stat(t, "0.5"),
         );
         assert_eq!(to_json(&summary), want);
     }

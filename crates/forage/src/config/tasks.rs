@@ -132,37 +132,20 @@ pub(super) fn resolve_phase(file: &PhaseFile, prefix: &[Seg], idx: usize, tasks:
         }
         (None, Some(shares)) => resolve_shares(shares, &with(&base, "shares"), tasks)?,
     };
+    // A phase's noise keys take the bounds of the `[robot]` keys they stand in for.
+    let noise_sd_deg = |value: Option<f64>, key: &'static str| {
+        value
+            .map(|v| float_in(Some(v), 0.0, 0.0, false, 360.0, with(&base, key), "a standard deviation in degrees"))
+            .transpose()
+    };
     let robot = PhaseRobot {
-        turn_noise_sd_deg: match file.turn_noise_sd_deg {
-            Some(v) => Some(float_in(
-                Some(v),
-                0.0,
-                0.0,
-                false,
-                360.0,
-                with(&base, "turn_noise_sd_deg"),
-                "a standard deviation in degrees",
-            )?),
-            None => None,
-        },
-        heading_noise_sd_deg: match file.heading_noise_sd_deg {
-            Some(v) => Some(float_in(
-                Some(v),
-                0.0,
-                0.0,
-                false,
-                360.0,
-                with(&base, "heading_noise_sd_deg"),
-                "a standard deviation in degrees",
-            )?),
-            None => None,
-        },
-        vision_period_steps: match file.vision_period_steps {
-            Some(v) => {
-                Some(int_in(Some(v), 1, 1, 1_000_000, with(&base, "vision_period_steps"), "a period in steps")? as u32)
-            }
-            None => None,
-        },
+        turn_noise_sd_deg: noise_sd_deg(file.turn_noise_sd_deg, "turn_noise_sd_deg")?,
+        heading_noise_sd_deg: noise_sd_deg(file.heading_noise_sd_deg, "heading_noise_sd_deg")?,
+        vision_period_steps: file
+            .vision_period_steps
+            .map(|v| int_in(Some(v), 1, 1, 1_000_000, with(&base, "vision_period_steps"), "a period in steps"))
+            .transpose()?
+            .map(|v| v as u32),
     };
     Ok(Phase { steps, shares, robot })
 }

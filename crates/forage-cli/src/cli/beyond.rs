@@ -1,23 +1,29 @@
 //! The sections of `REPRODUCTION.md` headed "beyond the paper": the experiments forage adds to
-//! the paper's (more tasks, the sigmoid response, adaptive thresholds). No claim of the paper
+//! the paper's (more tasks, the sigmoid response, adaptive thresholds, robots that leave or fail). No claim of the paper
 //! is at stake, so they carry no verdict: each section says what was measured, beside the
 //! non-spatial prediction where the decision logic has one.
 
 use std::fmt::Write as _;
 
+use rayon::prelude::*;
+
 use forage::experiment::allocation;
+use forage::experiment::nonspatial;
+use forage::experiment::specialisation as spread;
 use forage::experiment::specialisation::Window;
 use forage::experiment::summary::{Stat, Summary, VariantSummary};
+use forage::rng::RunSeed;
 use forage::{RunResult, Scenario};
 
 use crate::cli::output::{figure, plot};
 
 /// The experiments beyond the paper, in the order `forage reproduce` runs them (after the
 /// paper's), with their titles.
-pub const BEYOND: [(&str, &str); 3] = [
+pub const BEYOND: [(&str, &str); 4] = [
     ("tasks3", "Three tasks: does each rule track a three-way demand?"),
     ("response", "The sigmoid response against the deterministic one"),
     ("specialisation", "Adaptive thresholds: specialists, and does the swarm still follow demand?"),
+    ("removal", "Robots that leave and return, or fail: does the swarm put robots back on red?"),
 ];
 
 /// Whether `id` is one of them.
@@ -55,6 +61,7 @@ pub fn section(out: &mut String, id: &str, scenario: &Scenario, summary: &Summar
     );
     match id {
         "specialisation" => specialisation_section(out, scenario, summary, results),
+        "removal" => removal_section(out, scenario, summary),
         _ => allocation_section(out, id, scenario, summary),
     }
 }
@@ -195,4 +202,84 @@ fn specialisation_section(out: &mut String, scenario: &Scenario, summary: &Summa
     let _ = writeln!(out);
     figure(out, "specialisation", "fig-specialisation", "specialists, spread and saturated thresholds over time");
     figure(out, "specialisation", "fig-ratio", "red-robot share over time, per variant");
+}
+
+/// removal: per variant, the red share of the active robots in the second half of each phase
+/// beside the non-spatial prediction, the recovery after each event, the division-of-labour
+/// indices over the run, and the spread of the red thresholds just before the first event and
+/// at the end (the job's runs observed again: the same seeds give the same steps).
+fn removal_section(out: &mut String, scenario: &Scenario, summary: &Summary) {
+    let _ = writeln!(
+        out,
+        "Red share: the share of the *active* robots (present and not failed) on red, mean ± sd over runs of each \
+         run's mean over the second half of each phase (before the first event, while the robots are away or failed, \
+         after the restore). *Prediction*: the non-spatial reference (docs/model.md, \"The decision logic alone\") \
+         extended to the event: robot i holds red with its stationary probability a_i at the demand, so the robots \
+         on red at the event are gone with probability a_i each and those left put Σ a_i(1 − a_i) / Σ (1 − a_i) of \
+         themselves on red once their histories have renewed; restored robots bring the swarm back to Σ a_i / M \
+         (the swarms of the job's runs, as they were set up; — where the rule has no prediction: Ratio, adaptive \
+         thresholds, the `deficit` stimulus). Recovery: the steps until the allocation error is back within 0.05 of \
+         its level before the event for 100 steps (docs/model.md §10), mean ± sd over the runs that recovered, with \
+         the runs that did not before the next event or the end.\n"
+    );
+    let _ = writeln!(
+        out,
+        "| variant | red share before / during / after | prediction | recovery steps per event (not recovered) |\n|---|---|---|---|"
+    );
+    for (idx, v) in summary.variants.iter().enumerate() {
+        let variant = &scenario.variants[idx];
+        let shares: Vec<String> = v.phases.iter().map(|p| pm(p.robot_fraction[0], 3)).collect();
+        let restored = variant.events.iter().any(|e| e.kind.key() == "restore");
+        let demand = &variant.phases[0].shares;
+        let job = (scenario.seed, scenario.first_run, scenario.runs);
+        let prediction = nonspatial::removal_prediction_of(variant, demand, 0, restored, job)
+            .map_or("—".to_string(), |p| shares_text(&[p.before, p.during, p.after]));
+        let recovery: Vec<String> = v
+            .events
+            .iter()
+            .map(|e| {
+                let steps =
+                    if e.not_recovered == scenario.runs { "never".to_string() } else { pm(e.recovery_steps, 0) };
+                format!("{} at {}: {steps} ({})", e.kind, e.step, e.not_recovered)
+            })
+            .collect();
+        let _ = writeln!(out, "| {} | {} | {prediction} | {} |", v.name, shares.join(" / "), recovery.join("; "));
+    }
+    let _ = writeln!(
+        out,
+        "\nThe division of labour over the whole run (docs/model.md §10; mean ± sd over runs): Gorelick et al.'s \
+         mutual-information indices from the robot-steps of each robot on each task while active, and Gautrais et \
+         al.'s specialisation F. *Threshold spread*: the sd over the active robots of their red threshold just before \
+         the first event and at the end, averaged over runs (it changes only where thresholds adapt, or as the robots \
+         present change).\n"
+    );
+    let _ = writeln!(
+        out,
+        "| variant | DOL robots → tasks | DOL tasks → robots | DOL symmetric | specialisation F | threshold spread before / end |\n|---|---|---|---|---|---|"
+    );
+    for (idx, v) in summary.variants.iter().enumerate() {
+        let variant = &scenario.variants[idx];
+        let before = variant.events.first().map_or(0, |e| e.step);
+        let at = [before, variant.total_steps()];
+        let runs: Vec<Vec<f64>> = (scenario.first_run..scenario.first_run + scenario.runs)
+            .into_par_iter()
+            .map(|run_idx| spread::threshold_spread(scenario, variant, RunSeed::for_run(scenario.seed, run_idx), &at))
+            .collect();
+        let mean = |k: usize| runs.iter().map(|r| r[k]).sum::<f64>() / runs.len().max(1) as f64;
+        let t = &v.total;
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {:.3} / {:.3} |",
+            v.name,
+            pm(t.dol_robots_to_tasks, 3),
+            pm(t.dol_tasks_to_robots, 3),
+            pm(t.dol_symmetric, 3),
+            pm(t.specialisation_f, 3),
+            mean(0),
+            mean(1)
+        );
+    }
+    let _ = writeln!(out);
+    figure(out, "removal", "fig-events", "red share of the active robots over time, per variant, events marked");
+    figure(out, "removal", "fig-ratio", "red-robot share of the whole swarm over time, per variant");
 }

@@ -5,9 +5,10 @@
 //! do to the estimates. Its stationary allocation is predicted, robot by robot and without
 //! rounds, by `allocation::history_allocation`, which the tests hold the simulator's policies to.
 
+use crate::experiment::allocation::{Estimator, Swarm, Thresholds, history_allocation, predictable};
 #[cfg(test)]
 use crate::experiment::meanfield::history1_red_share;
-use crate::model::scenario::{MAX_TASKS, Rule, TaskIdx, ThresholdScheme};
+use crate::model::scenario::{MAX_TASKS, PolicySpec, Rule, TaskIdx, ThresholdScheme, Variant};
 use crate::policy::history::PuckHistory;
 use crate::policy::threshold;
 use crate::policy::{Observation, Policy};
@@ -123,6 +124,105 @@ pub fn run<P: Policy>(settings: &NonSpatial, policy: &P, seed: RunSeed) -> NonSp
     }
 }
 
+/// The non-spatial prediction of the robots on one task leaving (or failing) and, when they
+/// are restored, coming back: the share of the *active* robots on that task before, during and
+/// after, when every observation is an independent draw at the demand.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RemovalPrediction {
+    /// The stationary share before the event (every robot active).
+    pub before: f64,
+    /// The stationary share of the robots left once those on the task have gone.
+    pub during: f64,
+    /// The share after the restoration (the swarm as before), or `during` when none restores.
+    pub after: f64,
+}
+
+/// Robots per swarm `removal_prediction` draws each robot's stationary probability with.
+pub const REMOVAL_DRAWS: u64 = 4_000;
+
+/// The [`RemovalPrediction`] for the robots of `swarm` (its thresholds, estimator, rule and L)
+/// when those on `task` at the event go, at demand `shares`; `restored` says whether they come
+/// back. Robot i of a swarm holds the task in the stationary state with probability a_i
+/// (`history_allocation` for that robot alone, over `REMOVAL_DRAWS` histories), independently
+/// of the others, since every robot observes on its own. So it stays active with probability
+/// 1 − a_i, and once its history has renewed (L observations, a few hundred steps in the arena)
+/// it holds the task with probability a_i again whatever it held when the others left: the
+/// share during is Σ a_i (1 − a_i) / Σ (1 − a_i), the ratio of the expected counts (the
+/// expected ratio differs from it by O(1/M)). A restored robot comes back with its own state,
+/// so the share after is the share before. Only for the swarms `allocation::predictable` covers.
+pub fn removal_prediction(
+    swarm: &Swarm<'_>,
+    shares: &[f64],
+    task: usize,
+    restored: bool,
+    seed: u64,
+) -> RemovalPrediction {
+    let Thresholds::Given(thresholds) = swarm.thresholds else {
+        // Invariant: the caller gives one swarm's thresholds, robot by robot.
+        panic!("removal_prediction needs a swarm's given thresholds");
+    };
+    let held: Vec<f64> = thresholds
+        .iter()
+        .enumerate()
+        .map(|(robot_idx, theta)| {
+            let one = Swarm { thresholds: Thresholds::Given(std::slice::from_ref(theta)), ..*swarm };
+            history_allocation(&one, shares, REMOVAL_DRAWS, seed.wrapping_add(robot_idx as u64)).share[task]
+        })
+        .collect();
+    let n = held.len().max(1) as f64;
+    let before = held.iter().sum::<f64>() / n;
+    let left: f64 = held.iter().map(|a| 1.0 - a).sum();
+    let during = if left > 0.0 { held.iter().map(|a| a * (1.0 - a)).sum::<f64>() / left } else { 0.0 };
+    RemovalPrediction { before, during, after: if restored { before } else { during } }
+}
+
+/// The [`RemovalPrediction`] of `variant` when the robots on `task` go at demand `shares`,
+/// averaged over the swarms of the job's runs (`first_run..first_run + runs` of `seed`, whose
+/// thresholds `thresholds` gives as the simulator draws them; one swarm when they do not depend
+/// on the seed). Stochastic robots redraw every task at the demand, so all three are the
+/// demand. `None` where `allocation::predict` has none (Ratio, adaptive thresholds, the
+/// `deficit` stimulus, fixed tasks).
+pub fn removal_prediction_of(
+    variant: &Variant,
+    shares: &[f64],
+    task: usize,
+    restored: bool,
+    (seed, first_run, runs): (u64, u64, u64),
+) -> Option<RemovalPrediction> {
+    if variant.policy == PolicySpec::Stochastic {
+        let share = shares[task];
+        return Some(RemovalPrediction { before: share, during: share, after: share });
+    }
+    let estimator = Estimator::of(variant.policy)?;
+    if !predictable(&variant.rule) {
+        return None;
+    }
+    let settings = NonSpatial {
+        n_robots: variant.world.robots,
+        history_length: variant.history_length,
+        thresholds: variant.thresholds,
+        rule: variant.rule,
+        shares: shares.to_vec(),
+        warmup: 0,
+        observations: 0,
+    };
+    let swarms = if variant.thresholds == ThresholdScheme::Random { runs.max(1) } else { 1 };
+    let predictions: Vec<RemovalPrediction> = (first_run..first_run + swarms)
+        .map(|run_idx| {
+            let thresholds = thresholds(&settings, RunSeed::for_run(seed, run_idx));
+            let swarm = Swarm {
+                estimator,
+                rule: variant.rule,
+                thresholds: Thresholds::Given(&thresholds),
+                history_length: variant.history_length,
+            };
+            removal_prediction(&swarm, shares, task, restored, 1)
+        })
+        .collect();
+    let mean = |f: fn(&RemovalPrediction) -> f64| predictions.iter().map(f).sum::<f64>() / predictions.len() as f64;
+    Some(RemovalPrediction { before: mean(|p| p.before), during: mean(|p| p.during), after: mean(|p| p.after) })
+}
+
 /// The colour a uniform `draw` in [0, 1) picks when colours come with `shares`: the first
 /// whose cumulative share exceeds it (the last with a share, past rounding). For two tasks:
 /// red iff draw < the red share.
@@ -140,8 +240,7 @@ fn draw_colour(shares: &[f64], draw: f64) -> TaskIdx {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiment::allocation::{Estimator, Swarm, Thresholds, history_allocation};
-    use crate::model::scenario::{Choice, PolicySpec, Response, Weights};
+    use crate::model::scenario::{Choice, Response, Weights};
     use crate::policy::{BuiltinPolicy, History1, History2, Stochastic};
 
     fn settings(red_fraction: f64) -> NonSpatial {
@@ -243,6 +342,41 @@ mod tests {
                 _ => (0..=20).filter(|&k| k * 19 > 20 * i).map(|k| pmf[k]).sum(),
             })
             .collect()
+    }
+
+    /// The removal prediction against the exact stationary probabilities π_i of the 20 `even`
+    /// robots (`red_probabilities`): before Σ π_i / M, during Σ π_i (1 − π_i) / Σ (1 − π_i),
+    /// after the same as before when the robots return and as during when they do not. Each
+    /// a_i is a Monte Carlo over `REMOVAL_DRAWS` histories, with a standard error of at most
+    /// 0.5/√4000 ≈ 0.008; the shares average 20 of them, so 0.01 is several standard errors.
+    /// Perfect specialists (π_i 0 or 1) leave no robot that would go back: during is 0.
+    #[test]
+    fn the_removal_prediction_is_the_robots_left_at_their_stationary_probabilities() {
+        let p = 0.3;
+        let pis = red_probabilities(p);
+        let before = pis.iter().sum::<f64>() / 20.0;
+        let during = pis.iter().map(|a| a * (1.0 - a)).sum::<f64>() / pis.iter().map(|a| 1.0 - a).sum::<f64>();
+        let settings = settings(p);
+        let thresholds = thresholds(&settings, RunSeed(3));
+        let swarm = Swarm {
+            estimator: Estimator::History1 { weights: Weights::Uniform },
+            rule: DEFAULT_RULE,
+            thresholds: Thresholds::Given(&thresholds),
+            history_length: 20,
+        };
+        let restored = removal_prediction(&swarm, &settings.shares, 0, true, 5);
+        assert!((restored.before - before).abs() < 0.01, "{restored:?}, want before {before}");
+        assert!((restored.during - during).abs() < 0.01, "{restored:?}, want during {during}");
+        assert_eq!(restored.after, restored.before);
+        assert!(restored.during < restored.before / 2.0, "the robots left mostly stay off red: {restored:?}");
+        let failed = removal_prediction(&swarm, &settings.shares, 0, false, 5);
+        assert_eq!(failed.after, failed.during);
+        let (mut red, mut green) = ([0.0; MAX_TASKS], [0.0; MAX_TASKS]);
+        (red[1], green[0]) = (1.0, 1.0);
+        let specialists = [red, green].repeat(5);
+        let split = Swarm { thresholds: Thresholds::Given(&specialists), ..swarm };
+        let gone = removal_prediction(&split, &settings.shares, 0, true, 5);
+        assert_eq!((gone.before, gone.during), (0.5, 0.0), "{gone:?}");
     }
 
     #[test]

@@ -7,7 +7,7 @@
 use crate::model::scenario::{MAX_TASKS, Scenario, Variant};
 use crate::policy::BuiltinPolicy;
 use crate::rng::RunSeed;
-use crate::sim::{RunOptions, Sim, StepObserver, run};
+use crate::sim::{RunOptions, Sim, Status, StepObserver, run};
 
 /// A robot counts as a specialist in a window when it spent at least this share of the
 /// window's steps on one task.
@@ -75,6 +75,30 @@ pub fn windows(scenario: &Scenario, variant: &Variant, seed: RunSeed, window_ste
         });
         steps_on.iter_mut().for_each(|c| *c = [0; MAX_TASKS]);
         window_start = step;
+    };
+    let observer: &mut StepObserver<'_, BuiltinPolicy> = &mut observe;
+    let options = RunOptions { on_step: Some(observer), ..RunOptions::default() };
+    // Invariant: a run nothing can stop finishes.
+    run(scenario, variant, &policy, seed, options).expect("a run without keep_going finishes");
+    out
+}
+
+/// The standard deviation over the robots active after each step of `at` of their threshold on
+/// task 0 (red), in the order of `at`, of run `seed` of `variant` (observed as it goes; a step
+/// beyond the run gives 0). An event at step S acts at the start of step S + 1, so the spread
+/// after step S is the swarm's just before it. Thresholds that never adapt spread only as far as
+/// the robots present differ; adaptive ones spread as robots specialise.
+pub fn threshold_spread(scenario: &Scenario, variant: &Variant, seed: RunSeed, at: &[u64]) -> Vec<f64> {
+    let policy = BuiltinPolicy::for_variant(variant);
+    let mut out = vec![0.0; at.len()];
+    let mut observe = |sim: &Sim<'_, BuiltinPolicy>| {
+        let step = sim.step_count();
+        for (slot, _) in at.iter().enumerate().filter(|(_, s)| **s == step) {
+            let red: Vec<f64> = sim.robots().filter(|r| r.status == Status::Active).map(|r| r.thresholds[0]).collect();
+            let n = red.len().max(1) as f64;
+            let mean = red.iter().sum::<f64>() / n;
+            out[slot] = (red.iter().map(|t| (t - mean) * (t - mean)).sum::<f64>() / n).sqrt();
+        }
     };
     let observer: &mut StepObserver<'_, BuiltinPolicy> = &mut observe;
     let options = RunOptions { on_step: Some(observer), ..RunOptions::default() };

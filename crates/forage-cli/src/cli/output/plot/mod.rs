@@ -16,7 +16,9 @@
 //!   every task against that task's demand;
 //! - `fig-specialisation`, when some variant's thresholds adapt or its stimulus is its own:
 //!   specialists, the spread of the robots' time on the first task and saturated thresholds
-//!   over time.
+//!   over time;
+//! - `fig-events`, when some variant has events: the share of the active robots on the first
+//!   task over time, per variant, with its events marked (`events`).
 //!
 //! The tasks' colours belong to the tasks only; each variant's colour and dash pattern come
 //! from `style::assign_styles`, once per job, so a variant looks the same in every figure.
@@ -36,6 +38,7 @@ use forage::{RunResult, Scenario, StepMeasures, Variant};
 
 use super::Staged;
 
+mod events;
 mod layout;
 mod robots;
 mod specialisation;
@@ -134,6 +137,9 @@ fn figures(scenario: &Scenario, results: &[Vec<RunResult>], summary: &Summary) -
     if let Some(data) = specialisation::SpecialisationData::new(scenario, &styles) {
         figures.push(("fig-specialisation", Figure::Specialisation(data)));
     }
+    if let Some(data) = events::EventsData::new(scenario, results, &styles) {
+        figures.push(("fig-events", Figure::Events(data)));
+    }
     figures
 }
 
@@ -148,6 +154,7 @@ enum Figure {
     TaskForaging(Arc<tasks::TaskData>),
     TaskRobots(Arc<tasks::TaskData>),
     Specialisation(specialisation::SpecialisationData),
+    Events(events::EventsData),
 }
 
 impl Figure {
@@ -163,6 +170,7 @@ impl Figure {
             Figure::TaskForaging(data) => tasks::foraging_layout(data),
             Figure::TaskRobots(data) => robots::layout_tasks(data),
             Figure::Specialisation(data) => specialisation::layout(data),
+            Figure::Events(data) => events::layout(data),
         }
     }
 
@@ -179,6 +187,7 @@ impl Figure {
             Figure::TaskForaging(data) => tasks::draw_foraging(root, layout, data, &mut drawn)?,
             Figure::TaskRobots(data) => robots::draw_tasks(root, layout, data, &mut drawn)?,
             Figure::Specialisation(data) => specialisation::draw(root, layout, data, &mut drawn)?,
+            Figure::Events(data) => events::draw(root, layout, data, &mut drawn)?,
         }
         Ok(drawn)
     }

@@ -202,3 +202,59 @@ fn the_indices_in_summary_json_are_those_of_robots_csv() {
         }
     }
 }
+
+/// A job with events draws `fig-events`; the same job with its events taken out does not.
+#[test]
+fn a_job_with_events_draws_fig_events() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "events.toml", EVENTS);
+    let run = forage(tmp.path(), &["run", "events.toml", "--runs", "1", "--out", "with", "--quiet"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    for file in ["fig-events.svg", "fig-events.png"] {
+        assert!(tmp.path().join("with").join(file).is_file(), "no {file}");
+    }
+    let svg = read(tmp.path().join("with/fig-events.svg"));
+    assert!(svg.contains("event: remove") && svg.contains("event: restore"), "the legend names the events' kinds");
+    let without: String = EVENTS
+        .split("[[")
+        .filter(|table| !table.starts_with("event]]") && !table.starts_with("variant.event]]"))
+        .collect::<Vec<_>>()
+        .join("[[");
+    write(tmp.path(), "plain.toml", &without);
+    let run = forage(tmp.path(), &["run", "plain.toml", "--runs", "1", "--out", "plain", "--quiet"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    assert!(tmp.path().join("plain/fig-ratio.svg").is_file());
+    assert!(!tmp.path().join("plain/fig-events.svg").exists(), "fig-events without events");
+}
+
+/// `forage reproduce removal` writes its section, beyond the paper and without a verdict, with a
+/// row per variant, the non-spatial prediction where the rule has one, and its figures. The
+/// prediction of History1 with `even` thresholds puts fewer of the robots left on red than
+/// before (docs/model.md §10: those left are the ones whose thresholds kept them off red).
+#[test]
+fn reproduce_removal_writes_its_section_and_figures() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = forage(tmp.path(), &["reproduce", "removal", "--runs", "1", "--out", "rep", "--quiet"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    let report = read(tmp.path().join("rep/REPRODUCTION.md"));
+    assert!(report.contains("## removal (beyond the paper)"), "{report}");
+    assert!(report.contains("| [removal](#removal-beyond-the-paper) "), "{report}");
+    let section = &report[report.find("## removal").unwrap()..];
+    assert!(!section.contains("*Verdict:*"));
+    for figure in ["removal/fig-events.png", "removal/fig-ratio.png"] {
+        assert!(section.contains(&format!("({figure})")), "the section links {figure}");
+        assert!(tmp.path().join("rep").join(figure).is_file(), "no {figure}");
+    }
+    let row = |name: &str| {
+        section.lines().find(|l| l.starts_with(&format!("| {name} | "))).unwrap_or_else(|| panic!("no row {name}"))
+    };
+    for name in ["History1 random", "adaptive from even", "deficit from equal", "Ratio", "Stochastic, failed"] {
+        row(name);
+    }
+    let prediction: Vec<f64> =
+        row("History1 even").split(" | ").nth(2).unwrap().split(" / ").map(|v| v.parse().unwrap()).collect();
+    assert_eq!(prediction.len(), 3, "{prediction:?}");
+    assert!(prediction[1] < prediction[0] / 2.0 && prediction[2] == prediction[0], "{prediction:?}");
+    assert!(row("Ratio").contains("| — |"), "Ratio has no prediction");
+    assert!(row("Stochastic").contains("| 0.300 / 0.300 / 0.300 |"), "stochastic robots draw at the demand");
+}

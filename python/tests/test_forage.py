@@ -449,3 +449,56 @@ def test_the_extras_are_declared():
     assert "pandas;extra=='pandas'" in [r.replace('"', "'") for r in requires]
     assert "numpy;extra=='pandas'" in [r.replace('"', "'") for r in requires]
     assert any(r.replace('"', "'").startswith("polars>=1;extra=='polars'") for r in requires)
+
+
+EVENTS = """
+name = "small-events"
+runs = 2
+seed = 3
+[world]
+robots = 20
+pucks = 50
+arena_area_m2 = 315.0
+[[phase]]
+steps = 240
+red_fraction = 0.3
+[[event]]
+step = 60
+remove = 5
+select = "task:red"
+[[event]]
+step = 90
+fail = 3
+[[event]]
+step = 120
+add = 4
+[[event]]
+step = 180
+restore = true
+[[variant]]
+policy = "history1"
+[[variant]]
+policy = "ratio"
+"""
+
+
+def test_a_scenario_with_events_gives_the_clis_new_columns(tmp_path):
+    path = tmp_path / "events.toml"
+    path.write_text(EVENTS)
+    result = forage.run(path)
+    out = cli_job(tmp_path, str(path))
+    assert result.summary_json == (out / "summary.json").read_text()
+    for name, table in [("timeseries", result.timeseries), ("robots", result.robots)]:
+        from_csv, from_arrow = read_csv_as(out / f"{name}.csv", table)
+        assert from_csv.columns == from_arrow.columns
+        assert from_csv.equals(from_arrow), name
+    timeseries = pl.DataFrame(result.timeseries)
+    robots = pl.DataFrame(result.robots)
+    assert timeseries.columns[-1] == "active_robots"
+    for column in ["steps_on_red", "steps_on_green", "removed_at", "failed_at", "added_at", "restored_at", "decisions"]:
+        assert column in robots.columns, column
+    # 20 robots until the first event, 3 fewer for good from step 90, and the 4 added from 120.
+    active = timeseries.filter(pl.col("step") == 240)["active_robots"].to_list()
+    assert active == [21] * 4, active
+    assert robots.filter(pl.col("added_at").is_not_null()).height == 4 * 2 * 2
+    assert robots.filter(pl.col("failed_at") == 90).height == 3 * 2 * 2

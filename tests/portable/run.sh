@@ -33,7 +33,8 @@ module="$root/target/wasm32-unknown-unknown/release/forage_wasm.wasm"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 # name, scenario, runs, variants (for the WebAssembly comparison)
-jobs=("fig3 fig3 2 3" "fig15 fig15 2 3" "three-tasks $root/tests/portable/three-tasks.toml 2 2")
+jobs=("fig3 fig3 2 3" "fig15 fig15 2 3" "three-tasks $root/tests/portable/three-tasks.toml 2 2"
+      "events $root/tests/portable/events.toml 2 3")
 status=0
 wasm_cases=()
 for job in "${jobs[@]}"; do

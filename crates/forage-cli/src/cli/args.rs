@@ -130,9 +130,9 @@ pub struct ViewArgs {
     /// For --gif and --frames: the images' size in pixels, WIDTHxHEIGHT, from 400x240 to
     /// 4096x4096 (default 800x480). The arena takes the height (at most 60 % of the width), the
     /// chart and the counters the rest; robots, lines and text grow with it.
-    #[arg(long, value_name = "WxH", requires = "export", value_parser = crate::cli::replay::view::Size::parse,
+    #[arg(long, value_name = "WxH", requires = "export", value_parser = Size::parse,
           allow_hyphen_values = true)]
-    pub size: Option<crate::cli::replay::view::Size>,
+    pub size: Option<Size>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -374,5 +374,44 @@ impl Args {
     /// Parses the command line; bad usage prints clap's message and exits with code 2.
     pub fn parse_or_exit() -> Args {
         Args::parse()
+    }
+}
+
+/// The size of the exported images in pixels, `--size WIDTHxHEIGHT`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Size {
+    pub width: usize,
+    pub height: usize,
+}
+
+impl Size {
+    pub const DEFAULT: Size = Size { width: 800, height: 480 };
+    /// Below this the counters' digits would be a single pixel per font pixel and the chart
+    /// too small to read; half the default each way.
+    pub const MIN: Size = Size { width: 400, height: 240 };
+    /// A side's largest size: 4K and a little more (and within a GIF's 16-bit sides); a frame
+    /// is at most 16 MB of palette indices.
+    pub const MAX_SIDE: usize = 4096;
+
+    /// `--size`'s value: `WIDTHxHEIGHT`, each side within the bounds.
+    pub fn parse(text: &str) -> Result<Size, String> {
+        let expected = || {
+            format!(
+                "expected WIDTHxHEIGHT in pixels, from {}x{} to {max}x{max} (default {}x{}), found `{text}`",
+                Size::MIN.width,
+                Size::MIN.height,
+                Size::DEFAULT.width,
+                Size::DEFAULT.height,
+                max = Size::MAX_SIDE
+            )
+        };
+        let (w, h) = text.trim().split_once(['x', 'X']).ok_or_else(expected)?;
+        let side = |t: &str| t.trim().parse::<usize>().ok();
+        let (Some(width), Some(height)) = (side(w), side(h)) else { return Err(expected()) };
+        let fits = |v: usize, min: usize| (min..=Size::MAX_SIDE).contains(&v);
+        if !fits(width, Size::MIN.width) || !fits(height, Size::MIN.height) {
+            return Err(expected());
+        }
+        Ok(Size { width, height })
     }
 }

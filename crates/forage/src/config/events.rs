@@ -1,34 +1,12 @@
-//! The `[[event]]` and `[[variant.event]]` tables: their schema as the file writes them, and
-//! their validation, against the variant's schedule, tasks and arena, into [`Event`]s.
+//! The `[[event]]` and `[[variant.event]]` tables' validation (their schema is
+//! `config::file::EventFile`), against the variant's schedule, tasks and arena, into [`Event`]s.
 
-use serde::{Deserialize, Serialize};
-
+use super::file::EventFile;
 use super::locate::{Path, Problem, Seg, problem, with};
 use super::range::int_in;
 use super::tasks::task_list;
 use crate::model::event::{Event, EventKind, Select};
 use crate::model::scenario::{Task, TaskIdx};
-
-/// One `[[event]]` as written: a `step` and exactly one of `remove`, `fail`, `add` and
-/// `restore`, with `select` for the first two.
-#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields, expecting = "a table of event keys ([[event]])")]
-pub struct EventFile {
-    #[serde(default, deserialize_with = "super::file::whole", skip_serializing_if = "Option::is_none")]
-    pub step: Option<i64>,
-    #[serde(default, deserialize_with = "super::file::whole", skip_serializing_if = "Option::is_none")]
-    pub remove: Option<i64>,
-    #[serde(default, deserialize_with = "super::file::whole", skip_serializing_if = "Option::is_none")]
-    pub fail: Option<i64>,
-    #[serde(default, deserialize_with = "super::file::whole", skip_serializing_if = "Option::is_none")]
-    pub add: Option<i64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub restore: Option<bool>,
-    /// `"random"`, `"task:NAME"` or `"specialists:NAME"`; checked by resolution, so that the
-    /// message can list the tasks.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub select: Option<String>,
-}
 
 /// What validation needs to know of the variant the events belong to.
 pub(super) struct EventContext<'a> {

@@ -8,8 +8,6 @@ use std::sync::LazyLock;
 use serde::de::{self, Deserializer, Visitor};
 use serde::{Deserialize, Serialize, Serializer};
 
-pub use super::events::EventFile;
-
 use crate::model::scenario::{
     Choice, EnergyParams, Phase, PolicySpec, RatioHistory, RatioSwitch, RobotParams, ThresholdScheme, VisionClock,
     Weights, WorldParams,
@@ -594,4 +592,25 @@ impl PhaseFile {
             shares => PhaseFile { steps, shares: Some(SharesFile::List(shares.to_vec())), ..robot },
         }
     }
+}
+
+/// One `[[event]]` as written: a `step` and exactly one of `remove`, `fail`, `add` and
+/// `restore`, with `select` for the first two.
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, expecting = "a table of event keys ([[event]])")]
+pub struct EventFile {
+    #[serde(default, deserialize_with = "whole", skip_serializing_if = "Option::is_none")]
+    pub step: Option<i64>,
+    #[serde(default, deserialize_with = "whole", skip_serializing_if = "Option::is_none")]
+    pub remove: Option<i64>,
+    #[serde(default, deserialize_with = "whole", skip_serializing_if = "Option::is_none")]
+    pub fail: Option<i64>,
+    #[serde(default, deserialize_with = "whole", skip_serializing_if = "Option::is_none")]
+    pub add: Option<i64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub restore: Option<bool>,
+    /// `"random"`, `"task:NAME"` or `"specialists:NAME"`; checked by resolution, so that the
+    /// message can list the tasks.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub select: Option<String>,
 }

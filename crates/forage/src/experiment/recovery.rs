@@ -1,8 +1,7 @@
 //! Recovery after an event (docs/model.md §6): the allocation error a run had before the event,
 //! and how many steps it took after it to come back to that level and stay there.
 
-use crate::experiment::summary::robot_share;
-use crate::model::measure::StepMeasures;
+use crate::model::measure::{StepMeasures, robot_share};
 
 /// The steps before an event whose allocation error is the level to recover.
 pub const BEFORE_STEPS: u64 = 200;

@@ -506,14 +506,7 @@ pub fn phase_shares(steps: &[StepMeasures], n_robots: usize, n_tasks: usize, sta
     PhaseShares { robot, puck, error_per_step, error_of_means }
 }
 
-/// Task `task`'s share of the robots active after the step of `m`: 0 when none is active. A
-/// record without the count of active robots (one that a test builds by hand) counts the
-/// swarm's `n_robots`.
-pub fn robot_share(m: &StepMeasures, task: usize, n_robots: usize) -> f64 {
-    let active =
-        if m.active_robots == 0 && m.task_robots.iter().any(|&r| r > 0) { n_robots as u32 } else { m.active_robots };
-    if active == 0 { 0.0 } else { f64::from(m.task_robots[task]) / f64::from(active) }
-}
+pub use crate::model::measure::robot_share;
 
 fn is_zero(value: &u64) -> bool {
     *value == 0

@@ -15,7 +15,7 @@ use super::decode::Decoded;
 use super::raster::{self, Canvas, puck_colour, robot_colour};
 use super::record::RecordingFile;
 use crate::cli::UsageError;
-use crate::cli::args::ViewArgs;
+use crate::cli::args::{Size, ViewArgs};
 use crate::cli::output::{self, REPLAY_FILE};
 
 const TEMPLATE: &str = include_str!("../../../assets/replay.html");
@@ -115,45 +115,6 @@ fn write_gif(
         return Err(e.context(format!("cannot write {}", path.display())));
     }
     fs::rename(&temp, path).with_context(|| format!("cannot move {} into place", path.display()))
-}
-
-/// The size of the exported images in pixels, `--size WIDTHxHEIGHT`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Size {
-    pub width: usize,
-    pub height: usize,
-}
-
-impl Size {
-    pub const DEFAULT: Size = Size { width: 800, height: 480 };
-    /// Below this the counters' digits would be a single pixel per font pixel and the chart
-    /// too small to read; half the default each way.
-    pub const MIN: Size = Size { width: 400, height: 240 };
-    /// A side's largest size: 4K and a little more (and within a GIF's 16-bit sides); a frame
-    /// is at most 16 MB of palette indices.
-    pub const MAX_SIDE: usize = 4096;
-
-    /// `--size`'s value: `WIDTHxHEIGHT`, each side within the bounds.
-    pub fn parse(text: &str) -> Result<Size, String> {
-        let expected = || {
-            format!(
-                "expected WIDTHxHEIGHT in pixels, from {}x{} to {max}x{max} (default {}x{}), found `{text}`",
-                Size::MIN.width,
-                Size::MIN.height,
-                Size::DEFAULT.width,
-                Size::DEFAULT.height,
-                max = Size::MAX_SIDE
-            )
-        };
-        let (w, h) = text.trim().split_once(['x', 'X']).ok_or_else(expected)?;
-        let side = |t: &str| t.trim().parse::<usize>().ok();
-        let (Some(width), Some(height)) = (side(w), side(h)) else { return Err(expected()) };
-        let fits = |v: usize, min: usize| (min..=Size::MAX_SIDE).contains(&v);
-        if !fits(width, Size::MIN.width) || !fits(height, Size::MIN.height) {
-            return Err(expected());
-        }
-        Ok(Size { width, height })
-    }
 }
 
 /// Where everything goes in an image of a given size. The arena is a square of the image's

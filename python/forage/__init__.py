@@ -2,7 +2,7 @@
 
 ``forage.run(scenario, runs=None, seed=None, threads=None, policies=None)`` runs a job on the
 same runtime as the ``forage`` command line and returns a :class:`Result` whose
-``timeseries`` and ``robots`` are Arrow tables (the columns of the CSV files of those names,
+``timeseries``, ``robots`` and ``phases`` are Arrow tables (the columns of the CSV files of those names,
 exported through the Arrow PyCapsule interface, so ``polars.DataFrame(table)`` reads them without a
 copy) and whose ``summary`` is the structure of ``summary.json``.
 

@@ -20,7 +20,7 @@ use crate::policy::{JobPolicy, PyPolicy};
 use crate::scenario::{self, Scenario};
 use crate::table::Table;
 
-/// A finished job: its resolved scenario, the two tables, and the summary.
+/// A finished job: its resolved scenario, the three tables, and the summary.
 #[pyclass(module = "forage", name = "Result", frozen)]
 pub struct JobResult {
     #[pyo3(get)]
@@ -29,6 +29,9 @@ pub struct JobResult {
     timeseries: Py<Table>,
     #[pyo3(get)]
     robots: Py<Table>,
+    /// A row per variant, run and phase: the division-of-labour indices within the phase.
+    #[pyo3(get)]
+    phases: Py<Table>,
     /// `summary.json`'s structure, as Python dicts and lists.
     #[pyo3(get)]
     summary: Py<PyAny>,
@@ -78,8 +81,8 @@ impl JobHooks for Hooks<'_> {
 ///         that decides for that variant instead of its built-in policy (a swept variant's
 ///         base name stands for all the variants swept from it).
 ///
-/// Returns: a `forage.Result`: `.timeseries` and `.robots` (Arrow tables with the CSV files'
-/// columns), `.summary` (summary.json as dicts), `.summary_json` (its text), `.scenario`.
+/// Returns: a `forage.Result`: `.timeseries`, `.robots` and `.phases` (Arrow tables with the
+/// CSV files' columns), `.summary` (summary.json as dicts), `.summary_json` (its text), `.scenario`.
 ///
 /// Raises: `forage.ScenarioError` (a `ValueError`) for a scenario that cannot run, with its
 /// line, column and key; `ValueError` for a bad `runs`, `seed`, `threads` or policy name;
@@ -159,10 +162,12 @@ pub fn run(
     let summary_object = py.import("json")?.call_method1("loads", (&summary_json,))?.unbind();
     let timeseries = Table { table: arrow::timeseries(&scenario, &results), name: "timeseries" };
     let robots = Table { table: arrow::robots(&scenario, &results), name: "robots" };
+    let phases = Table { table: arrow::phases(&scenario, &results), name: "phases" };
     Ok(JobResult {
         scenario: Py::new(py, Scenario { inner: scenario })?,
         timeseries: Py::new(py, timeseries)?,
         robots: Py::new(py, robots)?,
+        phases: Py::new(py, phases)?,
         summary: summary_object,
         summary_json,
     })

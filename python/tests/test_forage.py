@@ -53,7 +53,7 @@ def fig3():
 def test_fig3_equals_the_cli_byte_for_byte(tmp_path, fig3):
     out = cli_job(tmp_path, "fig3", "--runs", "2", "--seed", "1")
     assert fig3.summary_json == (out / "summary.json").read_text()
-    for name, table in [("timeseries", fig3.timeseries), ("robots", fig3.robots)]:
+    for name, table in [("timeseries", fig3.timeseries), ("robots", fig3.robots), ("phases", fig3.phases)]:
         from_csv, from_arrow = read_csv_as(out / f"{name}.csv", table)
         assert from_csv.columns == from_arrow.columns
         assert from_csv.equals(from_arrow), name
@@ -315,7 +315,7 @@ def test_parquet_from_the_cli_has_the_csv_columns_and_values(tmp_path):
     out = tmp_path / "pq"
     done = cli("run", "fig3", "--runs", "2", "--format", "csv,parquet", "--out", str(out), "--quiet")
     assert done.returncode == 0, done.stderr
-    for name in ["timeseries", "robots"]:
+    for name in ["timeseries", "robots", "phases"]:
         from_parquet = pl.read_parquet(out / f"{name}.parquet")
         from_csv = pl.read_csv(out / f"{name}.csv", schema=from_parquet.schema)
         assert from_parquet.equals(from_csv), name
@@ -488,7 +488,8 @@ def test_a_scenario_with_events_gives_the_clis_new_columns(tmp_path):
     result = forage.run(path)
     out = cli_job(tmp_path, str(path))
     assert result.summary_json == (out / "summary.json").read_text()
-    for name, table in [("timeseries", result.timeseries), ("robots", result.robots)]:
+    tables = [("timeseries", result.timeseries), ("robots", result.robots), ("phases", result.phases)]
+    for name, table in tables:
         from_csv, from_arrow = read_csv_as(out / f"{name}.csv", table)
         assert from_csv.columns == from_arrow.columns
         assert from_csv.equals(from_arrow), name

@@ -11,7 +11,8 @@ use forage::experiment::allocation;
 use forage::experiment::nonspatial;
 use forage::experiment::specialisation as spread;
 use forage::experiment::specialisation::Window;
-use forage::experiment::summary::{Stat, Summary, VariantSummary};
+use forage::experiment::summary::{PhaseSummary, Stat, Summary, VariantSummary};
+use forage::model::scenario::PolicySpec;
 use forage::rng::RunSeed;
 use forage::{RunResult, Scenario};
 
@@ -206,7 +207,7 @@ fn specialisation_section(out: &mut String, scenario: &Scenario, summary: &Summa
 
 /// removal: per variant, the red share of the active robots in the second half of each phase
 /// beside the non-spatial prediction, the recovery after each event, the division-of-labour
-/// indices over the run, and the spread of the red thresholds just before the first event and
+/// indices of each phase, and the spread of the red thresholds just before the first event and
 /// at the end (the job's runs observed again: the same seeds give the same steps).
 fn removal_section(out: &mut String, scenario: &Scenario, summary: &Summary) {
     let _ = writeln!(
@@ -220,7 +221,7 @@ fn removal_section(out: &mut String, scenario: &Scenario, summary: &Summary) {
          (the swarms of the job's runs, as they were set up; — where the rule has no prediction: Ratio, adaptive \
          thresholds, the `deficit` stimulus). Recovery: the steps until the allocation error is back within 0.05 of \
          its level before the event for 100 steps (docs/model.md §10), mean ± sd over the runs that recovered, with \
-         the runs that did not before the next event or the end.\n"
+         the number of runs that did not before the next event or the end in brackets.\n"
     );
     let _ = writeln!(
         out,
@@ -238,8 +239,12 @@ fn removal_section(out: &mut String, scenario: &Scenario, summary: &Summary) {
             .events
             .iter()
             .map(|e| {
-                let steps =
-                    if e.not_recovered == scenario.runs { "never".to_string() } else { pm(e.recovery_steps, 0) };
+                // One run that recovered has no spread to show.
+                let steps = match scenario.runs - e.not_recovered {
+                    0 => "never".to_string(),
+                    1 => format!("{:.0} in one run", e.recovery_steps.mean),
+                    _ => pm(e.recovery_steps, 0),
+                };
                 format!("{} at {}: {steps} ({})", e.kind, e.step, e.not_recovered)
             })
             .collect();
@@ -247,11 +252,12 @@ fn removal_section(out: &mut String, scenario: &Scenario, summary: &Summary) {
     }
     let _ = writeln!(
         out,
-        "\nThe division of labour over the whole run (docs/model.md §10; mean ± sd over runs): Gorelick et al.'s \
-         mutual-information indices from the robot-steps of each robot on each task while active, and Gautrais et \
-         al.'s specialisation F. *Threshold spread*: the sd over the active robots of their red threshold just before \
-         the first event and at the end, averaged over runs (it changes only where thresholds adapt, or as the robots \
-         present change).\n"
+        "\nThe division of labour in each phase, before / during / after (docs/model.md §10; mean ± sd over runs): \
+         Gorelick et al.'s mutual-information indices from the robot-steps of each robot on each task while active \
+         within the phase, and Gautrais et al.'s specialisation F from the decisions within it (summary.json gives \
+         them for the whole run too). *Threshold spread*: the sd over the active robots of their red threshold just \
+         before the first event and at the end, averaged over runs (it changes only where thresholds adapt, or as \
+         the robots present change; — for Ratio and Stochastic, which use no threshold).\n"
     );
     let _ = writeln!(
         out,
@@ -259,27 +265,34 @@ fn removal_section(out: &mut String, scenario: &Scenario, summary: &Summary) {
     );
     for (idx, v) in summary.variants.iter().enumerate() {
         let variant = &scenario.variants[idx];
-        let before = variant.events.first().map_or(0, |e| e.step);
-        let at = [before, variant.total_steps()];
-        let runs: Vec<Vec<f64>> = (scenario.first_run..scenario.first_run + scenario.runs)
-            .into_par_iter()
-            .map(|run_idx| spread::threshold_spread(scenario, variant, RunSeed::for_run(scenario.seed, run_idx), &at))
-            .collect();
-        let mean = |k: usize| runs.iter().map(|r| r[k]).sum::<f64>() / runs.len().max(1) as f64;
-        let t = &v.total;
+        let per_phase = |f: fn(&PhaseSummary) -> Stat| -> String {
+            v.phases.iter().map(|p| pm(f(p), 3)).collect::<Vec<_>>().join(" / ")
+        };
+        let spread = if matches!(variant.policy, PolicySpec::Ratio { .. } | PolicySpec::Stochastic) {
+            "—".to_string()
+        } else {
+            let before = variant.events.first().map_or(0, |e| e.step);
+            let at = [before, variant.total_steps()];
+            let runs: Vec<Vec<f64>> = (scenario.first_run..scenario.first_run + scenario.runs)
+                .into_par_iter()
+                .map(|run_idx| {
+                    spread::threshold_spread(scenario, variant, RunSeed::for_run(scenario.seed, run_idx), &at)
+                })
+                .collect();
+            let mean = |k: usize| runs.iter().map(|r| r[k]).sum::<f64>() / runs.len().max(1) as f64;
+            format!("{:.3} / {:.3}", mean(0), mean(1))
+        };
         let _ = writeln!(
             out,
-            "| {} | {} | {} | {} | {} | {:.3} / {:.3} |",
+            "| {} | {} | {} | {} | {} | {spread} |",
             v.name,
-            pm(t.dol_robots_to_tasks, 3),
-            pm(t.dol_tasks_to_robots, 3),
-            pm(t.dol_symmetric, 3),
-            pm(t.specialisation_f, 3),
-            mean(0),
-            mean(1)
+            per_phase(|p| p.dol_robots_to_tasks),
+            per_phase(|p| p.dol_tasks_to_robots),
+            per_phase(|p| p.dol_symmetric),
+            per_phase(|p| p.specialisation_f),
         );
     }
     let _ = writeln!(out);
     figure(out, "removal", "fig-events", "red share of the active robots over time, per variant, events marked");
-    figure(out, "removal", "fig-ratio", "red-robot share of the whole swarm over time, per variant");
+    figure(out, "removal", "fig-ratio", "red-robot share of the active robots over time, per variant");
 }

@@ -110,9 +110,9 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf], quiet: bool, force: bool, forma
     for (unit, dir) in found {
         let (v, r) = (unit.variant_idx, unit.run_idx);
         let variant = &scenario.variants[v];
-        let expect = (variant.total_steps() as usize + 1, variant.world.robots);
+        let expect = (variant.total_steps() as usize + 1, variant.robot_slots(), variant.phases.len());
         let result = store::load(dir, unit)
-            .filter(|result| (result.steps.len(), result.robots.len()) == expect)
+            .filter(|result| (result.steps.len(), result.robots.len(), result.phases.len()) == expect)
             .ok_or_else(|| {
                 UsageError(format!(
                     "cannot merge: the file of variant \"{}\" run {r} in {} is damaged or of another size; rerun that shard",

@@ -1,7 +1,8 @@
 //! Events through the real command: a scenario with every kind of event runs to the same bytes
 //! on one and two threads, its tables carry the counts each event leaves, the resolved
 //! scenario.toml writes the events back, and the division-of-labour indices of summary.json
-//! are those an independent computation gets from robots.csv.
+//! (of the whole run and of each phase, with phases.csv) are those an independent computation
+//! gets from robots.csv.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -121,15 +122,11 @@ fn every_event_kind_runs_to_the_same_bytes_on_one_and_two_threads() {
     assert_eq!(read(tmp.path().join("again/timeseries.csv")), read(tmp.path().join("1/timeseries.csv")));
 }
 
-/// Gorelick et al.'s indices and Gautrais et al.'s F, computed here from robots.csv alone (by
-/// the formulas of docs/model.md, with the standard library's logarithm), against summary.json.
-#[test]
-fn the_indices_in_summary_json_are_those_of_robots_csv() {
-    let tmp = tempfile::tempdir().unwrap();
-    write(tmp.path(), "events.toml", EVENTS);
-    let run = forage(tmp.path(), &["run", "events.toml", "--out", "out", "--quiet"]);
-    assert_eq!(run.code(), 0, "{}", run.stderr());
-    let (header, robots) = table(&tmp.path().join("out/robots.csv"));
+/// Gorelick et al.'s indices and Gautrais et al.'s F of each run of the job in `dir`,
+/// computed here from its robots.csv alone (by the formulas of docs/model.md, with the standard
+/// library's logarithm), by (variant, run).
+fn indices_of_robots_csv(dir: &Path) -> BTreeMap<(String, String), [f64; 4]> {
+    let (header, robots) = table(&dir.join("robots.csv"));
     let (on_red, on_green) = (column(&header, "steps_on_red"), column(&header, "steps_on_green"));
     let (decisions, to_red, to_green) =
         (column(&header, "decisions"), column(&header, "switches_to_red"), column(&header, "switches_to_green"));
@@ -137,6 +134,59 @@ fn the_indices_in_summary_json_are_those_of_robots_csv() {
     for r in &robots {
         runs.entry((r[0].clone(), r[1].clone())).or_default().push(r);
     }
+    let mut out = BTreeMap::new();
+    for (key, rows) in runs {
+        let n: Vec<[f64; 2]> =
+            rows.iter().map(|r| [r[on_red].parse().unwrap(), r[on_green].parse().unwrap()]).collect();
+        let total: f64 = n.iter().map(|c| c[0] + c[1]).sum();
+        let p_robot: Vec<f64> = n.iter().map(|c| (c[0] + c[1]) / total).collect();
+        let p_task = [n.iter().map(|c| c[0]).sum::<f64>() / total, n.iter().map(|c| c[1]).sum::<f64>() / total];
+        let h = |p: &mut dyn Iterator<Item = f64>| -> f64 { -p.filter(|&x| x > 0.0).map(|x| x * x.ln()).sum::<f64>() };
+        let (h_robots, h_tasks) = (h(&mut p_robot.iter().copied()), h(&mut p_task.iter().copied()));
+        let mut info = 0.0;
+        for (c, pr) in n.iter().zip(&p_robot) {
+            for t in 0..2 {
+                if c[t] > 0.0 {
+                    let p = c[t] / total;
+                    info += p * (p / (pr * p_task[t])).ln();
+                }
+            }
+        }
+        let f: Vec<f64> = rows
+            .iter()
+            .filter(|r| r[decisions] != "0")
+            .map(|r| {
+                let switches: f64 = r[to_red].parse::<f64>().unwrap() + r[to_green].parse::<f64>().unwrap();
+                1.0 - 2.0 * switches / r[decisions].parse::<f64>().unwrap()
+            })
+            .collect();
+        let indices = [
+            info / h_tasks,
+            info / h_robots,
+            info / (h_robots * h_tasks).sqrt(),
+            f.iter().sum::<f64>() / f.len() as f64,
+        ];
+        out.insert(key, indices);
+    }
+    out
+}
+
+const INDEX_KEYS: [&str; 4] = ["dol_robots_to_tasks", "dol_tasks_to_robots", "dol_symmetric", "specialisation_f"];
+
+/// The mean over a variant's runs of each index in `indices`.
+fn variant_means(indices: &BTreeMap<(String, String), [f64; 4]>, name: &str) -> [f64; 4] {
+    let runs: Vec<&[f64; 4]> = indices.iter().filter(|((v, _), _)| v == name).map(|(_, i)| i).collect();
+    std::array::from_fn(|k| runs.iter().map(|i| i[k]).sum::<f64>() / runs.len() as f64)
+}
+
+/// The whole run's indices in summary.json are those of robots.csv, computed independently.
+#[test]
+fn the_indices_in_summary_json_are_those_of_robots_csv() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "events.toml", EVENTS);
+    let run = forage(tmp.path(), &["run", "events.toml", "--out", "out", "--quiet"]);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    let independent = indices_of_robots_csv(&tmp.path().join("out"));
     let summary: serde_json::Value = serde_json::from_str(&read(tmp.path().join("out/summary.json"))).unwrap();
     for variant in summary["variants"].as_array().unwrap() {
         let name = variant["name"].as_str().unwrap();
@@ -150,54 +200,59 @@ fn the_indices_in_summary_json_are_those_of_robots_csv() {
             assert!(event["not_recovered"].as_u64().unwrap() <= 2);
             assert!(event["allocation_error_before"]["mean"].as_f64().unwrap() >= 0.0);
         }
-        let mut sums = [0.0; 4];
-        let mut n_runs = 0.0;
-        for ((v, _), rows) in &runs {
-            if v != name {
-                continue;
-            }
-            n_runs += 1.0;
-            let n: Vec<[f64; 2]> =
-                rows.iter().map(|r| [r[on_red].parse().unwrap(), r[on_green].parse().unwrap()]).collect();
-            let total: f64 = n.iter().map(|c| c[0] + c[1]).sum();
-            let p_robot: Vec<f64> = n.iter().map(|c| (c[0] + c[1]) / total).collect();
-            let p_task = [n.iter().map(|c| c[0]).sum::<f64>() / total, n.iter().map(|c| c[1]).sum::<f64>() / total];
-            let h =
-                |p: &mut dyn Iterator<Item = f64>| -> f64 { -p.filter(|&x| x > 0.0).map(|x| x * x.ln()).sum::<f64>() };
-            let (h_robots, h_tasks) = (h(&mut p_robot.iter().copied()), h(&mut p_task.iter().copied()));
-            let mut info = 0.0;
-            for (c, pr) in n.iter().zip(&p_robot) {
-                for t in 0..2 {
-                    if c[t] > 0.0 {
-                        let p = c[t] / total;
-                        info += p * (p / (pr * p_task[t])).ln();
-                    }
-                }
-            }
-            let f: Vec<f64> = rows
-                .iter()
-                .filter(|r| r[decisions] != "0")
-                .map(|r| {
-                    let switches: f64 = r[to_red].parse::<f64>().unwrap() + r[to_green].parse::<f64>().unwrap();
-                    1.0 - 2.0 * switches / r[decisions].parse::<f64>().unwrap()
-                })
-                .collect();
-            sums[0] += info / h_tasks;
-            sums[1] += info / h_robots;
-            sums[2] += info / (h_robots * h_tasks).sqrt();
-            sums[3] += f.iter().sum::<f64>() / f.len() as f64;
-        }
-        for (key, sum) in
-            ["dol_robots_to_tasks", "dol_tasks_to_robots", "dol_symmetric", "specialisation_f"].iter().zip(sums)
-        {
+        for (key, want) in INDEX_KEYS.iter().zip(variant_means(&independent, name)) {
             let reported = variant["total"][key]["mean"].as_f64().unwrap();
-            assert!(
-                (reported - sum / n_runs).abs() < 1e-9,
-                "{name} {key}: summary {reported}, robots.csv {}",
-                sum / n_runs
-            );
+            assert!((reported - want).abs() < 1e-9, "{name} {key}: summary {reported}, robots.csv {want}");
             if *key != "specialisation_f" {
                 assert!((0.0..=1.0).contains(&reported), "{name} {key} = {reported}");
+            }
+        }
+    }
+}
+
+/// phases.csv has a row per variant, run and phase with the indices of the steps within the
+/// phase; summary.json's per-phase indices are their means over runs. The first phase's are
+/// those robots.csv gives, computed independently, for the same job cut short at its end (the
+/// steps of a phase do not depend on what follows it).
+#[test]
+fn each_phase_has_its_indices_in_phases_csv_and_summary_json() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "events.toml", EVENTS);
+    let cut = EVENTS
+        .replace("[[phase]]\nsteps = 150\nred_fraction = 0.6\n", "")
+        .replace("[[event]]\nstep = 200\nrestore = true\n", "")
+        .replace("[[event]]\nstep = 240\nremove = 3\nselect = \"specialists:green\"\n", "");
+    assert_ne!(cut, EVENTS);
+    write(tmp.path(), "cut.toml", &cut);
+    for (file, out) in [("events.toml", "out"), ("cut.toml", "cut")] {
+        let run = forage(tmp.path(), &["run", file, "--out", out, "--quiet"]);
+        assert_eq!(run.code(), 0, "{}", run.stderr());
+    }
+    let (header, rows) = table(&tmp.path().join("out/phases.csv"));
+    assert_eq!(
+        header.join(","),
+        "variant,run,phase,start,end,dol_robots_to_tasks,dol_tasks_to_robots,dol_symmetric,specialisation_f"
+    );
+    assert_eq!(rows.len(), 3 * 2 * 2, "a row per variant, run and phase");
+    let summary: serde_json::Value = serde_json::from_str(&read(tmp.path().join("out/summary.json"))).unwrap();
+    let first_phase = indices_of_robots_csv(&tmp.path().join("cut"));
+    for variant in summary["variants"].as_array().unwrap() {
+        let name = variant["name"].as_str().unwrap();
+        for (phase_idx, phase) in variant["phases"].as_array().unwrap().iter().enumerate() {
+            let mine: Vec<&Vec<String>> =
+                rows.iter().filter(|r| r[0] == name && r[2] == phase_idx.to_string()).collect();
+            assert_eq!(mine.len(), 2, "{name} phase {phase_idx}: a row per run");
+            for r in &mine {
+                assert_eq!([r[3].as_str(), r[4].as_str()], [["0", "150"], ["150", "300"]][phase_idx]);
+            }
+            for (k, key) in INDEX_KEYS.iter().enumerate() {
+                let mean = mine.iter().map(|r| r[5 + k].parse::<f64>().unwrap()).sum::<f64>() / 2.0;
+                let reported = phase[key]["mean"].as_f64().unwrap();
+                assert!((reported - mean).abs() < 1e-12, "{name} phase {phase_idx} {key}: {reported} vs {mean}");
+                if phase_idx == 0 {
+                    let want = variant_means(&first_phase, name)[k];
+                    assert!((reported - want).abs() < 1e-9, "{name} first phase {key}: {reported}, cut run {want}");
+                }
             }
         }
     }

@@ -11,8 +11,7 @@ use std::path::Path;
 
 use crate::cli::{forage, read};
 
-/// The columns of timeseries.csv and robots.csv, and the per-phase fields of summary.json,
-/// that the two-task build wrote.
+/// The columns of timeseries.csv and robots.csv that the two-task build wrote.
 const OLD_TIMESERIES: &[&str] = &[
     "variant",
     "run",
@@ -42,8 +41,18 @@ const OLD_ROBOTS: &[&str] = &[
     "base_variant",
     "sweep_value",
 ];
-const NEW_PHASE_FIELDS: &[&str] =
-    &["green_puck_fraction", "green_robot_fraction", "allocation_error", "allocation_error_of_means"];
+/// The per-phase fields of summary.json that came with N tasks, then with the per-phase
+/// division-of-labour indices.
+const NEW_PHASE_FIELDS: &[&str] = &[
+    "green_puck_fraction",
+    "green_robot_fraction",
+    "allocation_error",
+    "allocation_error_of_means",
+    "dol_robots_to_tasks",
+    "dol_tasks_to_robots",
+    "dol_symmetric",
+    "specialisation_f",
+];
 /// The whole-run fields of summary.json that came with events and the division-of-labour
 /// indices.
 const NEW_TOTAL_FIELDS: &[&str] = &["dol_robots_to_tasks", "dol_tasks_to_robots", "dol_symmetric", "specialisation_f"];

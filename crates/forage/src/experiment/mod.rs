@@ -7,7 +7,8 @@
 pub mod allocation;
 pub mod builtin;
 pub mod claims;
-pub mod dol;
+/// The division-of-labour indices, which the run computes per phase (`model::dol`).
+pub use crate::model::dol;
 pub mod job;
 pub mod meanfield;
 pub mod nonspatial;

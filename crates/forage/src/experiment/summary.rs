@@ -6,8 +6,9 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use serde::Serialize;
 
-use crate::experiment::{dol, recovery};
+use crate::experiment::recovery;
 use crate::math::{self, powi};
+use crate::model::dol;
 use crate::model::measure::{RunResult, StepMeasures};
 use crate::model::scenario::{MAX_TASKS, Scenario, Sweep, SweepValue};
 
@@ -167,6 +168,16 @@ pub struct PhaseSummary {
     /// The error of the allocation of the half's mean shares (see `allocation_error`): a rule
     /// that draws at random is worst by the other and best by this one.
     pub allocation_error_of_means: Stat,
+    /// The division-of-labour indices of the phase (`model::dol`), from the robot-steps,
+    /// decisions and switches within it: Gorelick et al.'s robots → tasks, tasks → robots and
+    /// symmetric, and Gautrais et al.'s F.
+    pub dol_robots_to_tasks: Stat,
+    /// See `dol_robots_to_tasks`.
+    pub dol_tasks_to_robots: Stat,
+    /// See `dol_robots_to_tasks`.
+    pub dol_symmetric: Stat,
+    /// See `dol_robots_to_tasks`.
+    pub specialisation_f: Stat,
 }
 
 impl Serialize for PhaseSummary {
@@ -193,6 +204,10 @@ impl Serialize for PhaseSummary {
         }
         map.serialize_entry("allocation_error", &self.allocation_error)?;
         map.serialize_entry("allocation_error_of_means", &self.allocation_error_of_means)?;
+        map.serialize_entry("dol_robots_to_tasks", &self.dol_robots_to_tasks)?;
+        map.serialize_entry("dol_tasks_to_robots", &self.dol_tasks_to_robots)?;
+        map.serialize_entry("dol_symmetric", &self.dol_symmetric)?;
+        map.serialize_entry("specialisation_f", &self.specialisation_f)?;
         map.end()
     }
 }
@@ -218,7 +233,7 @@ pub struct TotalSummary {
     pub energy: Stat,
     /// Policy evaluations, one per observation.
     pub decisions: Stat,
-    /// The division-of-labour indices of the whole run (`experiment::dol`): Gorelick et al.'s
+    /// The division-of-labour indices of the whole run (`model::dol`): Gorelick et al.'s
     /// robots → tasks, tasks → robots and symmetric, and Gautrais et al.'s F.
     pub dol_robots_to_tasks: Stat,
     /// See `dol_robots_to_tasks`.
@@ -343,10 +358,15 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
         .iter()
         .zip(results)
         .map(|(variant, runs)| {
+            // Invariant: a run result holds every phase's indices.
+            assert!(runs.iter().all(|r| r.phases.len() == variant.phases.len()), "a run without its phases");
             let phases = variant
                 .phase_bounds()
                 .into_iter()
-                .map(|(start, end)| {
+                .enumerate()
+                .map(|(phase_idx, (start, end))| {
+                    let dol =
+                        |f: fn(&dol::Indices) -> f64| Stat::of(runs.iter().map(|r| f(&r.phases[phase_idx].indices)));
                     let delta = |f: &dyn Fn(&StepMeasures) -> u64| {
                         Stat::of(runs.iter().map(|r| (f(&r.steps[end as usize]) - f(&r.steps[start as usize])) as f64))
                     };
@@ -368,6 +388,10 @@ pub fn summarise(scenario: &Scenario, results: &[Vec<RunResult>]) -> Summary {
                         switches: delta(&|m| m.switches()),
                         allocation_error: Stat::of(shares.iter().map(|s| s.error_per_step)),
                         allocation_error_of_means: Stat::of(shares.iter().map(|s| s.error_of_means)),
+                        dol_robots_to_tasks: dol(|i| i.robots_to_tasks),
+                        dol_tasks_to_robots: dol(|i| i.tasks_to_robots),
+                        dol_symmetric: dol(|i| i.symmetric),
+                        specialisation_f: dol(|i| i.specialisation_f),
                     }
                 })
                 .collect();
@@ -522,7 +546,7 @@ fn mean(steps: &[StepMeasures], f: impl Fn(&StepMeasures) -> f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::measure::RobotTally;
+    use crate::model::measure::{self, RobotTally};
 
     /// The bytes of `summary.json` for a job of two identical runs of two steps, written out:
     /// two-space indents, the keys in their order (the first task's fractions first, the other
@@ -552,6 +576,11 @@ mod tests {
         let run = RunResult {
             steps: vec![at(0, 2, [0, 0], 0), at(1, 2, [1, 0], 0), at(2, 3, [2, 1], 1)],
             robots: vec![robot([2, 0], 0), robot([0, 2], 1)],
+            phases: Vec::new(),
+        };
+        let run = RunResult {
+            phases: vec![measure::PhaseIndices { start: 0, end: 2, indices: dol::of_run(&run.robots, 2) }],
+            ..run
         };
         let summary = summarise(&scenario, &[vec![run.clone(), run]]);
         let stat = |indent: &str, value: &str| {
@@ -566,7 +595,9 @@ mod tests {
              \"red_puck_fraction\": {},\n          \"red_robot_fraction\": {},\n          \"foraged_red\": {},\n          \
              \"foraged_green\": {},\n          \"switches_to_red\": {},\n          \"switches_to_green\": {},\n          \
              \"switches\": {},\n          \"green_puck_fraction\": {},\n          \"green_robot_fraction\": {},\n          \
-             \"allocation_error\": {},\n          \"allocation_error_of_means\": {}\n        }}\n      ],\n      \"total\": {{\n        \
+             \"allocation_error\": {},\n          \"allocation_error_of_means\": {},\n          \
+             \"dol_robots_to_tasks\": {},\n          \"dol_tasks_to_robots\": {},\n          \"dol_symmetric\": {},\n          \
+             \"specialisation_f\": {}\n        }}\n      ],\n      \"total\": {{\n        \
              \"foraged_red\": {},\n        \"foraged_green\": {},\n        \"switches_to_red\": {},\n        \
              \"switches_to_green\": {},\n        \"switches\": {},\n        \"wandering_steps\": {},\n        \
              \"blocked\": {},\n        \"energy\": {},\n        \"decisions\": {},\n        \
@@ -585,6 +616,11 @@ mod tests {
             stat(p, "0.25"),
             stat(p, "0.25"),
             stat(p, "0.25"),
+            // One phase: the run's indices.
+            stat(p, "1.0"),
+            stat(p, "1.0"),
+            stat(p, "1.0"),
+            stat(p, "0.5"),
             // The run: energy = 1 × 4 moving steps + 1 × 3 grips + 0 × 1 switch.
             stat(t, "2.0"),
             stat(t, "1.0"),

@@ -1,5 +1,6 @@
-//! What a run measures (docs/model.md §6): the swarm's counters after every step and each robot's
-//! tallies at the end. Counts are cumulative from step 0.
+//! What a run measures (docs/model.md §6): the swarm's counters after every step, each robot's
+//! tallies at the end, and the division-of-labour indices of each phase. Counts are cumulative
+//! from step 0.
 
 use crate::model::scenario::MAX_TASKS;
 
@@ -87,13 +88,46 @@ impl Default for RobotTally {
     }
 }
 
-/// Everything a run produces: measures for steps 0..=total, and per-robot tallies.
+/// Everything a run produces: measures for steps 0..=total, per-robot tallies, and the
+/// division of labour within each phase.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunResult {
     /// The swarm's measures after set-up (index 0) and after every step (index s after step s).
     pub steps: Vec<StepMeasures>,
-    /// Each robot's tallies at the end of the run, by robot index.
+    /// Each robot slot's tallies at the end of the run, by robot index (the robots at the start,
+    /// then every robot an `add` event brings in).
     pub robots: Vec<RobotTally>,
+    /// The division-of-labour indices of each phase of the variant's schedule, in order.
+    pub phases: Vec<PhaseIndices>,
+}
+
+/// The standard indices of division of labour of a stretch of a run (`model::dol` computes
+/// them; docs/model.md §10), each in [0, 1] but F, which is in [−1, 1].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Indices {
+    /// I(robots; tasks) / H(tasks): how well a robot's identity predicts its task.
+    pub robots_to_tasks: f64,
+    /// I / H(robots): how well a task predicts which robots do it.
+    pub tasks_to_robots: f64,
+    /// I / √(H(robots)·H(tasks)).
+    pub symmetric: f64,
+    /// The mean over robots that decided at least once of F_i = 1 − 2 C_i, C_i the share of
+    /// the robot's decisions that switched its task: 1 for robots that never switch, 0 for
+    /// two tasks picked at random, −1 for robots that switch at every decision. 0 when no
+    /// robot decided.
+    pub specialisation_f: f64,
+}
+
+/// The indices of one phase of a run: the robot-steps, decisions and switches after step
+/// `start` up to and including step `end`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhaseIndices {
+    /// The phase covers the steps after `start`…
+    pub start: u64,
+    /// …up to and including `end`.
+    pub end: u64,
+    /// Its indices.
+    pub indices: Indices,
 }
 
 impl RunResult {
@@ -330,6 +364,44 @@ pub fn robot_fields(tasks: &[&str]) -> Vec<Field<RobotTally>> {
     fields
 }
 
+/// The per-phase indices of a run, in the order of their CSV columns (after
+/// `variant,run,phase`) and of their bytes in a unit file.
+pub fn phase_fields() -> Vec<Field<PhaseIndices>> {
+    use FieldKind::{Count, Real};
+    vec![
+        field("start".into(), Count, 0, |p, _| p.start, |p, _, v| p.start = v),
+        field("end".into(), Count, 0, |p, _| p.end, |p, _, v| p.end = v),
+        field(
+            "dol_robots_to_tasks".into(),
+            Real,
+            0,
+            |p, _| p.indices.robots_to_tasks.to_bits(),
+            |p, _, v| p.indices.robots_to_tasks = f64::from_bits(v),
+        ),
+        field(
+            "dol_tasks_to_robots".into(),
+            Real,
+            0,
+            |p, _| p.indices.tasks_to_robots.to_bits(),
+            |p, _, v| p.indices.tasks_to_robots = f64::from_bits(v),
+        ),
+        field(
+            "dol_symmetric".into(),
+            Real,
+            0,
+            |p, _| p.indices.symmetric.to_bits(),
+            |p, _, v| p.indices.symmetric = f64::from_bits(v),
+        ),
+        field(
+            "specialisation_f".into(),
+            Real,
+            0,
+            |p, _| p.indices.specialisation_f.to_bits(),
+            |p, _, v| p.indices.specialisation_f = f64::from_bits(v),
+        ),
+    ]
+}
+
 /// Bytes of one record of `fields` in a unit file.
 pub fn record_width<T>(fields: &[Field<T>]) -> usize {
     fields.iter().map(|f| f.kind.width()).sum()
@@ -370,6 +442,7 @@ mod tests {
             check(&step_fields(&names[..n]));
             check(&robot_fields(&names[..n]));
         }
+        check(&phase_fields());
         assert_eq!(record_width(&step_fields(&names[..2])), 84 + 4 + 8 + 4);
         assert_eq!(record_width(&robot_fields(&names[..2])), 40 + 8 + 16 + 16 + 4 * 8 + 8);
     }

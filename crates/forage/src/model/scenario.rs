@@ -416,6 +416,17 @@ impl Variant {
         total_steps(&self.phases)
     }
 
+    /// The robot slots of a run: the robots at the start and every robot an `add` event brings
+    /// in (a run's tallies have one per slot).
+    pub fn robot_slots(&self) -> usize {
+        let added: usize = self
+            .events
+            .iter()
+            .map(|e| if let crate::model::event::EventKind::Add { count } = e.kind { count } else { 0 })
+            .sum();
+        self.world.robots + added
+    }
+
     /// Each phase as (start, end): the phase covers the steps after `start` up to and including
     /// `end`, so `end` of one phase is `start` of the next, and the first starts at 0.
     pub fn phase_bounds(&self) -> Vec<(u64, u64)> {

@@ -466,6 +466,50 @@ mod tests {
         }
     }
 
+    /// Each phase's division-of-labour indices are those of the robot-steps, decisions and
+    /// switches within it: for phases cut across the events, the indices of the difference of
+    /// the tallies at the phase's two ends, taken by stepping the run by hand; the first phase's
+    /// are the whole-run indices of the same run cut short at its end (its steps do not depend
+    /// on what follows), and a run of one phase has the whole run's.
+    #[test]
+    fn each_phase_has_the_indices_of_its_own_steps() {
+        use crate::model::dol;
+        let phases = "[[phase]]\nsteps = 120\nred_fraction = 0.3\n[[phase]]\nsteps = 160\nred_fraction = 0.7\n\
+                      [[phase]]\nsteps = 120\nred_fraction = 0.3\n";
+        let text = EVENTS.replace("[[phase]]\nsteps = 400\nred_fraction = 0.3\n", phases);
+        let s = scenario(&text);
+        let first = scenario(
+            "[world]\nrobots = 30\npucks = 75\narena_area_m2 = 472.5\n[[phase]]\nsteps = 120\nred_fraction = 0.3\n\
+             [[event]]\nstep = 100\nremove = 6\nselect = \"task:red\"\n",
+        );
+        for seed in 0..4 {
+            for (variant, short) in s.variants.iter().zip(&first.variants) {
+                let policy = BuiltinPolicy::for_variant(variant);
+                let result = simulate(&s, variant, &policy, RunSeed(seed));
+                let bounds: Vec<(u64, u64)> = result.phases.iter().map(|p| (p.start, p.end)).collect();
+                assert_eq!(bounds, [(0, 120), (120, 280), (280, 400)]);
+                let mut sim = Sim::new(&s, variant, &policy, RunSeed(seed));
+                let mut before: Option<Vec<u64>> = None;
+                for phase in &result.phases {
+                    while sim.step_count() < phase.end {
+                        sim.step();
+                    }
+                    let now = dol::counts(&sim.tallies(), 2);
+                    assert_eq!(now, sim.dol_counts(), "seed {seed}: the counts of the tallies at step {}", phase.end);
+                    assert_eq!(phase.indices, dol::between(&now, before.as_deref(), 2), "seed {seed}, {phase:?}");
+                    before = Some(now);
+                }
+                assert!(
+                    result.phases.iter().any(|p| p.indices.symmetric > 0.0),
+                    "seed {seed}: some division of labour"
+                );
+                let cut = simulate(&first, short, &policy, RunSeed(seed));
+                assert_eq!(result.phases[0].indices, dol::of_run(&cut.robots, 2), "seed {seed}: the first phase");
+                assert_eq!(cut.phases[0].indices, dol::of_run(&cut.robots, 2), "seed {seed}: one phase");
+            }
+        }
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig { cases: 16, ..ProptestConfig::default() })]
 

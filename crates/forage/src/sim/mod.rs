@@ -393,6 +393,22 @@ impl<'a, P: Policy> Sim<'a, P> {
             .collect()
     }
 
+    /// What the division-of-labour indices of a stretch of the run are computed from, so far
+    /// (`model::dol::counts` from tallies gives the same values): per robot slot, its
+    /// robot-steps on each task while active, its decisions and its switches. A phase's
+    /// indices are those of the difference of the counts at its two ends.
+    pub fn dol_counts(&self) -> Vec<u64> {
+        let n = self.n_tasks;
+        let mut out = Vec::with_capacity(self.n_robots() * (n + 2));
+        for robot_idx in 0..self.n_robots() {
+            let steps_on = self.swarm.steps_on(robot_idx, self.robots.task[robot_idx], n, self.step);
+            out.extend_from_slice(&steps_on[..n]);
+            let switches: u64 = self.switches_to[robot_idx * n..(robot_idx + 1) * n].iter().sum();
+            out.extend([self.swarm.decisions[robot_idx], switches]);
+        }
+        out
+    }
+
     /// Every robot's thresholds at the start of the run, `n_tasks` a robot.
     fn thresholds_at_start(&self) -> &[f64] {
         // Invariant: thresholds change during a run only when they adapt, and only then is a

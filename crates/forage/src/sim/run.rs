@@ -2,7 +2,8 @@
 //! [`RunOptions`] for a parallel step, a read-only observer, or a caller that may stop it.
 
 use super::{Parallelism, Sim};
-use crate::model::measure::RunResult;
+use crate::model::dol;
+use crate::model::measure::{PhaseIndices, RobotTally, RunResult};
 use crate::model::scenario::{Scenario, Variant};
 use crate::policy::Policy;
 use crate::rng::RunSeed;
@@ -50,15 +51,57 @@ pub fn run<P: Policy>(
     if let Some(observe) = on_step.as_mut() {
         observe(&sim);
     }
+    let mut phases = PhaseTally::new(variant);
     for _ in 0..total {
         if keep_going.is_some_and(|go| !go()) {
             return None;
         }
         sim.step_with(parallelism);
         steps.push(*sim.measures());
+        phases.after_step(&sim);
         if let Some(observe) = on_step.as_mut() {
             observe(&sim);
         }
     }
-    Some(RunResult { steps, robots: sim.tallies() })
+    let robots = sim.tallies();
+    let phases = phases.finish(&robots, sim.n_tasks());
+    Some(RunResult { steps, robots, phases })
+}
+
+/// The division-of-labour indices of each phase, taken as the run passes each phase's end.
+struct PhaseTally {
+    bounds: Vec<(u64, u64)>,
+    done: Vec<PhaseIndices>,
+    /// `Sim::dol_counts` at the end of the last phase done (`None` before the first ends).
+    before: Option<Vec<u64>>,
+}
+
+impl PhaseTally {
+    fn new(variant: &Variant) -> PhaseTally {
+        let bounds = variant.phase_bounds();
+        PhaseTally { done: Vec::with_capacity(bounds.len()), bounds, before: None }
+    }
+
+    /// After each step: at the end of every phase but the last, that phase's indices. The last
+    /// one's come from the run's tallies in `finish`, so that a run of one phase keeps no copy
+    /// of its counts.
+    fn after_step<P: Policy>(&mut self, sim: &Sim<'_, P>) {
+        let idx = self.done.len();
+        let Some(&(start, end)) = self.bounds.get(idx) else { return };
+        if idx + 1 < self.bounds.len() && sim.step_count() == end {
+            let now = sim.dol_counts();
+            let indices = dol::between(&now, self.before.as_deref(), sim.n_tasks());
+            self.done.push(PhaseIndices { start, end, indices });
+            self.before = Some(now);
+        }
+    }
+
+    fn finish(mut self, robots: &[RobotTally], n_tasks: usize) -> Vec<PhaseIndices> {
+        // Invariant: every phase but the last has ended.
+        assert_eq!(self.done.len() + 1, self.bounds.len(), "phases ended before the run's end");
+        let (start, end) = self.bounds[self.done.len()];
+        let indices = dol::between(&dol::counts(robots, n_tasks), self.before.as_deref(), n_tasks);
+        self.done.push(PhaseIndices { start, end, indices });
+        self.done
+    }
 }

@@ -41,7 +41,7 @@ pub fn estimate(scenario: &Scenario, threads: usize) -> Estimate {
     let mut sim_bytes: f64 = 0.0;
     for v in &scenario.variants {
         let steps = v.total_steps() as f64 + 1.0;
-        let robots = v.world.robots as f64;
+        let robots = v.robot_slots() as f64;
         let name = v.name.len() as f64 + sweep_cell_bytes;
         e.timeseries_rows += runs * steps;
         e.robots_rows += runs * robots;

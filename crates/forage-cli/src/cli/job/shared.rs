@@ -106,7 +106,11 @@ mod tests {
         let results: Vec<Vec<RunResult>> = (0..fig3.variants.len())
             .map(|v| {
                 (0..2)
-                    .map(|r| RunResult { steps: vec![Default::default(); v + 1], robots: vec![Default::default(); r] })
+                    .map(|r| RunResult {
+                        steps: vec![Default::default(); v + 1],
+                        robots: vec![Default::default(); r],
+                        phases: Vec::new(),
+                    })
                     .collect()
             })
             .collect();

@@ -8,11 +8,12 @@
 //! - `<variant_idx>-<run_idx>.bin`: one finished run, written under a temporary name and
 //!   renamed into place, so a file under its final name is always complete.
 //!
-//! A unit file is little-endian: the magic `FRGUNIT3`, the variant and run indices, the number
-//! of steps, of robots and of task slots stored (u64 each), every step's measures and every
-//! robot's tallies in the order of the measure tables (`forage::model::measure::{step_fields,
-//! robot_fields}` for that many slots; each value as wide as its kind: counts of robots 4 bytes,
-//! other counts and reals' IEEE bits 8), and last the FNV-1a hash of all the bytes before it.
+//! A unit file is little-endian: the magic `FRGUNIT4`, the variant and run indices, the number
+//! of steps, of robots, of task slots stored and of phases (u64 each), every step's measures,
+//! every robot's tallies and every phase's indices in the order of the measure tables
+//! (`forage::model::measure::{step_fields, robot_fields}` for that many slots, and
+//! `phase_fields`; each value as wide as its kind: counts of robots 4 bytes, other counts and
+//! reals' IEEE bits 8), and last the FNV-1a hash of all the bytes before it.
 //! Reals are stored as bits, so a round trip is bit-exact. The slots stored are those up to the
 //! last that holds a value other than zero bits (at least two), so a two-task run costs what it
 //! did before there could be more tasks; the slots left out read back as zero, which is what
@@ -24,7 +25,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 
 use forage::experiment::job::Unit;
-use forage::model::measure::{self, Field, RobotTally, StepMeasures};
+use forage::model::measure::{self, Field, PhaseIndices, RobotTally, StepMeasures};
 use forage::model::scenario::MAX_TASKS;
 use forage::{RunResult, Scenario, config};
 
@@ -35,7 +36,7 @@ use crate::cli::output::write_atomic;
 pub const UNITS_DIR: &str = "units";
 pub const HASH_FILE: &str = "hash";
 pub const SCENARIO_FILE: &str = "scenario.toml";
-const MAGIC: &[u8; 8] = b"FRGUNIT3";
+const MAGIC: &[u8; 8] = b"FRGUNIT4";
 
 /// The task slots of the measures; they are named only for the field lists.
 const SLOTS: [&str; MAX_TASKS] = ["t0", "t1", "t2", "t3", "t4", "t5", "t6", "t7"];
@@ -161,10 +162,23 @@ pub fn encode(unit: Unit, result: &RunResult) -> Vec<u8> {
     let (step_fields, robot_fields) = fields(n_slots);
     let step_width = measure::record_width(&step_fields);
     let robot_width = measure::record_width(&robot_fields);
-    let mut out = Vec::with_capacity(48 + result.steps.len() * step_width + result.robots.len() * robot_width + 8);
+    let phase_fields = measure::phase_fields();
+    let phase_width = measure::record_width(&phase_fields);
+    let mut out = Vec::with_capacity(
+        56 + result.steps.len() * step_width
+            + result.robots.len() * robot_width
+            + result.phases.len() * phase_width
+            + 8,
+    );
     out.extend_from_slice(MAGIC);
-    let header =
-        [unit.variant_idx as u64, unit.run_idx, result.steps.len() as u64, result.robots.len() as u64, n_slots as u64];
+    let header = [
+        unit.variant_idx as u64,
+        unit.run_idx,
+        result.steps.len() as u64,
+        result.robots.len() as u64,
+        n_slots as u64,
+        result.phases.len() as u64,
+    ];
     for v in header {
         out.extend_from_slice(&v.to_le_bytes());
     }
@@ -173,6 +187,9 @@ pub fn encode(unit: Unit, result: &RunResult) -> Vec<u8> {
     }
     for t in &result.robots {
         put_record(&mut out, &robot_fields, t);
+    }
+    for p in &result.phases {
+        put_record(&mut out, &phase_fields, p);
     }
     let check = fnv1a64(&out);
     out.extend_from_slice(&check.to_le_bytes());
@@ -201,21 +218,25 @@ pub fn decode(bytes: &[u8]) -> Option<(Unit, RunResult)> {
     let n_steps = usize::try_from(r.u64()?).ok()?;
     let n_robots = usize::try_from(r.u64()?).ok()?;
     let n_slots = usize::try_from(r.u64()?).ok().filter(|n| (2..=MAX_TASKS).contains(n))?;
+    let n_phases = usize::try_from(r.u64()?).ok()?;
     // The counts must match the bytes there are, so a corrupt count cannot make a huge vector.
     let (step_fields, robot_fields) = fields(n_slots);
+    let phase_fields = measure::phase_fields();
     let expected = n_steps
         .checked_mul(measure::record_width(&step_fields))?
-        .checked_add(n_robots.checked_mul(measure::record_width(&robot_fields))?)?;
+        .checked_add(n_robots.checked_mul(measure::record_width(&robot_fields))?)?
+        .checked_add(n_phases.checked_mul(measure::record_width(&phase_fields))?)?;
     if r.bytes.len() != expected {
         return None;
     }
     let steps: Vec<StepMeasures> = (0..n_steps).map(|_| r.record(&step_fields)).collect::<Option<_>>()?;
     let robots: Vec<RobotTally> = (0..n_robots).map(|_| r.record(&robot_fields)).collect::<Option<_>>()?;
-    if steps.is_empty() {
-        // Invariant of RunResult: it holds step 0.
+    let phases: Vec<PhaseIndices> = (0..n_phases).map(|_| r.record(&phase_fields)).collect::<Option<_>>()?;
+    if steps.is_empty() || phases.is_empty() {
+        // Invariant of RunResult: it holds step 0 and every phase, of which there is one at least.
         return None;
     }
-    Some((unit, RunResult { steps, robots }))
+    Some((unit, RunResult { steps, robots, phases }))
 }
 
 struct Reader<'a> {
@@ -291,7 +312,20 @@ mod tests {
                 ..RobotTally::default()
             },
         ];
-        RunResult { steps, robots }
+        let phases = vec![
+            PhaseIndices { start: 0, end: 2, ..PhaseIndices::default() },
+            PhaseIndices {
+                start: 2,
+                end: 4,
+                indices: forage::experiment::dol::Indices {
+                    robots_to_tasks: 0.1,
+                    tasks_to_robots: f64::MIN_POSITIVE,
+                    symmetric: 1.0 / 3.0,
+                    specialisation_f: -0.25,
+                },
+            },
+        ];
+        RunResult { steps, robots, phases }
     }
 
     #[test]
@@ -299,8 +333,8 @@ mod tests {
         let unit = Unit { variant_idx: 3, run_idx: 17 };
         let bytes = encode(unit, &sample());
         // The sample's thresholds fill every slot, so all eight are stored: a step is
-        // 8 + 8 × (4 + 8 + 8 + 8) + 4 × 8 + 4 bytes, a robot 5 × 8 × 8 + 5 × 8.
-        assert_eq!(bytes.len(), 8 + 40 + 5 * 268 + 2 * 360 + 8);
+        // 8 + 8 × (4 + 8 + 8 + 8) + 4 × 8 + 4 bytes, a robot 5 × 8 × 8 + 5 × 8, a phase 6 × 8.
+        assert_eq!(bytes.len(), 8 + 48 + 5 * 268 + 2 * 360 + 2 * 48 + 8);
         let (back_unit, back) = decode(&bytes).unwrap();
         assert_eq!(back_unit, unit);
         assert_eq!(back, sample());
@@ -329,7 +363,7 @@ mod tests {
             let bytes = encode(unit, &result);
             assert_eq!(
                 bytes.len(),
-                8 + 40 + 5 * (44 + 28 * want_slots) + 2 * (40 + 40 * want_slots) + 8,
+                8 + 48 + 5 * (44 + 28 * want_slots) + 2 * (40 + 40 * want_slots) + 2 * 48 + 8,
                 "slot {last_slot}"
             );
             assert_eq!(decode(&bytes).unwrap(), (unit, result), "slot {last_slot}");

@@ -1,5 +1,5 @@
-//! `timeseries.csv` and `robots.csv`: one row per (variant, run, step) and per (variant, run,
-//! robot), in the layout of `forage::experiment::table` (the keys, the measures, and for a
+//! `timeseries.csv`, `robots.csv` and `phases.csv`: one row per (variant, run, step), per
+//! (variant, run, robot) and per (variant, run, phase), in the layout of `forage::experiment::table` (the keys, the measures, and for a
 //! swept scenario the sweep columns at the end), as its `csv` module writes them; `runs.csv`,
 //! each run's seed.
 
@@ -55,6 +55,10 @@ pub fn write_timeseries(w: &mut impl Write, scenario: &Scenario, results: &[Vec<
 
 pub fn write_robots(w: &mut impl Write, scenario: &Scenario, results: &[Vec<RunResult>]) -> Result<()> {
     write_rows(w, scenario, results, table_csv::robots_header(scenario), table_csv::push_robots_rows)
+}
+
+pub fn write_phases(w: &mut impl Write, scenario: &Scenario, results: &[Vec<RunResult>]) -> Result<()> {
+    write_rows(w, scenario, results, table_csv::phases_header(scenario), table_csv::push_phases_rows)
 }
 
 /// `runs.csv`: one row per run of every variant with the seed its random streams derive from

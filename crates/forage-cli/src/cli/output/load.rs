@@ -8,7 +8,7 @@ use anyhow::{Context, Result, bail};
 use forage::model::measure::{self, Field};
 use forage::{RunResult, Scenario, config};
 
-use super::{ROBOTS_FILE, SCENARIO_FILE, SUMMARY_FILE, TIMESERIES_FILE};
+use super::{PHASES_FILE, ROBOTS_FILE, SCENARIO_FILE, SUMMARY_FILE, TIMESERIES_FILE};
 use crate::cli::UsageError;
 
 /// The scenario and results of the finished job in `dir`, results indexed [variant][run].
@@ -42,7 +42,11 @@ pub fn load_job(dir: &Path) -> Result<(Scenario, Vec<Vec<RunResult>>)> {
         .iter()
         .map(|v| {
             (0..runs)
-                .map(|_| RunResult { steps: Vec::with_capacity(v.total_steps() as usize + 1), robots: Vec::new() })
+                .map(|_| RunResult {
+                    steps: Vec::with_capacity(v.total_steps() as usize + 1),
+                    robots: Vec::new(),
+                    phases: Vec::new(),
+                })
                 .collect()
         })
         .collect();
@@ -52,9 +56,24 @@ pub fn load_job(dir: &Path) -> Result<(Scenario, Vec<Vec<RunResult>>)> {
         result.steps.push(m)
     })?;
     for_each_row(&dir.join(ROBOTS_FILE), &scenario, &mut results, 3, &robot_fields, |result, t| result.robots.push(t))?;
+    let phases_path = dir.join(PHASES_FILE);
+    if !phases_path.is_file() {
+        return Err(UsageError(format!(
+            "{} has no {PHASES_FILE}: it was written by an older forage, before the division-of-labour indices \
+             of each phase; run the job again",
+            dir.display()
+        ))
+        .into());
+    }
+    for_each_row(&phases_path, &scenario, &mut results, 3, &measure::phase_fields(), |result, p| {
+        result.phases.push(p)
+    })?;
     for (variant, runs) in scenario.variants.iter().zip(&results) {
         for (run_idx, run) in runs.iter().enumerate() {
-            if run.steps.len() as u64 != variant.total_steps() + 1 || run.robots.len() != variant.world.robots {
+            if run.steps.len() as u64 != variant.total_steps() + 1
+                || run.robots.len() != variant.robot_slots()
+                || run.phases.len() != variant.phases.len()
+            {
                 bail!("{}: variant {:?} run {run_idx} is incomplete", dir.display(), variant.name);
             }
         }
@@ -147,8 +166,9 @@ mod tests {
     use crate::cli::output::write_job;
 
     /// A finished folder read back gives the job's results exactly, so its summary.json is
-    /// recomputed byte for byte (the energy included, which needs `moving_steps`), for a plain
-    /// scenario and for a sweep.
+    /// recomputed byte for byte (the energy included, which needs `moving_steps`, and each
+    /// phase's division-of-labour indices, which need `phases.csv`), for a plain scenario, a
+    /// sweep, and robots that join and leave.
     #[test]
     fn a_folder_read_back_recomputes_summary_json_byte_for_byte() {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
@@ -156,6 +176,9 @@ mod tests {
             "runs = 2\n[energy]\nmove_cost = 0.5\ngrip_cost = 3.0\nswitch_cost = 2.0\n[[phase]]\nsteps = 60\nred_fraction = 0.3\n\
              [[phase]]\nsteps = 40\nred_fraction = 0.8\n",
             "runs = 2\n[[phase]]\nsteps = 50\nred_fraction = 0.3\n[sweep]\nkey = \"history_length\"\nvalues = [2, 5]\n",
+            // Robots that join: the robots table has a row for every slot.
+            "runs = 2\n[[phase]]\nsteps = 50\nred_fraction = 0.3\n[[phase]]\nsteps = 50\nred_fraction = 0.6\n\
+             [[event]]\nstep = 30\nadd = 3\n[[event]]\nstep = 60\nremove = 4\n",
         ];
         for text in texts {
             let scenario = config::parse(text, "t").unwrap();

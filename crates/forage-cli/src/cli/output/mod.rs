@@ -26,6 +26,7 @@ use crate::cli::UsageError;
 pub const SCENARIO_FILE: &str = "scenario.toml";
 pub const TIMESERIES_FILE: &str = "timeseries.csv";
 pub const ROBOTS_FILE: &str = "robots.csv";
+pub const PHASES_FILE: &str = "phases.csv";
 pub const SUMMARY_FILE: &str = "summary.json";
 pub const RECORDING_FILE: &str = "recording.json";
 pub const REPLAY_FILE: &str = "replay.html";
@@ -33,6 +34,8 @@ pub const RUNS_FILE: &str = "runs.csv";
 pub const TIMESERIES_PARQUET_FILE: &str = "timeseries.parquet";
 #[cfg(feature = "parquet")]
 pub const ROBOTS_PARQUET_FILE: &str = "robots.parquet";
+#[cfg(feature = "parquet")]
+pub const PHASES_PARQUET_FILE: &str = "phases.parquet";
 /// The list of the files the last job wrote into a folder; its presence marks the folder as
 /// forage's. One name a line after a header line; a name ending in `/` is a subfolder of
 /// forage's own (an experiment of `forage reproduce`), cleaned by its own job; a name with a
@@ -293,7 +296,7 @@ impl Drop for Staged {
 #[derive(Debug)]
 pub struct NotWritten;
 
-/// Writes a finished job into `dir`: the resolved scenario, the three CSV files and the figures
+/// Writes a finished job into `dir`: the resolved scenario, the tables and the figures
 /// under temporary names, then (if `keep_going` still says so) all of them into place, the
 /// folder's manifest (those files, `also_written` — the recording written before — and
 /// `summary.json`), and `summary.json` last. Returns the summary and the paths written, or `Ok(Err(NotWritten))`
@@ -312,11 +315,13 @@ pub fn write_job(
     if formats.csv {
         staged.file(TIMESERIES_FILE, |w| csv::write_timeseries(w, scenario, results))?;
         staged.file(ROBOTS_FILE, |w| csv::write_robots(w, scenario, results))?;
+        staged.file(PHASES_FILE, |w| csv::write_phases(w, scenario, results))?;
     }
     #[cfg(feature = "parquet")]
     if formats.parquet {
         staged.file(TIMESERIES_PARQUET_FILE, |w| parquet::write_timeseries(w, scenario, results))?;
         staged.file(ROBOTS_PARQUET_FILE, |w| parquet::write_robots(w, scenario, results))?;
+        staged.file(PHASES_PARQUET_FILE, |w| parquet::write_phases(w, scenario, results))?;
     }
     staged.file(RUNS_FILE, |w| csv::write_runs(w, scenario, results))?;
     if !keep_going() {

@@ -1,4 +1,5 @@
-//! `timeseries.parquet` and `robots.parquet`: the tables of the CSV files of those names, with
+//! `timeseries.parquet`, `robots.parquet` and `phases.parquet`: the tables of the CSV files of
+//! those names, with
 //! the same columns and values (`forage::experiment::table::arrow`), one row group per run,
 //! Snappy-compressed. Built only with the cargo feature `parquet`.
 
@@ -18,6 +19,10 @@ pub fn write_timeseries(w: &mut (impl Write + Send), scenario: &Scenario, result
 
 pub fn write_robots(w: &mut (impl Write + Send), scenario: &Scenario, results: &[Vec<RunResult>]) -> Result<()> {
     write(w, &arrow::robots(scenario, results))
+}
+
+pub fn write_phases(w: &mut (impl Write + Send), scenario: &Scenario, results: &[Vec<RunResult>]) -> Result<()> {
+    write(w, &arrow::phases(scenario, results))
 }
 
 fn write(w: &mut (impl Write + Send), table: &Table) -> Result<()> {

@@ -298,7 +298,8 @@ mod tests {
                     m
                 })
                 .collect();
-            forage::RunResult { steps, robots: vec![] }
+            let phases = vec![Default::default(); scenario.phases.len()];
+            forage::RunResult { steps, robots: vec![], phases }
         };
         let results = vec![vec![run(0), run(1)], vec![run(1), run(1)]];
         let summary = forage::experiment::summary::summarise(&scenario, &results);

@@ -19,7 +19,7 @@ pub use margin::{DECIDING_SE, Estimate, Finding, Part, RESAMPLES};
 pub use rules::rules;
 
 use crate::experiment::summary::{Stat, Summary, VariantSummary};
-use crate::model::measure::RunResult;
+use crate::model::measure::{RunResult, robot_share};
 use crate::model::scenario::Scenario;
 
 /// "Far more" / "≫" in the paper is read as at least this factor.
@@ -400,13 +400,10 @@ fn switches(v: &VariantSummary) -> Stat {
     v.total.switches
 }
 
-/// Each run's red-robot share at every step, for variant `variant_idx`.
+/// Each run's red-robot share (of the active robots) at every step, for variant `variant_idx`.
 fn run_curves(o: &RedGreen<'_, '_>, variant_idx: usize) -> Vec<Vec<f64>> {
-    let robots = o.scenario.variants[variant_idx].world.robots as f64;
-    o.results[variant_idx]
-        .iter()
-        .map(|r| r.steps.iter().map(|m| f64::from(m.task_robots[0]) / robots).collect())
-        .collect()
+    let robots = o.scenario.variants[variant_idx].world.robots;
+    o.results[variant_idx].iter().map(|r| r.steps.iter().map(|m| robot_share(m, 0, robots)).collect()).collect()
 }
 
 /// The mean over the picked runs of their curves, step by step.

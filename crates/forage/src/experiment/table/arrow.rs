@@ -1,4 +1,5 @@
-//! A job's results as Arrow tables: the columns of `timeseries.csv` and `robots.csv`, in the
+//! A job's results as Arrow tables: the columns of `timeseries.csv`, `robots.csv` and
+//! `phases.csv`, in the
 //! same order and with the same values, one record batch per run, in the job's order. Counts
 //! of robots are `UInt32`, other counts and the keys `run`, `step` and `robot` are `UInt64`,
 //! reals `Float64` (the very bits the simulation computed), names `Utf8`; a sweep column is
@@ -11,7 +12,7 @@ use std::sync::Arc;
 use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array};
 use arrow_schema::{DataType, Field as Column, Schema, SchemaRef};
 
-use crate::experiment::table::{self, ROBOTS_KEYS, TIMESERIES_KEYS};
+use crate::experiment::table::{self, PHASES_KEYS, ROBOTS_KEYS, TIMESERIES_KEYS};
 use crate::model::measure::{Field, FieldKind, NEVER, RunResult};
 use crate::model::scenario::Scenario;
 
@@ -41,6 +42,12 @@ pub fn timeseries(scenario: &Scenario, results: &[Vec<RunResult>]) -> Table {
 pub fn robots(scenario: &Scenario, results: &[Vec<RunResult>]) -> Table {
     let fields = table::robot_fields(scenario);
     build(scenario, results, &ROBOTS_KEYS, &fields, |run| Box::new(table::robots_rows(run)))
+}
+
+/// The phases table of a job's results `[variant][run]`.
+pub fn phases(scenario: &Scenario, results: &[Vec<RunResult>]) -> Table {
+    let fields = table::phase_fields();
+    build(scenario, results, &PHASES_KEYS, &fields, |run| Box::new(table::phases_rows(run)))
 }
 
 fn data_type(kind: FieldKind) -> DataType {

@@ -1,5 +1,5 @@
-//! The result tables as CSV text, cell by cell as the command line's `timeseries.csv` and
-//! `robots.csv` hold them: the text of each measure (`FieldKind::write_text`), cells joined by
+//! The result tables as CSV text, cell by cell as the command line's `timeseries.csv`,
+//! `robots.csv` and `phases.csv` hold them: the text of each measure (`FieldKind::write_text`), cells joined by
 //! commas, a cell quoted (its quotes doubled) when it holds a comma, a quote or a line break,
 //! rows ended by `\n`. The command line writes its files through these functions, and so does
 //! the WebAssembly module, so a run's rows are the same bytes wherever they were made.
@@ -7,8 +7,8 @@
 use std::fmt::Write as _;
 
 use super::{
-    ROBOTS_KEYS, TIMESERIES_KEYS, columns, robot_fields, robots_rows, run_number, split_fields, step_fields,
-    sweep_cells,
+    PHASES_KEYS, ROBOTS_KEYS, TIMESERIES_KEYS, columns, phase_fields, phases_rows, robot_fields, robots_rows,
+    run_number, split_fields, step_fields, sweep_cells,
 };
 use crate::model::measure::{Field, RunResult};
 use crate::model::scenario::Scenario;
@@ -50,6 +50,11 @@ pub fn robots_header(scenario: &Scenario) -> String {
     header(&columns(&ROBOTS_KEYS, &robot_fields(scenario), scenario))
 }
 
+/// The header of `phases.csv` for `scenario`.
+pub fn phases_header(scenario: &Scenario) -> String {
+    header(&columns(&PHASES_KEYS, &phase_fields(), scenario))
+}
+
 fn header(columns: &[String]) -> String {
     let mut out = String::new();
     push_row(&mut out, columns.iter().map(String::as_str));
@@ -73,6 +78,12 @@ pub fn push_timeseries_rows(
 pub fn push_robots_rows(out: &mut String, scenario: &Scenario, variant_idx: usize, run_idx: usize, run: &RunResult) {
     let rows: Vec<_> = robots_rows(run).collect();
     push_rows(out, scenario, variant_idx, run_idx, &robot_fields(scenario), &rows);
+}
+
+/// The rows of `phases.csv` of run `run_idx` of variant `variant_idx`, appended to `out`.
+pub fn push_phases_rows(out: &mut String, scenario: &Scenario, variant_idx: usize, run_idx: usize, run: &RunResult) {
+    let rows: Vec<_> = phases_rows(run).collect();
+    push_rows(out, scenario, variant_idx, run_idx, &phase_fields(), &rows);
 }
 
 /// One run's rows: `variant,run`, each row's key (a robot's index), its fields, the sweep cells

@@ -1,5 +1,6 @@
-//! The two tables of a job's results: `timeseries` (a row per variant, run and step) and
-//! `robots` (a row per variant, run and robot). This module owns their layout: the key
+//! The tables of a job's results: `timeseries` (a row per variant, run and step), `robots` (a
+//! row per variant, run and robot) and `phases` (a row per variant, run and phase, with the
+//! division of labour within the phase). This module owns their layout: the key
 //! columns, the measures of `model::measure` for the scenario's tasks, and the sweep columns
 //! a swept scenario adds at the end. The CSV writer of the binary and the Arrow tables
 //! (`arrow`, behind the cargo feature of that name) are both built from it, so the two carry
@@ -9,13 +10,15 @@
 pub mod arrow;
 pub mod csv;
 
-use crate::model::measure::{self, Field, RobotTally, RunResult, StepMeasures};
+use crate::model::measure::{self, Field, PhaseIndices, RobotTally, RunResult, StepMeasures};
 use crate::model::scenario::{Scenario, Variant};
 
 /// The key columns of `timeseries`, before the measures: a row per variant, run and step.
 pub const TIMESERIES_KEYS: [&str; 2] = ["variant", "run"];
 /// The key columns of `robots`, before the measures: a row per variant, run and robot.
 pub const ROBOTS_KEYS: [&str; 3] = ["variant", "run", "robot"];
+/// The key columns of `phases`, before the measures: a row per variant, run and phase (from 0).
+pub const PHASES_KEYS: [&str; 3] = ["variant", "run", "phase"];
 
 /// The columns a swept scenario adds at the end of both tables: the base variant and the
 /// value of the first sweep; a grid adds `sweep_value_I` for sweep I (from 1) after them.
@@ -50,6 +53,11 @@ pub fn robot_fields(scenario: &Scenario) -> Vec<Field<RobotTally>> {
     measure::robot_fields(&scenario.task_names())
 }
 
+/// The phases table's measures (the same for any tasks).
+pub fn phase_fields() -> Vec<Field<PhaseIndices>> {
+    measure::phase_fields()
+}
+
 /// A variant's values for the sweep columns (the base variant's name, then one value per
 /// sweep), or nothing when the scenario has no sweep. A variant that a sweep leaves out (its
 /// policy lacks the key) has `None` for it, and one that no sweep applies to is its own base.
@@ -77,4 +85,9 @@ pub fn timeseries_rows(run: &RunResult) -> impl Iterator<Item = (Option<usize>, 
 /// The rows of one run in the robots table: one per robot with its index.
 pub fn robots_rows(run: &RunResult) -> impl Iterator<Item = (Option<usize>, &RobotTally)> {
     run.robots.iter().enumerate().map(|(robot_idx, t)| (Some(robot_idx), t))
+}
+
+/// The rows of one run in the phases table: one per phase with its index.
+pub fn phases_rows(run: &RunResult) -> impl Iterator<Item = (Option<usize>, &PhaseIndices)> {
+    run.phases.iter().enumerate().map(|(phase_idx, p)| (Some(phase_idx), p))
 }

@@ -33,6 +33,7 @@ use rayon::prelude::*;
 
 use forage::experiment::meanfield;
 use forage::experiment::summary::{Stat, Summary};
+use forage::model::measure::robot_share;
 use forage::model::scenario::{PolicySpec, ThresholdScheme, Weights};
 use forage::{RunResult, Scenario, StepMeasures, Variant};
 
@@ -322,7 +323,7 @@ impl FigureData {
             .zip(results)
             .zip(styles)
             .map(|((variant, runs), &style)| {
-                let robots = variant.world.robots as f64;
+                let robots = variant.world.robots;
                 let share = |m: &StepMeasures| {
                     let total = m.foraged_total();
                     (total > 0).then(|| m.foraged[0] as f64 / total as f64)
@@ -330,7 +331,7 @@ impl FigureData {
                 VariantSeries {
                     name: variant.name.clone(),
                     style,
-                    red_robots: Series::of(runs, stride, |m| f64::from(m.task_robots[0]) / robots),
+                    red_robots: Series::of(runs, stride, |m| robot_share(m, 0, robots)),
                     puck_fraction: Series::of(runs, stride, |m| m.puck_share[0]),
                     foraged: [0, 1].map(|c| Series::of(runs, stride, |m| m.foraged[c] as f64)),
                     switches: [0, 1].map(|c| Series::of(runs, stride, |m| m.switches_to[c] as f64)),

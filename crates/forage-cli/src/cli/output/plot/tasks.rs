@@ -14,6 +14,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use forage::experiment::summary::Stat;
+use forage::model::measure::robot_share;
 use forage::{RunResult, Scenario};
 
 use super::layout::{self, Drawn, Layout, LegendEntry};
@@ -71,14 +72,14 @@ impl TaskData {
             .zip(results)
             .zip(styles)
             .map(|((variant, runs), &style)| {
-                let robots = variant.world.robots as f64;
+                let robots = variant.world.robots;
                 let per_task = |f: &dyn Fn(&forage::StepMeasures, usize) -> f64| -> Vec<Series> {
                     (0..n_tasks).map(|t| Series::of(runs, stride, |m| f(m, t))).collect()
                 };
                 TaskVariant {
                     name: variant.name.clone(),
                     style,
-                    on_task: per_task(&|m, t| f64::from(m.task_robots[t]) / robots),
+                    on_task: per_task(&|m, t| robot_share(m, t, robots)),
                     demand: per_task(&|m, t| m.puck_share[t]),
                     foraged: per_task(&|m, t| m.foraged[t] as f64),
                     switches: per_task(&|m, t| m.switches_to[t] as f64),

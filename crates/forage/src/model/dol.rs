@@ -1,25 +1,12 @@
-//! The standard indices of division of labour of a run (docs/model.md §6): Gorelick, Bertram,
-//! Killeen & Fewell's (2004) mutual-information indices of the matrix of robot-steps by robot
-//! and task, and Gautrais, Theraulaz, Deneubourg & Anderson's (2002) specialisation F.
+//! The standard indices of division of labour of a run or of one of its phases (docs/model.md
+//! §10.3): Gorelick, Bertram, Killeen & Fewell's (2004) mutual-information indices of the matrix
+//! of robot-steps by robot and task, and Gautrais, Theraulaz, Deneubourg & Anderson's (2002)
+//! specialisation F. A phase's are those of the difference of the robots' counts at its ends.
 
 use crate::math;
 use crate::model::measure::RobotTally;
 
-/// A run's division-of-labour indices, each in [0, 1] (F in [−1, 1]).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Indices {
-    /// I(robots; tasks) / H(tasks): how well a robot's identity predicts its task.
-    pub robots_to_tasks: f64,
-    /// I / H(robots): how well a task predicts which robots do it.
-    pub tasks_to_robots: f64,
-    /// I / √(H(robots)·H(tasks)).
-    pub symmetric: f64,
-    /// The mean over robots that decided at least once of F_i = 1 − 2 C_i, C_i the share of
-    /// the robot's decisions that switched its task: 1 for robots that never switch, 0 for
-    /// two tasks picked at random, −1 for robots that switch at every decision. 0 when no
-    /// robot decided.
-    pub specialisation_f: f64,
-}
+pub use crate::model::measure::Indices;
 
 /// The indices of matrix `n` (row i: robot i's robot-steps on each of `n_tasks` tasks, rows
 /// laid end to end), without F. With p_ij = n_ij / Σn, H the Shannon entropy of the row and
@@ -71,13 +58,35 @@ pub fn specialisation_f(robots: impl IntoIterator<Item = (u64, u64)>) -> f64 {
     if count == 0 { 0.0 } else { sum / count as f64 }
 }
 
-/// The indices of a run from its robots' tallies.
-pub fn of_run(robots: &[RobotTally], n_tasks: usize) -> Indices {
-    let matrix: Vec<u64> = robots.iter().flat_map(|r| r.steps_on[..n_tasks].iter().copied()).collect();
-    Indices {
-        specialisation_f: specialisation_f(robots.iter().map(|r| (r.decisions, r.switches_to.iter().sum()))),
-        ..mutual_information(&matrix, n_tasks)
+/// The values a stretch of a run's indices are computed from, `n_tasks + 2` a robot slot: its
+/// robot-steps on each task while active, then its decisions and its switches, so far.
+/// `Sim::dol_counts` gives them during a run, this from a run's tallies.
+pub fn counts(robots: &[RobotTally], n_tasks: usize) -> Vec<u64> {
+    let mut out = Vec::with_capacity(robots.len() * (n_tasks + 2));
+    for r in robots {
+        out.extend_from_slice(&r.steps_on[..n_tasks]);
+        out.extend([r.decisions, r.switches_to.iter().sum()]);
     }
+    out
+}
+
+/// The indices of the stretch of a run between two of its [`counts`]: `before`, taken at the
+/// stretch's start (`None` at the run's start), and `now`, at its end.
+/// Invariant: both hold the same robot slots, `n_tasks + 2` values each, and counts only grow.
+pub fn between(now: &[u64], before: Option<&[u64]>, n_tasks: usize) -> Indices {
+    let width = n_tasks + 2;
+    assert!(now.len().is_multiple_of(width), "counts of {} values in rows of {width}", now.len());
+    assert!(before.is_none_or(|b| b.len() == now.len()), "counts of two runs");
+    let at = |idx: usize| now[idx] - before.map_or(0, |b| b[idx]);
+    let n_robots = now.len() / width;
+    let matrix: Vec<u64> = (0..n_robots).flat_map(|r| (0..n_tasks).map(move |t| r * width + t)).map(at).collect();
+    let decided = (0..n_robots).map(|r| (at(r * width + n_tasks), at(r * width + n_tasks + 1)));
+    Indices { specialisation_f: specialisation_f(decided), ..mutual_information(&matrix, n_tasks) }
+}
+
+/// The indices of a whole run from its robots' tallies.
+pub fn of_run(robots: &[RobotTally], n_tasks: usize) -> Indices {
+    between(&counts(robots, n_tasks), None, n_tasks)
 }
 
 #[cfg(test)]

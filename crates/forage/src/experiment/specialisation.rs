@@ -34,14 +34,17 @@ pub struct Window {
 }
 
 /// The windows of `window_steps` steps of run `seed` of `variant` (a last, shorter window takes
-/// what is left).
+/// what is left). With events, a window is over the robots active in at least one of its steps,
+/// each robot's shares of the steps it was active in; without, every robot is active at every
+/// step and the shares are of the window's steps.
 pub fn windows(scenario: &Scenario, variant: &Variant, seed: RunSeed, window_steps: u64) -> Vec<Window> {
     // Invariant: a window holds at least one step.
     assert!(window_steps >= 1, "a window of no steps");
     let policy = BuiltinPolicy::for_variant(variant);
-    let n_robots = variant.world.robots;
+    let n_slots = variant.robot_slots();
     let n_tasks = variant.n_tasks();
-    let mut steps_on = vec![[0u32; MAX_TASKS]; n_robots];
+    let mut steps_on = vec![[0u32; MAX_TASKS]; n_slots];
+    let mut active_steps = vec![0u32; n_slots];
     let mut out = Vec::new();
     let mut window_start = 0u64;
     let total = variant.total_steps();
@@ -50,30 +53,36 @@ pub fn windows(scenario: &Scenario, variant: &Variant, seed: RunSeed, window_ste
         if step == 0 {
             return;
         }
-        for (counts, robot) in steps_on.iter_mut().zip(sim.robots()) {
-            counts[robot.task.index()] += 1;
+        for ((counts, active), robot) in steps_on.iter_mut().zip(&mut active_steps).zip(sim.robots()) {
+            if robot.status == Status::Active {
+                counts[robot.task.index()] += 1;
+                *active += 1;
+            }
         }
         if step - window_start < window_steps && step < total {
             return;
         }
-        let length = (step - window_start) as f64;
-        let red: Vec<f64> = steps_on.iter().map(|c| f64::from(c[0]) / length).collect();
-        let mean_red = red.iter().sum::<f64>() / n_robots as f64;
-        let variance = red.iter().map(|r| (r - mean_red) * (r - mean_red)).sum::<f64>() / n_robots as f64;
-        let specialists = steps_on
-            .iter()
-            .filter(|c| c[..n_tasks].iter().any(|&on| f64::from(on) >= SPECIALIST_SHARE * length))
-            .count();
-        let saturated = sim.thresholds().iter().filter(|theta| theta[..n_tasks].contains(&0.0)).count();
+        let present: Vec<(&[u32; MAX_TASKS], f64)> =
+            steps_on.iter().zip(&active_steps).filter(|(_, a)| **a > 0).map(|(c, a)| (c, f64::from(*a))).collect();
+        let n_present = present.len().max(1) as f64;
+        let red: Vec<f64> = present.iter().map(|(c, a)| f64::from(c[0]) / a).collect();
+        let mean_red = red.iter().sum::<f64>() / n_present;
+        let variance = red.iter().map(|r| (r - mean_red) * (r - mean_red)).sum::<f64>() / n_present;
+        let specialists =
+            present.iter().filter(|(c, a)| c[..n_tasks].iter().any(|&on| f64::from(on) >= SPECIALIST_SHARE * a)).count();
+        let thresholds = sim.thresholds();
+        let active: Vec<usize> = (0..sim.n_robots()).filter(|&r| sim.robot(r).status == Status::Active).collect();
+        let saturated = active.iter().filter(|&&r| thresholds[r][..n_tasks].contains(&0.0)).count();
         out.push(Window {
             start: window_start,
             end: step,
-            specialists: specialists as f64 / n_robots as f64,
+            specialists: specialists as f64 / n_present,
             spread: variance.sqrt(),
             red_share: mean_red,
-            saturated: saturated as f64 / n_robots as f64,
+            saturated: saturated as f64 / active.len().max(1) as f64,
         });
         steps_on.iter_mut().for_each(|c| *c = [0; MAX_TASKS]);
+        active_steps.iter_mut().for_each(|a| *a = 0);
         window_start = step;
     };
     let observer: &mut StepObserver<'_, BuiltinPolicy> = &mut observe;

@@ -41,7 +41,7 @@ for job in "${jobs[@]}"; do
   read -r name scenario runs variants <<<"$job"
   "$native" run "$scenario" --runs "$runs" --out "$work/native/$name" --quiet
   qemu-aarch64 -L /usr/aarch64-linux-gnu "$arm" run "$scenario" --runs "$runs" --out "$work/arm/$name" --quiet
-  for file in scenario.toml timeseries.csv robots.csv runs.csv summary.json; do
+  for file in scenario.toml timeseries.csv robots.csv phases.csv runs.csv summary.json; do
     if cmp -s "$work/native/$name/$file" "$work/arm/$name/$file"; then
       echo "same on x86-64 and aarch64: $name/$file ($(wc -c <"$work/native/$name/$file") bytes)"
     else

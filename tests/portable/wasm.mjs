@@ -30,7 +30,10 @@ for (const spec of cases) {
   const text = readFileSync(join(folder, "scenario.toml"), "utf8");
   const native = readFileSync(join(folder, "timeseries.csv"), "utf8").split("\n");
   const header = native[0];
-  const variantNames = [...new Set(native.slice(1).filter((l) => l).map((l) => l.split(",")[0]))];
+  // A row's first cell, the variant as the file writes it: quoted (with its quotes doubled) when
+  // the name holds a comma or a quote, so that the prefix below matches the row's own bytes.
+  const firstCell = (line) => (line.startsWith('"') ? line.match(/^"(?:[^"]|"")*"/)[0] : line.split(",")[0]);
+  const variantNames = [...new Set(native.slice(1).filter((l) => l).map(firstCell))];
   for (let v = 0; v < Number(variants); v++) {
     for (let r = 0; r < Number(runs); r++) {
       const got = measures(text, v, r);

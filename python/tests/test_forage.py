@@ -482,10 +482,14 @@ policy = "ratio"
 """
 
 
-def test_a_scenario_with_events_gives_the_clis_new_columns(tmp_path):
+def test_a_scenario_with_events_gives_the_clis_new_columns_on_one_and_two_threads(tmp_path):
     path = tmp_path / "events.toml"
     path.write_text(EVENTS)
-    result = forage.run(path)
+    result = forage.run(path, threads=1)
+    two = forage.run(path, threads=2)
+    assert two.summary_json == result.summary_json
+    for name in ["timeseries", "robots", "phases"]:
+        assert pl.DataFrame(getattr(two, name)).equals(pl.DataFrame(getattr(result, name))), name
     out = cli_job(tmp_path, str(path))
     assert result.summary_json == (out / "summary.json").read_text()
     tables = [("timeseries", result.timeseries), ("robots", result.robots), ("phases", result.phases)]

@@ -2,11 +2,14 @@
 //! steps, with their thresholds when they adapt and their stimuli when the policy keeps them;
 //! the pucks as events (they appear, move, change colour and are gripped), the puck histories
 //! at each observation with History1's estimate from them, and the measures of every step.
+//! A run with robot events (`model::event`) also keeps each robot's status as it changes and
+//! the robots each event touched.
 //!
 //! `Recording::record` reads a `Sim` after set-up and after every step (see
 //! the `on_step` observer of `sim::run`); it only reads, so a recorded run is the same run. Encoding the
 //! recording into a file is the binary's business.
 
+use crate::model::event::EventKind;
 use crate::model::measure::StepMeasures;
 use crate::model::scenario::{MAX_TASKS, PolicySpec, TaskIdx, Weights};
 use crate::policy::Policy;
@@ -16,6 +19,23 @@ use crate::world::geometry::Vec2;
 pub use crate::world::pucks::Puck;
 
 pub use crate::robot::Behaviour;
+pub use crate::sim::Status;
+
+/// A status as one byte, the code a recording and the live lab's status view store:
+/// 0 active, 1 failed, 2 removed, 3 pending (an `add` robot not brought in yet).
+pub fn status_code(status: Status) -> u8 {
+    match status {
+        Status::Active => 0,
+        Status::Failed => 1,
+        Status::Removed => 2,
+        Status::Pending => 3,
+    }
+}
+
+/// The status of a code of [`status_code`]; `None` for any other byte.
+pub fn status_of_code(code: u8) -> Option<Status> {
+    [Status::Active, Status::Failed, Status::Removed, Status::Pending].get(usize::from(code)).copied()
+}
 
 /// One robot in one frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -73,6 +93,30 @@ pub struct HistoryEvent {
     pub estimate: Option<[f64; MAX_TASKS]>,
 }
 
+/// Robot `robot_idx` has status `status` after step `step` (step 0: after set-up), and kept
+/// it since the change before.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StatusChange {
+    /// The step after which the robot has this status.
+    pub step: u64,
+    /// Which robot slot, by index.
+    pub robot_idx: usize,
+    /// Its status from then on.
+    pub status: Status,
+}
+
+/// One event of the run as it happened: it was applied once `step` steps had run (so its
+/// changes show after step `step + 1`), and it took, or brought in, `robots`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct EventRecord {
+    /// The event's step, as the scenario gives it.
+    pub step: u64,
+    /// What it did.
+    pub kind: EventKind,
+    /// The robots it removed, failed, added or restored, ascending.
+    pub robots: Vec<usize>,
+}
+
 /// The directions of the eight IR sensors relative to the heading, right to left, in radians:
 /// the rays the viewer draws.
 pub fn ir_angles_rad() -> [f64; crate::world::sensor::N_IR] {
@@ -108,8 +152,18 @@ pub struct Recording {
     pub histories: Vec<HistoryEvent>,
     /// The measures after each step, step 0 first.
     pub measures: Vec<StepMeasures>,
+    /// Whether the run has robot events; without them every robot is active throughout and
+    /// `statuses` and `events` stay empty.
+    pub has_events: bool,
+    /// Every change of a robot's status, in step order then robot order: at step 0 each robot
+    /// slot that is not active after set-up (those `add` events fill later), then each change.
+    pub statuses: Vec<StatusChange>,
+    /// The run's events in the order they were applied, with the robots each touched.
+    pub events: Vec<EventRecord>,
     /// The pucks at the last recorded step, to find what changed.
     last_pucks: Vec<Puck>,
+    /// The robots' statuses at the last recorded step, when the run has events.
+    last_status: Vec<Status>,
 }
 
 impl Recording {
@@ -129,7 +183,11 @@ impl Recording {
             puck_events: Vec::new(),
             histories: Vec::new(),
             measures: Vec::new(),
+            has_events: false,
+            statuses: Vec::new(),
+            events: Vec::new(),
             last_pucks: Vec::new(),
+            last_status: Vec::new(),
         }
     }
 
@@ -175,6 +233,45 @@ impl Recording {
                 estimate: history_estimate(history, weights),
             });
         }
+        if self.has_events {
+            self.record_statuses(sim);
+        }
+    }
+
+    /// Keeps the statuses that changed in the step and, after a step that applied events, the
+    /// robots each of them touched.
+    fn record_statuses<P: Policy>(&mut self, sim: &Sim<'_, P>) {
+        let step = sim.step_count();
+        for (robot_idx, last) in self.last_status.iter_mut().enumerate() {
+            let status = sim.robot(robot_idx).status;
+            if status != *last || (step == 0 && status != Status::Active) {
+                self.statuses.push(StatusChange { step, robot_idx, status });
+                *last = status;
+            }
+        }
+        // Events apply at the start of the step after their own, before anything moves.
+        let applied: Vec<_> = sim.variant().events.iter().filter(|e| e.step + 1 == step).collect();
+        if applied.is_empty() {
+            return;
+        }
+        let tallies = sim.tallies();
+        for event in applied {
+            let robots = tallies
+                .iter()
+                .enumerate()
+                .filter(|(_, t)| {
+                    let at = match event.kind {
+                        EventKind::Remove { .. } => t.removed_at,
+                        EventKind::Fail { .. } => t.failed_at,
+                        EventKind::Add { .. } => t.added_at,
+                        EventKind::Restore => t.restored_at,
+                    };
+                    at == event.step
+                })
+                .map(|(robot_idx, _)| robot_idx)
+                .collect();
+            self.events.push(EventRecord { step: event.step, kind: event.kind, robots });
+        }
     }
 
     fn start<P: Policy>(&mut self, sim: &Sim<'_, P>) {
@@ -185,6 +282,10 @@ impl Recording {
         self.n_tasks = sim.n_tasks();
         self.thresholds = sim.thresholds();
         self.last_pucks = sim.pucks().collect();
+        self.has_events = !variant.events.is_empty();
+        if self.has_events {
+            self.last_status = vec![Status::Active; sim.n_robots()];
+        }
     }
 }
 
@@ -354,5 +455,87 @@ mod tests {
         assert!(last.robots.iter().all(|r| r.task.index() < 3));
         let estimate = recording.histories.iter().find_map(|e| e.estimate).unwrap();
         assert!((estimate[..3].iter().sum::<f64>() - 1.0).abs() < 1e-9 && estimate[3..].iter().all(|&e| e == 0.0));
+    }
+
+    /// Remove, fail, add and restore in a small arena at the paper's density.
+    const EVENTS: &str = "[world]\nrobots = 12\npucks = 30\narena_area_m2 = 189\n\
+        [[phase]]\nsteps = 120\nred_fraction = 0.3\n\
+        [[event]]\nstep = 20\nremove = 3\n[[event]]\nstep = 40\nfail = 2\n\
+        [[event]]\nstep = 60\nadd = 4\n[[event]]\nstep = 80\nrestore = true\n\
+        [[event]]\nstep = 80\nremove = 2\nselect = \"task:green\"\n";
+
+    /// Over several seeds: the status stream, replayed from nothing, gives every robot's
+    /// `Sim::robot(i).status` after every step, and each event lists the robots whose status it
+    /// changed; recording every 5th frame keeps the same stream.
+    #[test]
+    fn statuses_replay_to_the_sims_and_events_name_their_robots() {
+        let s = config::parse(EVENTS, "test").unwrap();
+        let variant = &s.variants[0];
+        let policy = BuiltinPolicy::for_variant(variant);
+        for seed in 0..6 {
+            let mut recording = Recording::new(1, s.total_steps());
+            let mut seen: Vec<Vec<Status>> = Vec::new();
+            let mut on_step = |sim: &Sim<'_, BuiltinPolicy>| {
+                recording.record(sim);
+                seen.push(sim.robots().map(|r| r.status).collect());
+            };
+            run(
+                &s,
+                variant,
+                &policy,
+                RunSeed(seed),
+                RunOptions { on_step: Some(&mut on_step), ..RunOptions::default() },
+            );
+            assert!(recording.has_events);
+            assert_eq!(seen[0].len(), 16, "12 robots and 4 slots for the robots added");
+            let mut status = vec![Status::Active; 16];
+            let mut changes = recording.statuses.iter().peekable();
+            for (step, want) in seen.iter().enumerate() {
+                while let Some(c) = changes.next_if(|c| c.step <= step as u64) {
+                    status[c.robot_idx] = c.status;
+                }
+                assert_eq!(&status, want, "seed {seed}, step {step}");
+            }
+            assert!(changes.next().is_none());
+            let pending: Vec<usize> = recording.statuses.iter().filter(|c| c.step == 0).map(|c| c.robot_idx).collect();
+            assert_eq!(pending, [12, 13, 14, 15]);
+            // Each event touched the robots whose status changed after its step as it says.
+            let kinds: Vec<(u64, &str, usize)> =
+                recording.events.iter().map(|e| (e.step, e.kind.key(), e.robots.len())).collect();
+            assert_eq!(
+                kinds,
+                [(20, "remove", 3), (40, "fail", 2), (60, "add", 4), (80, "restore", 3), (80, "remove", 2)]
+            );
+            assert_eq!(recording.events[2].robots, [12, 13, 14, 15]);
+            assert_eq!(recording.events[3].robots, recording.events[0].robots, "a restore brings back the removed");
+            for event in &recording.events[..3] {
+                let after = &seen[event.step as usize + 1];
+                let want = match event.kind {
+                    EventKind::Remove { .. } => Status::Removed,
+                    EventKind::Fail { .. } => Status::Failed,
+                    _ => Status::Active,
+                };
+                for &r in &event.robots {
+                    assert_eq!((seen[event.step as usize][r] != want, after[r]), (true, want), "robot {r}");
+                }
+            }
+            let mut sampled = Recording::new(5, s.total_steps());
+            let mut on_step = |sim: &Sim<'_, BuiltinPolicy>| sampled.record(sim);
+            run(
+                &s,
+                variant,
+                &policy,
+                RunSeed(seed),
+                RunOptions { on_step: Some(&mut on_step), ..RunOptions::default() },
+            );
+            assert_eq!((sampled.statuses, sampled.events), (recording.statuses, recording.events));
+        }
+        // A run without events keeps no statuses.
+        let (_, plain) = recorded(1);
+        assert!(!plain.has_events && plain.statuses.is_empty() && plain.events.is_empty());
+        for code in 0..4 {
+            assert_eq!(status_of_code(code).map(status_code), Some(code));
+        }
+        assert_eq!(status_of_code(4), None);
     }
 }

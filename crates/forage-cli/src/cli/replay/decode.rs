@@ -10,12 +10,12 @@ use serde::Deserialize;
 
 use forage::TaskIdx;
 use forage::model::scenario::{MAX_TASKS, Rgb};
-use forage::record::Behaviour;
+use forage::record::{Behaviour, Status, status_of_code};
 
 use super::base64::{base64_decode, base64_encode};
 use super::record::{
-    ESTIMATE_UNITS, FORMAT, HISTORY_HEAD_BYTES, NONE, PUCK_BYTES, ROBOT_BYTES, RecordingFile, TASK_BITS, TASK_MASK,
-    THRESHOLD_UNITS, TaskEntry, VERSION, history_width,
+    ESTIMATE_UNITS, FORMAT, HISTORY_HEAD_BYTES, NONE, PUCK_BYTES, ROBOT_BYTES, RecordingFile, STATUS_BYTES, TASK_BITS,
+    TASK_MASK, THRESHOLD_UNITS, TaskEntry, VERSION, history_width,
 };
 use crate::cli::UsageError;
 use crate::cli::output::RECORDING_FILE;
@@ -51,6 +51,14 @@ pub struct HistoryState {
     pub estimate: Option<Vec<f64>>,
 }
 
+/// A change of a robot's status as decoded: robot `robot_idx` has `status` after step `step`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StatusState {
+    pub step: u64,
+    pub robot_idx: usize,
+    pub status: Status,
+}
+
 /// The binary streams of a recording file, decoded and checked for size and codes. The GIF
 /// draws frames and pucks only; the histories, thresholds and stimuli are decoded so that a
 /// damaged file is refused whole, and read by the tests.
@@ -61,6 +69,9 @@ pub struct Decoded {
     pub frames: Vec<Vec<RobotState>>,
     pub pucks: Vec<PuckState>,
     pub histories: Vec<HistoryState>,
+    /// Every change of a robot's status, in step order (empty without events: every robot is
+    /// active throughout).
+    pub statuses: Vec<StatusState>,
     /// The starting thresholds, `n_tasks` per robot.
     start_thresholds: Vec<f64>,
     /// The thresholds of every frame when they adapt, `n_tasks` per robot per frame.
@@ -275,11 +286,36 @@ impl RecordingFile {
         let stimuli = stream(&self.stimulus_data, "stimuli")?.map(|values| {
             values.into_iter().map(|s| if s == NONE { f64::NAN } else { f64::from(s) * stimulus_scale }).collect()
         });
+        let statuses = match (&self.status_data, self.status_changes) {
+            (None, None) => Vec::new(),
+            (Some(text), Some(count)) => {
+                let bytes = base64_decode(text)
+                    .filter(|b| b.len() == count * STATUS_BYTES)
+                    .ok_or_else(|| bad("status changes"))?;
+                bytes
+                    .chunks_exact(STATUS_BYTES)
+                    .map(|c| {
+                        Some(StatusState {
+                            step: u64::from(u32::from_le_bytes([c[0], c[1], c[2], c[3]])),
+                            robot_idx: Some(u32::from_le_bytes([c[4], c[5], c[6], c[7]]) as usize)
+                                .filter(|&r| r < n_robots)?,
+                            status: status_of_code(c[8])?,
+                        })
+                    })
+                    .collect::<Option<Vec<_>>>()
+                    .ok_or_else(|| bad("status changes"))?
+            }
+            _ => return Err(bad("status changes")),
+        };
+        if self.events.iter().flatten().any(|e| e.robots.iter().any(|&r| r >= n_robots)) {
+            return Err(bad("events"));
+        }
         Ok(Decoded {
             n_tasks,
             frames,
             pucks,
             histories,
+            statuses,
             start_thresholds: self.thresholds.iter().flatten().copied().collect(),
             frame_thresholds,
             stimuli,

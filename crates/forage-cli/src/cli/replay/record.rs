@@ -19,7 +19,11 @@
 //!   present);
 //! - `histories`: per observation, step u32, robot u32, length u16, History1's estimate of each
 //!   task's demand as u16 in units of 1/10000 (65535: none), then the history oldest first, one
-//!   task per 4 bits (low nibble first) in `ceil(history_length / 2)` bytes.
+//!   task per 4 bits (low nibble first) in `ceil(history_length / 2)` bytes;
+//! - `status_data` (only when the variant has robot events): per change of a robot's status,
+//!   step u32, robot u32, status u8 (`forage::record::status_code`), with the events
+//!   themselves as plain JSON in `events`. A file without events has neither field, so it is
+//!   the file this format wrote before robots could change.
 
 use std::f64::consts::TAU;
 use std::path::Path;
@@ -44,6 +48,7 @@ pub const VERSION: u32 = 2;
 pub const ROBOT_BYTES: usize = 6;
 pub const PUCK_BYTES: usize = 13;
 pub const HISTORY_HEAD_BYTES: usize = 10;
+pub const STATUS_BYTES: usize = 9;
 /// A task code's bits in a state byte or puck flags; the behaviour, or the present bit, is above.
 pub const TASK_BITS: u32 = 3;
 pub const TASK_MASK: u8 = (1 << TASK_BITS) - 1;
@@ -101,6 +106,24 @@ pub struct RecordingFile {
     pub puck_data: String,
     pub history_events: usize,
     pub history_data: String,
+    /// The run's robot events with the robots each touched; absent without events.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub events: Option<Vec<EventEntry>>,
+    /// The number of records in `status_data`; absent without events.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub status_changes: Option<usize>,
+    /// Every change of a robot's status; absent without events.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub status_data: Option<String>,
+}
+
+/// An event as the file lists it: its step, its kind (`remove`, `fail`, `add`, `restore`) and
+/// the robots it touched, ascending.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EventEntry {
+    pub step: u64,
+    pub kind: String,
+    pub robots: Vec<usize>,
 }
 
 /// The per-step measures, one column per field of the scenario's measure list
@@ -317,6 +340,22 @@ pub fn encode(scenario: &Scenario, target: Unit, recording: &Recording) -> Recor
         }
         histories.extend(entries);
     }
+    let status_data = recording.has_events.then(|| {
+        let mut bytes = Vec::with_capacity(recording.statuses.len() * STATUS_BYTES);
+        for change in &recording.statuses {
+            bytes.extend((change.step as u32).to_le_bytes());
+            bytes.extend((change.robot_idx as u32).to_le_bytes());
+            bytes.push(forage::record::status_code(change.status));
+        }
+        base64_encode(&bytes)
+    });
+    let events = recording.has_events.then(|| {
+        recording
+            .events
+            .iter()
+            .map(|e| EventEntry { step: e.step, kind: e.kind.key().into(), robots: e.robots.clone() })
+            .collect()
+    });
     RecordingFile {
         format: FORMAT.into(),
         version: VERSION,
@@ -359,6 +398,9 @@ pub fn encode(scenario: &Scenario, target: Unit, recording: &Recording) -> Recor
         puck_data: base64_encode(&pucks),
         history_events: recording.histories.len(),
         history_data: base64_encode(&histories),
+        events,
+        status_changes: recording.has_events.then_some(recording.statuses.len()),
+        status_data,
     }
 }
 

@@ -174,6 +174,72 @@ fn optional_streams_and_damage() {
     assert!(error.contains("damaged"), "{error}");
 }
 
+/// A run with robot events: the file lists the events with their robots and carries the status
+/// changes, which decode to the library's; a file without events has none of the three fields;
+/// a damaged status stream or an event naming a robot beyond the file's is refused.
+#[test]
+fn robot_events_and_statuses_round_trip() {
+    let text = "name = \"events\"\nruns = 1\n[world]\nrobots = 12\npucks = 30\narena_area_m2 = 189\n\
+                [[phase]]\nsteps = 90\nred_fraction = 0.3\n[[event]]\nstep = 20\nremove = 3\n\
+                [[event]]\nstep = 40\nfail = 2\n[[event]]\nstep = 50\nadd = 4\n[[event]]\nstep = 70\nrestore = true\n";
+    let s = forage::config::parse(text, "test").unwrap();
+    let variant = &s.variants[0];
+    let policy = BuiltinPolicy::for_variant(variant);
+    let mut recording = Recording::new(4, variant.total_steps());
+    let mut on_step = |sim: &Sim<'_, BuiltinPolicy>| recording.record(sim);
+    run(&s, variant, &policy, RunSeed(3), RunOptions { on_step: Some(&mut on_step), ..RunOptions::default() });
+    let unit = Unit { variant_idx: 0, run_idx: 0 };
+    let file = encode(&s, unit, &recording);
+    assert_eq!(file.robots, 16);
+    let events = file.events.as_ref().unwrap();
+    let kinds: Vec<(u64, &str, usize)> = events.iter().map(|e| (e.step, e.kind.as_str(), e.robots.len())).collect();
+    assert_eq!(kinds, [(20, "remove", 3), (40, "fail", 2), (50, "add", 4), (70, "restore", 3)]);
+    assert_eq!(file.status_changes, Some(recording.statuses.len()));
+    let text = serde_json::to_string(&file).unwrap();
+    assert!(text.ends_with(&format!(",\"status_data\":\"{}\"}}", file.status_data.as_ref().unwrap())));
+    let decoded = RecordingFile::parse(&text).unwrap().decode().unwrap();
+    let want: Vec<(u64, usize, forage::record::Status)> =
+        recording.statuses.iter().map(|c| (c.step, c.robot_idx, c.status)).collect();
+    let got: Vec<(u64, usize, forage::record::Status)> =
+        decoded.statuses.iter().map(|c| (c.step, c.robot_idx, c.status)).collect();
+    assert_eq!(got, want);
+    // 4 pending slots at step 0, 3 removed, 2 failed, 4 added, 3 restored.
+    assert_eq!(got.len(), 4 + 3 + 2 + 4 + 3);
+
+    let damaged = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut value: serde_json::Value = serde_json::from_str(&text).unwrap();
+        edit(&mut value);
+        RecordingFile::parse(&value.to_string()).and_then(|f| f.decode().map(|_| ()).map_err(|e| e.0)).unwrap_err()
+    };
+    assert!(damaged(&|v| v["status_changes"] = 2.into()).contains("status changes are damaged"));
+    assert!(damaged(&|v| v["status_data"] = serde_json::Value::Null).contains("status changes are damaged"));
+    let bad_code = crate::cli::replay::base64::base64_encode(&[0, 0, 0, 0, 1, 0, 0, 0, 4]);
+    assert!(
+        damaged(&|v| {
+            v["status_changes"] = 1.into();
+            v["status_data"] = bad_code.clone().into()
+        })
+        .contains("status changes")
+    );
+    let bad_robot = crate::cli::replay::base64::base64_encode(&[0, 0, 0, 0, 16, 0, 0, 0, 1]);
+    assert!(
+        damaged(&|v| {
+            v["status_changes"] = 1.into();
+            v["status_data"] = bad_robot.clone().into()
+        })
+        .contains("status changes")
+    );
+    assert!(damaged(&|v| v["events"][0]["robots"][0] = 16.into()).contains("events are damaged"));
+
+    // Without events: none of the fields, written or read.
+    let (s, unit, recording) = n_task_recording(2, 10);
+    let file = encode(&s, unit, &recording);
+    assert_eq!((&file.events, file.status_changes, &file.status_data), (&None, None, &None));
+    let text = serde_json::to_string(&file).unwrap();
+    assert!(!text.contains("\"status_data\"") && !text.contains("\"events\""));
+    assert!(RecordingFile::parse(&text).unwrap().decode().unwrap().statuses.is_empty());
+}
+
 /// A version 1 file (written by forage before it had N tasks) is read as version 2: two
 /// tasks in their colours, θ_green = 1 − θ_red, and the same robots, pucks and histories,
 /// checked against the file's own bits; the measures early files lack are derived.

@@ -174,21 +174,27 @@ fn optional_streams_and_damage() {
     assert!(error.contains("damaged"), "{error}");
 }
 
-/// A run with robot events: the file lists the events with their robots and carries the status
-/// changes, which decode to the library's; a file without events has none of the three fields;
-/// a damaged status stream or an event naming a robot beyond the file's is refused.
-#[test]
-fn robot_events_and_statuses_round_trip() {
+/// Run 0 of a 12-robot scenario of 90 steps with one event of each kind (remove 3 at step 20,
+/// fail 2 at 40, add 4 at 50, restore at 70), a frame kept every `every` steps.
+pub(crate) fn event_recording(every: u64) -> (Scenario, Unit, Recording) {
     let text = "name = \"events\"\nruns = 1\n[world]\nrobots = 12\npucks = 30\narena_area_m2 = 189\n\
                 [[phase]]\nsteps = 90\nred_fraction = 0.3\n[[event]]\nstep = 20\nremove = 3\n\
                 [[event]]\nstep = 40\nfail = 2\n[[event]]\nstep = 50\nadd = 4\n[[event]]\nstep = 70\nrestore = true\n";
     let s = forage::config::parse(text, "test").unwrap();
     let variant = &s.variants[0];
     let policy = BuiltinPolicy::for_variant(variant);
-    let mut recording = Recording::new(4, variant.total_steps());
+    let mut recording = Recording::new(every, variant.total_steps());
     let mut on_step = |sim: &Sim<'_, BuiltinPolicy>| recording.record(sim);
     run(&s, variant, &policy, RunSeed(3), RunOptions { on_step: Some(&mut on_step), ..RunOptions::default() });
-    let unit = Unit { variant_idx: 0, run_idx: 0 };
+    (s, Unit { variant_idx: 0, run_idx: 0 }, recording)
+}
+
+/// A run with robot events: the file lists the events with their robots and carries the status
+/// changes, which decode to the library's; a file without events has none of the three fields;
+/// a damaged status stream or an event naming a robot beyond the file's is refused.
+#[test]
+fn robot_events_and_statuses_round_trip() {
+    let (s, unit, recording) = event_recording(4);
     let file = encode(&s, unit, &recording);
     assert_eq!(file.robots, 16);
     let events = file.events.as_ref().unwrap();

@@ -1,6 +1,7 @@
 //! `forage view DIR`: the replay page `replay.html` (the template in `assets/replay.html` with
 //! the recording inlined, so it opens from disk with no network), and the same view rendered
-//! to an animated GIF or PNG frames.
+//! to an animated GIF or PNG frames. In a run with robot events, removed robots and robots not
+//! yet added are not drawn, failed ones are grey bodies, and the chart marks each event.
 
 use std::fs::{self, File};
 use std::io::BufWriter;
@@ -9,7 +10,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 
 use forage::TaskIdx;
-use forage::record::Behaviour;
+use forage::record::{Behaviour, Status};
 
 use super::decode::Decoded;
 use super::raster::{self, Canvas, puck_colour, robot_colour};
@@ -185,6 +186,9 @@ struct Renderer<'a> {
     decoded: &'a Decoded,
     pucks: Vec<Option<(f64, f64, TaskIdx)>>,
     next_event: usize,
+    /// Each robot's status at the last frame drawn, and the next status change to apply.
+    status: Vec<Status>,
+    next_status: usize,
     /// What every frame shares: the chart with its lines, and the counters' labels.
     background: Canvas,
 }
@@ -207,6 +211,8 @@ impl<'a> Renderer<'a> {
             .collect::<Result<Vec<_>, UsageError>>()?;
         let total = file.total_steps.max(1) as f64;
         let n_robots = file.robots.max(1) as f64;
+        // With events a robot share is a share of the robots active at the step.
+        let active = if file.events.is_some() { Some(m.column("active_robots")?) } else { None };
         let point =
             |step: usize, v: f64| (l.chart_x + step as f64 / total * l.chart_w, l.chart_y + (1.0 - v) * l.chart_h);
         // Two tasks: the first task's robot share against its puck share (the second's are
@@ -214,19 +220,24 @@ impl<'a> Renderer<'a> {
         let shown = if names.len() == 2 { &names[..1] } else { &names[..] };
         let dashed = names.len() > 2;
         let (thin, thick) = (k.max(1.0), (2.0 * k).max(1.0));
-        let mut lines = Vec::new(); // (values, divisor, width, colour, dashed), drawn in order
+        let mut lines = Vec::new(); // (values, width, colour, dashed), drawn in order
         for (task, name) in shown.iter().enumerate() {
             let colour = if dashed { robot_colour(task) } else { raster::C_GREY };
-            lines.push((m.column(&format!("{name}_puck_fraction"))?, 1.0, thin, colour, dashed));
+            lines.push((m.column(&format!("{name}_puck_fraction"))?, thin, colour, dashed));
         }
         for (task, name) in shown.iter().enumerate() {
-            lines.push((m.column(&format!("{name}_robots"))?, n_robots, thick, robot_colour(task), false));
+            let robots = m.column(&format!("{name}_robots"))?;
+            let share = match &active {
+                Some(active) => robots.iter().zip(active).map(|(r, a)| if *a > 0.0 { r / a } else { 0.0 }).collect(),
+                None => robots.iter().map(|r| r / n_robots).collect(),
+            };
+            lines.push((share, thick, robot_colour(task), false));
         }
-        for (values, divisor, width, colour, dashed) in lines {
+        for (values, width, colour, dashed) in lines {
             let mut travelled = 0.0;
             for step in 1..values.len() {
-                let (x0, y0) = point(step - 1, values[step - 1] / divisor);
-                let (x1, y1) = point(step, values[step] / divisor);
+                let (x0, y0) = point(step - 1, values[step - 1]);
+                let (x1, y1) = point(step, values[step]);
                 if dashed {
                     chart.dashed_line(x0, y0, x1, y1, width, 4.0 * k, travelled, colour);
                     travelled += (x1 - x0).hypot(y1 - y0);
@@ -236,6 +247,16 @@ impl<'a> Renderer<'a> {
             }
         }
         draw_labels(&mut chart, &l, &names);
+        // Each event: a line at its step and its kind and robot count, the labels stacked in
+        // three rows so that events close together stay readable.
+        for (idx, event) in file.events.iter().flatten().enumerate() {
+            let (x, _) = point(event.step as usize, 0.0);
+            chart.line(x, l.chart_y, x, l.chart_y + l.chart_h, thin, raster::C_INK);
+            let label = event_label(event);
+            let text_x = (x + 2.0 * k).min(l.chart_x + l.chart_w - text_width(&label, l.label_px));
+            let text_y = l.chart_y + 2.0 * k + (idx % 3) as f64 * 7.0 * l.label_px;
+            chart.text(text_x, text_y, l.label_px, &label, raster::C_INK);
+        }
         Ok(Renderer {
             file,
             layout: l,
@@ -243,6 +264,8 @@ impl<'a> Renderer<'a> {
             decoded,
             pucks: vec![None; file.pucks],
             next_event: 0,
+            status: vec![Status::Active; file.robots],
+            next_status: 0,
             background: chart,
         })
     }
@@ -256,6 +279,12 @@ impl<'a> Renderer<'a> {
             let e = &events[self.next_event];
             self.pucks[e.puck_idx] = e.present.then_some((e.x_m, e.y_m, e.colour));
             self.next_event += 1;
+        }
+        let changes = &self.decoded.statuses;
+        while self.next_status < changes.len() && changes[self.next_status].step <= step {
+            let change = &changes[self.next_status];
+            self.status[change.robot_idx] = change.status;
+            self.next_status += 1;
         }
 
         let mut c = Canvas { width: l.size.width, height: l.size.height, pixels: self.background.pixels.clone() };
@@ -272,9 +301,17 @@ impl<'a> Renderer<'a> {
         }
         let radius = (file.robot_radius_m * px).max(1.5);
         let ring_px = (1.5 * l.scale).max(1.5).min(radius / 2.0);
-        for robot in &self.decoded.frames[frame_idx] {
+        for (robot, status) in self.decoded.frames[frame_idx].iter().zip(&self.status) {
             let (sx, sy) = screen(robot.x_m, robot.y_m);
-            c.fill_disc(sx, sy, radius, robot_colour(robot.task.index()));
+            match status {
+                Status::Active => c.fill_disc(sx, sy, radius, robot_colour(robot.task.index())),
+                // A failed robot is a still body: grey, with no task colour, ring or heading.
+                Status::Failed => {
+                    c.fill_disc(sx, sy, radius, raster::C_GREY);
+                    continue;
+                }
+                Status::Removed | Status::Pending => continue,
+            }
             if radius >= 3.0 {
                 let ring = match robot.behaviour {
                     Behaviour::Pause => Some(raster::C_GREY),
@@ -306,6 +343,11 @@ impl<'a> Renderer<'a> {
         }
         c
     }
+}
+
+/// An event's label on the chart: its kind and the robots it touched, `remove 3`.
+fn event_label(event: &super::record::EventEntry) -> String {
+    format!("{} {}", event.kind, event.robots.len())
 }
 
 /// The width of `text` in the font at `font_px` a font pixel (4 font pixels a character).
@@ -343,7 +385,7 @@ fn draw_labels(c: &mut Canvas, l: &Layout, names: &[&str]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cli::replay::record::{self, tests::n_task_recording};
+    use crate::cli::replay::record::{self, tests::event_recording, tests::n_task_recording};
 
     /// An 8-task recording exports to a GIF whose palette holds each task's robot and puck
     /// colour, and whose first frame shows a puck of every task and a counter row per task.
@@ -423,5 +465,65 @@ mod tests {
         // The glyphs are larger in a larger image.
         let (small, large) = (Layout::new(Size::DEFAULT), Layout::new(Size { width: 1600, height: 960 }));
         assert_eq!((large.number_px, large.label_px), (2.0 * small.number_px, 2.0 * small.label_px));
+    }
+
+    /// In a run with events the frames follow each robot's status: a removed robot and a robot
+    /// not added yet leave no body where their slot lies, a failed one is a grey body with no
+    /// heading mark, an added one is drawn from its step on; the chart marks every event.
+    #[test]
+    fn frames_draw_robots_by_their_status_and_mark_the_events() {
+        let (s, unit, recording) = event_recording(1);
+        let file = record::encode(&s, unit, &recording);
+        let decoded = file.decode().unwrap();
+        let size = Size::DEFAULT;
+        let l = Layout::new(size);
+        let mut renderer = Renderer::new(&file, &decoded, size).unwrap();
+        let px = (l.arena_px - 8.0 * l.scale) / (2.0 * file.arena_radius_m);
+        let centre = l.arena_px / 2.0;
+        let pixel = |c: &Canvas, x: f64, y: f64| {
+            let (sx, sy) = ((centre + x * px).round() as usize, (centre - y * px).round() as usize);
+            c.pixels[sy * c.width + sx]
+        };
+        let events = file.events.clone().unwrap();
+        let (removed, failed, added) = (&events[0].robots, &events[1].robots, &events[2].robots);
+        // A slot's centre pixel is free of any other body drawn in frame `f` (bodies shown there).
+        let alone = |f: usize, r: usize, shown: &dyn Fn(usize) -> bool| {
+            let me = decoded.frames[f][r];
+            (0..file.robots).filter(|&q| q != r && shown(q)).all(|q| {
+                let o = decoded.frames[f][q];
+                (o.x_m - me.x_m).hypot(o.y_m - me.y_m) > 2.5 * file.robot_radius_m
+            })
+        };
+        let robot_colours: Vec<u8> = (0..2).map(robot_colour).collect();
+        for f in 0..file.frame_steps.len() {
+            let step = file.frame_steps[f];
+            let frame = renderer.render(f);
+            let gone =
+                |r: usize| (removed.contains(&r) && (21..=70).contains(&step)) || (added.contains(&r) && step <= 50);
+            let shown = |r: usize| !gone(r);
+            for r in 0..file.robots {
+                let q = decoded.frames[f][r];
+                let at = pixel(&frame, q.x_m, q.y_m);
+                if gone(r) {
+                    if alone(f, r, &shown) {
+                        assert!(!robot_colours.contains(&at) && at != raster::C_GREY, "robot {r} drawn at step {step}");
+                    }
+                } else if failed.contains(&r) && step > 40 {
+                    assert_eq!(at, raster::C_GREY, "failed robot {r} at step {step}");
+                } else {
+                    // An active robot's centre is its task colour or its white heading mark.
+                    let task = robot_colour(q.task.index());
+                    assert!(at == task || at == raster::C_WHITE, "robot {r} at step {step}: {at}");
+                }
+            }
+        }
+        // Each event's line is ink the whole height of the chart, between the grid lines.
+        let frame = Renderer::new(&file, &decoded, size).unwrap().render(0);
+        for event in &events {
+            let x = (l.chart_x + event.step as f64 / file.total_steps as f64 * l.chart_w).round() as usize;
+            let y = (l.chart_y + 0.6 * l.chart_h) as usize;
+            assert_eq!(frame.pixels[y * frame.width + x], raster::C_INK, "{} at step {}", event.kind, event.step);
+        }
+        assert_eq!(event_label(&events[0]), "remove 3");
     }
 }

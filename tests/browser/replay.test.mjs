@@ -1,12 +1,13 @@
 // The replay page in a real headless Chromium: it loads without console errors, draws, plays,
 // shows the recorded positions of the step the slider is moved to, opens a robot's panel on a
 // click, and leaves a screenshot; a 3-task replay loads too, with a column per task and the
-// robot panel's thresholds and stimuli per task. Run by run.sh, which makes the two-task replay
-// with the forage CLI and the 3-task one with forage's own encoder.
+// robot panel's thresholds and stimuli per task; a replay of a run with robot events draws
+// each robot as its status says (removed and not-yet-added robots not at all, failed ones grey)
+// and marks the events on the chart. Run by run.sh, which makes the replays with the forage CLI.
 //
 // Environment: REPLAY_DIR (a folder with recording.json and replay.html), REPLAY_N_DIR (the
-// same for a 3-task run; its tests are skipped without it), ARTEFACT_DIR (where the
-// screenshots go).
+// same for a 3-task run), REPLAY_EVENTS_DIR (for a run of events.toml; each of these two
+// tests is skipped without its folder), ARTEFACT_DIR (where the screenshots go).
 import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
 import fs from "node:fs";
@@ -21,6 +22,7 @@ const artefactDir = process.env.ARTEFACT_DIR ?? os.tmpdir();
 assert.ok(replayDir, "set REPLAY_DIR to a folder made by `forage run --record --view`");
 const recording = JSON.parse(fs.readFileSync(path.join(replayDir, "recording.json"), "utf8"));
 const nReplayDir = process.env.REPLAY_N_DIR;
+const eventsDir = process.env.REPLAY_EVENTS_DIR;
 
 /// Robot `r` of frame `f` of `rec`, decoded here independently of the page.
 function recordedRobot(f, r, rec = recording) {
@@ -211,6 +213,104 @@ test("a 3-task replay: no errors, a column and a colour per task, thresholds and
     await p.close();
   }
   assert.deepEqual(nProblems, []);
+});
+
+/// Every robot's status after `step` in `rec`, decoded here from its status changes.
+function recordedStatuses(rec, step) {
+  const bytes = Buffer.from(rec.status_data, "base64"), status = new Array(rec.robots).fill(0);
+  assert.equal(bytes.length, rec.status_changes * 9);
+  for (let o = 0; o < bytes.length; o += 9) if (bytes.readUInt32LE(o) <= step) status[bytes.readUInt32LE(o + 4)] = bytes[o + 8];
+  return status;
+}
+
+test("a replay with robot events: removed and not-yet-added robots are not drawn, failed ones are grey, the chart marks each event", { skip: !eventsDir && "REPLAY_EVENTS_DIR is not set" }, async () => {
+  const rec = JSON.parse(fs.readFileSync(path.join(eventsDir, "recording.json"), "utf8"));
+  // events.toml: remove 4 at step 60, fail 3 at 120, add 5 at 180, restore at 240.
+  assert.deepEqual(rec.events.map((e) => [e.step, e.kind, e.robots.length]), [[60, "remove", 4], [120, "fail", 3], [180, "add", 5], [240, "restore", 4]]);
+  assert.equal(rec.robots, 21, "16 robots and 5 slots for the robots added");
+  const eProblems = [];
+  const p = await openReplay(eventsDir, eProblems);
+  try {
+    // One marker per event at its step, labelled with its kind and robot count, drawn in the
+    // event colour on the chart's canvas.
+    const markers = await p.evaluate(() => window.forageReplay.markers.map(({ step, label, x, labelX, labelY }) => ({ step, label, x, labelX, labelY })));
+    assert.deepEqual(markers.map((m) => [m.step, m.label]), [[60, "remove 4"], [120, "fail 3"], [180, "add 5"], [240, "restore 4"]]);
+    const marked = await p.evaluate((markers) => {
+      const c = document.getElementById("chart"), want = window.forageReplay.eventColour;
+      const d = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
+      const [r0, g0, b0] = [1, 3, 5].map((i) => parseInt(want.slice(i, i + 2), 16));
+      const near = (x, y) => { const i = 4 * (y * c.width + x); return Math.abs(d[i] - r0) < 40 && Math.abs(d[i + 1] - g0) < 40 && Math.abs(d[i + 2] - b0) < 40; };
+      const count = (x0, y0, w, h) => { let n = 0; for (let y = y0; y < y0 + h; y++) for (let x = x0; x < x0 + w; x++) if (near(x, y)) n++; return n; };
+      // The line's column above the chart's foot, and the label's box.
+      return markers.map((m) => ({ onLine: count(Math.floor(m.x) - 1, 120, 3, 80), onLabel: count(Math.floor(m.labelX), m.labelY - 9, 30, 11) }));
+    }, markers);
+    for (const [i, m] of marked.entries()) assert.ok(m.onLine > 20 && m.onLabel > 10, `${markers[i].label}: ${JSON.stringify(m)}`);
+
+    /// At frame `f`: each robot's status as the page has it, and the pixel at its centre on the arena.
+    const look = (f) => p.evaluate((f) => {
+      const lab = window.forageReplay;
+      lab.setFrame(f);
+      const c = document.getElementById("arena"), d = lab.data;
+      // Read through a copy: repeated reads of the page's own canvas would draw a console warning.
+      const copy = Object.assign(document.createElement("canvas"), { width: c.width, height: c.height });
+      const cc = copy.getContext("2d", { willReadFrequently: true });
+      cc.drawImage(c, 0, 0);
+      const px = cc.getImageData(0, 0, c.width, c.height).data;
+      const k = (c.width - 16) / (2 * d.arena_radius_m), rad = Math.max(1.5, d.robot_radius_m * k);
+      return {
+        rad,
+        robots: lab.state.drawn.map((q) => {
+          const sx = Math.round(c.width / 2 + q.x * k), sy = Math.round(c.height / 2 - q.y * k), i = 4 * (sy * c.width + sx);
+          return { x: sx, y: sy, status: q.status, pixel: [px[i], px[i + 1], px[i + 2]] };
+        }),
+        active: document.getElementById("cActive").textContent,
+      };
+    }, f);
+    const frameOf = (step) => rec.frame_steps.indexOf(step);
+    const hex = (rgb) => "#" + rgb.map((v) => v.toString(16).padStart(2, "0")).join("");
+    const robotColours = [...(await p.evaluate(() => window.forageReplay.colours.robots)), "#888888"];
+    const [removed, failed, added] = [0, 1, 2].map((i) => rec.events[i].robots);
+    // A slot whose centre no body in the arena comes near: what is drawn there is its own.
+    const alone = (seen, r) => seen.robots.every((q, o) => o === r || q.status > 1 || Math.hypot(q.x - seen.robots[r].x, q.y - seen.robots[r].y) > 3 * seen.rad);
+    let checkedGone = 0;
+    for (const step of [100, 150, 180, 181, 241]) {
+      const seen = await look(frameOf(step));
+      assert.deepEqual(seen.robots.map((q) => q.status), recordedStatuses(rec, step), `statuses at step ${step}`);
+      const active = seen.robots.filter((q) => q.status === 0).length;
+      assert.equal(active, rec.measures.active_robots[step], `active robots at step ${step}`);
+      assert.match(seen.active, new RegExp(`^${active}\\b`), `the counter at step ${step}`);
+      for (const [r, q] of seen.robots.entries()) {
+        const colour = hex(q.pixel);
+        const gone = (removed.includes(r) && step > 60 && step <= 240) || (added.includes(r) && step <= 180);
+        assert.equal(q.status >= 2, gone, `robot ${r}'s status at step ${step}`);
+        if (gone) {
+          if (alone(seen, r)) {
+            checkedGone++;
+            assert.ok(!robotColours.includes(colour), `robot ${r} (status ${q.status}) drawn at step ${step}: ${colour}`);
+          }
+        } else if (failed.includes(r) && step > 120) {
+          assert.equal(colour, "#888888", `failed robot ${r} is grey at step ${step}`);
+        } else {
+          assert.notEqual(colour, "#888888", `robot ${r} is not grey at step ${step}`);
+          assert.notEqual(colour, "#fcfcf7", `robot ${r} is drawn at step ${step}`);
+        }
+      }
+    }
+    assert.ok(checkedGone >= 5, `${checkedGone} absent robots checked on the arena`);
+    // Clicking where a removed robot was left does not select it.
+    const at100 = await look(frameOf(100));
+    const lone = removed.find((r) => alone(at100, r));
+    assert.ok(lone !== undefined, "a removed robot's place is clear at step 100");
+    const at = await p.evaluate((r) => window.forageReplay.screenOf(r), lone);
+    await p.mouse.click(at.x, at.y);
+    assert.notEqual(await p.evaluate(() => window.forageReplay.state.selected), lone);
+    fs.mkdirSync(artefactDir, { recursive: true });
+    await p.evaluate((f) => window.forageReplay.setFrame(f), frameOf(200));
+    await p.screenshot({ path: path.join(artefactDir, "replay-events.png"), fullPage: true });
+  } finally {
+    await p.close();
+  }
+  assert.deepEqual(eProblems, []);
 });
 
 test("a screenshot is saved", async () => {

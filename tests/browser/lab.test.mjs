@@ -3,7 +3,8 @@
 // runs two arms side by side, changes its run when a rule key changes, exports a scenario that
 // `forage run` runs to the same numbers (with and without live changes), shows a bad file's
 // message as the command line prints it, answers `forageLab.measures` with the command line's
-// rows, opens a robot's panel on a click, and leaves docs/lab.png. Run by run.sh.
+// rows, opens a robot's panel on a click, draws a run with robot events by each robot's status
+// (a removed robot not at all, a failed one grey), and leaves docs/lab.png. Run by run.sh.
 //
 // Environment: LAB_HTML (the page, fig3), FORAGE_BIN (the command line), ARTEFACT_DIR (where
 // the scratch files and the screenshot go), LAB_SCREENSHOT (the screenshot's path).
@@ -250,6 +251,53 @@ test("clicking a robot opens its panel with its thresholds, stimuli and history"
   assert.equal(info.stimuli.length, 3);
   assert.ok(info.history.length > 0 && info.history.length <= 20);
   await page.click("#rClose");
+});
+
+test("a scenario with robot events: a removed robot is not drawn, a failed one is grey, added ones come in at their step", async () => {
+  // events.toml: remove 4 at step 60, fail 3 at 120, add 5 at 180, restore at 240.
+  await page.locator("#open").setInputFiles(path.join(here, "events.toml"));
+  await page.waitForFunction(() => window.forageLab.doc.name === "events");
+  await freshStart();
+  /// The statuses, and each robot's and present puck's place and the pixel at each robot's centre on arena 0.
+  const look = () => page.evaluate(() => {
+    const lab = window.forageLab, c = document.getElementById("arena0"), box = c.getBoundingClientRect();
+    const copy = Object.assign(document.createElement("canvas"), { width: c.width, height: c.height });
+    const cc = copy.getContext("2d", { willReadFrequently: true });
+    cc.drawImage(c, 0, 0);
+    const px = cc.getImageData(0, 0, c.width, c.height).data;
+    const statuses = lab.statuses(0);
+    const robots = statuses.map((status, r) => {
+      const at = lab.screenOf(0, r);
+      const x = Math.round((at.x - box.left) * c.width / box.width), y = Math.round((at.y - box.top) * c.height / box.height);
+      const i = 4 * (y * c.width + x);
+      return { status, x, y, pixel: "#" + [px[i], px[i + 1], px[i + 2]].map((v) => v.toString(16).padStart(2, "0")).join("") };
+    });
+    const radius = Math.sqrt(lab.doc.world.arena_area_m2 / Math.PI), rr = (c.width / 2 - 4) / radius * lab.doc.robot.diameter_m / 2;
+    return { robots, rr, step: lab.state.step, active: document.getElementById("cActive0")?.textContent };
+  });
+  const before = await look();
+  assert.equal(before.robots.length, 21, "16 robots and 5 slots for the robots added");
+  assert.deepEqual(before.robots.map((q) => q.status), [...Array(16).fill(0), ...Array(5).fill(3)]);
+  await page.evaluate(() => { window.forageLab.stepAll(130); window.forageLab.draw(); });
+  const after = await look();
+  assert.equal(after.step, 130);
+  const removed = after.robots.flatMap((q, r) => (q.status === 2 ? [r] : []));
+  const failed = after.robots.flatMap((q, r) => (q.status === 1 ? [r] : []));
+  assert.equal(removed.length, 4);
+  assert.equal(failed.length, 3);
+  assert.equal(after.active, String(16 - 4 - 3), "the counters show the active robots");
+  // A slot no body in the arena comes near shows the floor: nothing is drawn at its place.
+  const rr = after.rr;
+  assert.ok(rr > 2, `robots ${rr} px wide`);
+  const clear = (r) => after.robots.every((q, o) => o === r || q.status > 1 || Math.hypot(q.x - after.robots[r].x, q.y - after.robots[r].y) > 4 * rr);
+  const lone = [...removed, 16, 17, 18, 19, 20].filter(clear);
+  assert.ok(lone.length >= 1, "a removed or pending robot's place is clear of the others");
+  for (const r of lone) assert.equal(after.robots[r].pixel, "#eeeeea", `robot ${r} (status ${after.robots[r].status}) is not drawn`);
+  for (const r of failed) assert.equal(after.robots[r].pixel, "#888888", `failed robot ${r} is grey`);
+  await page.evaluate(() => { window.forageLab.stepAll(51); window.forageLab.draw(); });
+  const added = await look();
+  assert.equal(added.robots.slice(16).filter((q) => q.status === 0).length, 5, "the 5 robots came in after step 180");
+  for (const q of added.robots.slice(16)) assert.notEqual(q.pixel, "#eeeeea", "an added robot is drawn");
 });
 
 test("the screenshot: fig3 with two arms after a demand change", async () => {

@@ -4,15 +4,18 @@
 //!
 //! A session is addressed by a handle, a small positive integer (0 answers "no session": the
 //! error is the last answer). After `forage_lab_view`, the robots' positions (x, y as f32),
-//! headings (f32 radians), tasks and behaviours (u8), the present pucks (x, y, task as f32) and
-//! the counters (f64, laid out as [`Counter`] says) stay at the addresses the pointer exports
-//! give until the next call into the module; the page reads them as views.
+//! headings (f32 radians), tasks and behaviours (u8), the present pucks (x, y, task as f32),
+//! the counters (f64, laid out as [`Counter`] says) and the robots' statuses (u8, the codes of
+//! `forage::record::status_code`: 0 active, 1 failed, 2 removed, 3 not added yet) stay at the
+//! addresses the pointer exports give until the next call into the module; the page reads them
+//! as views.
 
 use std::cell::RefCell;
 use std::fmt::Write as _;
 
 use forage::model::scenario::{MAX_TASKS, Phase, PhaseRobot, Scenario};
 use forage::policy::BuiltinPolicy;
+use forage::record::status_code;
 use forage::rng::RunSeed;
 use forage::{Sim, config};
 
@@ -61,6 +64,7 @@ struct Session {
     behaviours: Vec<u8>,
     pucks: Vec<f32>,
     counters: Vec<f64>,
+    statuses: Vec<u8>,
 }
 
 impl Drop for Session {
@@ -100,6 +104,7 @@ impl Session {
             behaviours: Vec::new(),
             pucks: Vec::new(),
             counters: vec![0.0; PER_TASK + MAX_TASKS * TASK_SLOTS],
+            statuses: Vec::new(),
         })
     }
 
@@ -137,11 +142,13 @@ impl Session {
         self.headings.clear();
         self.tasks.clear();
         self.behaviours.clear();
+        self.statuses.clear();
         for robot in sim.robots() {
             self.positions.extend([robot.position.x as f32, robot.position.y as f32]);
             self.headings.push(robot.heading_rad as f32);
             self.tasks.push(robot.task.0);
             self.behaviours.push(robot.behaviour as u8);
+            self.statuses.push(status_code(robot.status));
         }
         self.pucks.clear();
         for puck in sim.pucks().filter(|p| p.present) {
@@ -175,8 +182,8 @@ impl Session {
         }
     }
 
-    /// Robot `robot_idx` for the inspector, as JSON: task, thresholds, stimuli (null unless the
-    /// policy keeps them) and history (tasks, oldest first).
+    /// Robot `robot_idx` for the inspector, as JSON: task, status (its code), thresholds, stimuli
+    /// (null unless the policy keeps them) and history (tasks, oldest first).
     fn robot_json(&self, robot_idx: usize) -> Result<String, String> {
         let sim = self.sim();
         if robot_idx >= sim.n_robots() {
@@ -185,8 +192,12 @@ impl Session {
         let robot = sim.robot(robot_idx);
         let n = sim.n_tasks();
         let list = |values: &[f64]| values.iter().map(|v| json_number(*v)).collect::<Vec<_>>().join(",");
-        let mut out =
-            format!("{{\"robot\":{robot_idx},\"task\":{},\"thresholds\":[{}]", robot.task.0, list(robot.thresholds));
+        let mut out = format!(
+            "{{\"robot\":{robot_idx},\"task\":{},\"status\":{},\"thresholds\":[{}]",
+            robot.task.0,
+            status_code(robot.status),
+            list(robot.thresholds)
+        );
         match sim.stimuli(robot_idx) {
             Some(s) => write!(out, ",\"stimuli\":[{}]", list(&s[..n])),
             None => write!(out, ",\"stimuli\":null"),
@@ -280,8 +291,8 @@ pub fn view(handle: u32) -> Option<(usize, usize)> {
 }
 
 /// The addresses of session `handle`'s views: positions, headings, tasks, behaviours, pucks,
-/// counters (null pointers when there is no session).
-pub fn views(handle: u32) -> [usize; 6] {
+/// counters, statuses (null pointers when there is no session).
+pub fn views(handle: u32) -> [usize; 7] {
     with_session(handle, |s| {
         [
             s.positions.as_ptr() as usize,
@@ -290,9 +301,10 @@ pub fn views(handle: u32) -> [usize; 6] {
             s.behaviours.as_ptr() as usize,
             s.pucks.as_ptr() as usize,
             s.counters.as_ptr() as usize,
+            s.statuses.as_ptr() as usize,
         ]
     })
-    .unwrap_or([0; 6])
+    .unwrap_or([0; 7])
 }
 
 /// Sets session `handle`'s demand from the next step (`forage::Sim::set_demand`).
@@ -372,6 +384,27 @@ mod tests {
         assert!(robot(h, 20).is_err());
         free_session(h);
         assert_eq!(step(h, 1), None);
+    }
+
+    /// The status view follows the run's events: 12 robots and 2 slots for the robots added,
+    /// the removed robot's status 2 after the removal, the added ones 3 until they come in.
+    #[test]
+    fn the_status_view_follows_the_events() {
+        let text = "[world]\nrobots = 12\npucks = 30\narena_area_m2 = 189\n[[phase]]\nsteps = 40\nred_fraction = 0.3\n\
+                    [[event]]\nstep = 10\nremove = 1\n[[event]]\nstep = 20\nadd = 2\n";
+        let h = new_session(text, "t.toml", 0, 0).unwrap();
+        let statuses = |h: u32| {
+            let (n, _) = view(h).unwrap();
+            // SAFETY: the statuses' buffer, just filled by `view`, holds `n` bytes until the next call.
+            unsafe { std::slice::from_raw_parts(views(h)[6] as *const u8, n).to_vec() }
+        };
+        assert_eq!(statuses(h), [[0; 12].as_slice(), &[3, 3]].concat());
+        step(h, 11);
+        let after = statuses(h);
+        assert_eq!((after.iter().filter(|&&s| s == 2).count(), &after[12..]), (1, [3, 3].as_slice()));
+        step(h, 10);
+        assert_eq!(statuses(h).iter().filter(|&&s| s == 0).count(), 13);
+        free_session(h);
     }
 
     #[test]

@@ -169,7 +169,8 @@ pub extern "C" fn forage_lab_pucks_present() -> u32 {
 
 /// The address of lab session `handle`'s view `which`: 0 positions (f32 x, y), 1 headings (f32
 /// radians), 2 tasks (u8), 3 behaviours (u8), 4 present pucks (f32 x, y, task), 5 counters (f64,
-/// `lab::Counter`); 0 for no session.
+/// `lab::Counter`), 6 statuses (u8: 0 active, 1 failed, 2 removed, 3 not added yet); 0 for no
+/// session.
 #[unsafe(no_mangle)]
 pub extern "C" fn forage_lab_view_ptr(handle: u32, which: u32) -> usize {
     lab::views(handle).get(which as usize).copied().unwrap_or(0)

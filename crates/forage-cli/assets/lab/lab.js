@@ -32,6 +32,12 @@
   const LIVE_ROBOT_KEYS = ["turn_noise_sd_deg", "heading_noise_sd_deg", "vision_period_steps"];
   // Their counters' slots (crates/forage-wasm lab.rs `Counter`): the values the next step runs with.
   const LIVE_ROBOT_SLOTS = { vision_period_steps: 7, turn_noise_sd_deg: 8, heading_noise_sd_deg: 9 };
+  // A robot's status in the status view (robot events): a failed robot is a grey body, a removed
+  // one and one not added yet are not drawn.
+  const ACTIVE = 0, FAILED = 1, FAILED_COLOUR = "#888888";
+  const STATUS_NAMES = ["active", "failed", "removed", "not added yet"];
+  /// Whether robot `r` of view `v` has a body in the arena (active or failed).
+  const inArena = (v, r) => v.statuses[r] <= FAILED;
 
   // ---------------------------------------------------------------------------------------
   // TOML: the subset the library's resolved file uses (tables, arrays of tables, strings,
@@ -237,15 +243,19 @@
         positions: new Float32Array(buffer, ptr(0), 2 * n),
         headings: new Float32Array(buffer, ptr(1), n),
         tasks: new Uint8Array(buffer, ptr(2), n),
+        // 0 active, 1 failed, 2 removed, 3 not added yet (robot events; all 0 without them).
+        statuses: new Uint8Array(buffer, ptr(6), n),
         pucks: new Float32Array(buffer, ptr(4), 3 * pucks),
         counters: Float64Array.from(new Float64Array(buffer, ptr(5), PER_TASK + 8 * TASK_SLOTS)),
       };
       const c = a.view.counters;
       state.step = c[0];
       state.total = c[1];
+      // A robot share is a share of the active robots (all of them in a run without events).
+      a.view.active = a.view.statuses.reduce((sum, s) => sum + (s === ACTIVE), 0);
       const shares = [], errs = [];
       for (let t = 0; t < nTasks; t++) {
-        const share = c[PER_TASK + t * TASK_SLOTS] / n;
+        const share = a.view.active ? c[PER_TASK + t * TASK_SLOTS] / a.view.active : 0;
         shares.push(share);
         errs.push(Math.abs(share - c[PER_TASK + t * TASK_SLOTS + 3]));
       }
@@ -518,11 +528,12 @@
         ctx.fillStyle = colours[v.pucks[i + 2]];
         ctx.fillRect(c + v.pucks[i] * k - pr, c - v.pucks[i + 1] * k - pr, 2 * pr, 2 * pr);
       }
-      for (let t = 0; t < nTasks; t++) {
-        ctx.fillStyle = colours[t];
+      // Removed robots and robots not added yet are not drawn; failed ones are grey bodies.
+      for (let t = -1; t < nTasks; t++) {
+        ctx.fillStyle = t < 0 ? FAILED_COLOUR : colours[t];
         ctx.beginPath();
         for (let r = 0; r < v.n; r++) {
-          if (v.tasks[r] !== t) continue;
+          if (t < 0 ? v.statuses[r] !== FAILED : v.statuses[r] !== ACTIVE || v.tasks[r] !== t) continue;
           const x = c + v.positions[2 * r] * k, y = c - v.positions[2 * r + 1] * k;
           ctx.moveTo(x + rr, y);
           ctx.arc(x, y, rr, 0, 2 * Math.PI);
@@ -535,13 +546,14 @@
       ctx.lineWidth = 1;
       ctx.beginPath();
       for (let r = 0; r < v.n; r++) {
+        if (v.statuses[r] !== ACTIVE) continue;
         const x = c + v.positions[2 * r] * k, y = c - v.positions[2 * r + 1] * k, h = v.headings[r];
         ctx.moveTo(x, y);
         ctx.lineTo(x + Math.cos(h) * rr * 1.6, y - Math.sin(h) * rr * 1.6);
       }
       ctx.stroke();
     }
-    if (inspected && inspected.arm === arms.indexOf(a)) {
+    if (inspected && inspected.arm === arms.indexOf(a) && inArena(v, inspected.robot)) {
       const r = inspected.robot;
       ctx.strokeStyle = "#000";
       ctx.lineWidth = 2;
@@ -565,8 +577,11 @@
       if (x >= 0 && y >= 0 && x < W && y < H) px[y * W + x] = colour;
     };
     for (let i = 0; i < v.pucks.length; i += 3) put(Math.round(c + v.pucks[i] * k), Math.round(c - v.pucks[i + 1] * k), rgba[v.pucks[i + 2]] & 0x99ffffff);
+    const failed = (0xff << 24) | 0x888888;
     for (let r = 0; r < v.n; r++) {
-      const x = Math.round(c + v.positions[2 * r] * k), y = Math.round(c - v.positions[2 * r + 1] * k), colour = rgba[v.tasks[r]];
+      if (!inArena(v, r)) continue;
+      const colour = v.statuses[r] === FAILED ? failed : rgba[v.tasks[r]];
+      const x = Math.round(c + v.positions[2 * r] * k), y = Math.round(c - v.positions[2 * r + 1] * k);
       put(x, y, colour); put(x + 1, y, colour); put(x, y + 1, colour); put(x + 1, y + 1, colour);
     }
     ctx.putImageData(image, 0, 0);
@@ -610,7 +625,9 @@
       });
       const c = a.view.counters;
       const err = a.series.length ? a.series[a.series.length - 1][1] : 0;
-      rows.push(`<tr><td></td><td colspan="6" style="text-align:left">allocation error <span id="cError${i}">${err.toFixed(3)}</span>, wandering ${c[3]}, blocked ${c[4]}, decisions ${c[5]}</td></tr>`);
+      const v = a.view, away = v.n - v.active;
+      const active = away ? `active robots <span id="cActive${i}">${v.active}</span> of ${v.n}, ` : "";
+      rows.push(`<tr><td></td><td colspan="6" style="text-align:left">${active}allocation error <span id="cError${i}">${err.toFixed(3)}</span>, wandering ${c[3]}, blocked ${c[4]}, decisions ${c[5]}</td></tr>`);
     });
     $("counters").innerHTML = rows.join("");
     $("legend").innerHTML = arms.map((a, i) => `<span>arm ${i + 1} ${["solid", "dashed", "dotted", "dash-dot"][i]}: ${variants()[i].name}</span>`).join(" · ");
@@ -638,6 +655,7 @@
     const px = event.clientX - rect.left, py = event.clientY - rect.top;
     let best = -1, bestD = Infinity;
     for (let r = 0; r < a.view.n; r++) {
+      if (!inArena(a.view, r)) continue;
       const d = Math.hypot(c + a.view.positions[2 * r] * k - px, c - a.view.positions[2 * r + 1] * k - py);
       if (d < bestD) { bestD = d; best = r; }
     }
@@ -658,7 +676,8 @@
     const cells = (values) => values.map((v) => `<td>${v.toFixed(3)}</td>`).join("");
     const history = info.history.map((t) => `<span class="swatch" style="background:${colours[t]}"></span>`).join("");
     $("rTitle").textContent = `robot ${info.robot} (arm ${inspected.arm + 1})`;
-    $("rTable").innerHTML = `<tr><th>task</th><td colspan="8" id="rTask">${names[info.task]}</td></tr>` +
+    $("rTable").innerHTML = (info.status ? `<tr><th>status</th><td colspan="8" id="rStatus">${STATUS_NAMES[info.status]}</td></tr>` : "") +
+      `<tr><th>task</th><td colspan="8" id="rTask">${names[info.task]}</td></tr>` +
       `<tr><th></th>${names.map((n) => `<td>${n}</td>`).join("")}</tr>` +
       `<tr id="rTheta"><th>θ</th>${cells(info.thresholds)}</tr>` +
       (info.stimuli ? `<tr id="rStimuli"><th>stimulus</th>${cells(info.stimuli)}</tr>` : "") +
@@ -768,6 +787,9 @@
     check: (text, name) => check(encoder.encode(text), name),
     exportText, stepAll, setDemand, draw, reset: () => { reset(); render(); }, setPlaying,
     counters: (a) => Array.from(arms[a].view.counters),
+    /// Arm `a`'s robots' statuses: 0 active, 1 failed, 2 removed, 3 not added yet.
+    statuses: (a) => Array.from(arms[a].view.statuses),
+    failedColour: FAILED_COLOUR,
     /// Arm `a`'s counters in the order of timeseries.csv's columns for two tasks from
     /// red_robots to decisions.
     csvCounters: (a) => {

@@ -456,3 +456,115 @@ fn a_version_1_recording_opens() {
     write(tmp.path(), "old/recording.json", &read(fixture).replace("\"version\":1", "\"version\":7"));
     check_error(&forage(tmp.path(), &["view", "old"]), 2, &["version 7", "versions 1 and 2"]);
 }
+
+/// FNV-1a, 64 bits: a digest, not a checksum against tampering.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// A run without robot events is recorded byte for byte as before events could be recorded:
+/// the digest is of the recording that build wrote (`forage run short.toml --record
+/// "Ratio, always:2" --record-every 3`), without its `measures` object, whose keys follow the
+/// simulator's table of measures (a new measure adds a key there, as docs/recording.md says).
+#[test]
+fn a_recording_without_events_is_the_one_written_before_events() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "short.toml", SHORT);
+    let args = ["run", "short.toml", "--out", "rec", "--quiet", "--record", "Ratio, always:2", "--record-every", "3"];
+    let run = forage(tmp.path(), &args);
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    let text = read(tmp.path().join("rec/recording.json"));
+    for key in ["\"events\"", "\"status_changes\"", "\"status_data\""] {
+        assert!(!text.contains(key), "{key} in a recording without events");
+    }
+    let start = text.find(",\"measures\":{").unwrap();
+    let end = start + text[start..].find('}').unwrap();
+    let rest = format!("{}{}", &text[..start], &text[end + 1..]);
+    assert_eq!(fnv1a(rest.as_bytes()), 1055152882641134854, "recording.json without its measures");
+}
+
+/// The recording of a run with robot events lists each event with the robots robots.csv says
+/// it touched, and its status changes (decoded by docs/recording.md alone) give at every step
+/// the active robots of timeseries.csv; the page carries them.
+#[test]
+fn a_recording_with_events_has_the_events_and_the_statuses() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = "name = \"events\"\nruns = 1\n[world]\nrobots = 16\npucks = 40\narena_area_m2 = 252\n\
+                    [[phase]]\nsteps = 150\nred_fraction = 0.3\n\
+                    [[event]]\nstep = 30\nremove = 4\nselect = \"task:red\"\n[[event]]\nstep = 60\nfail = 3\n\
+                    [[event]]\nstep = 90\nadd = 5\n[[event]]\nstep = 120\nrestore = true\n\
+                    [[variant]]\nname = \"History1\"\npolicy = \"history1\"\n";
+    write(tmp.path(), "events.toml", scenario);
+    let run = forage(
+        tmp.path(),
+        &["run", "events.toml", "--out", "rec", "--quiet", "--record", "--record-every", "7", "--view"],
+    );
+    assert_eq!(run.code(), 0, "{}", run.stderr());
+    let rec: serde_json::Value = serde_json::from_str(&read(tmp.path().join("rec/recording.json"))).unwrap();
+    assert_eq!(rec["version"], 2);
+    assert_eq!(rec["robots"], 21, "16 robots and a slot for each robot added");
+    let events: Vec<(u64, String, Vec<u64>)> = rec["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| {
+            let robots = e["robots"].as_array().unwrap().iter().map(|r| r.as_u64().unwrap()).collect();
+            (e["step"].as_u64().unwrap(), e["kind"].as_str().unwrap().to_string(), robots)
+        })
+        .collect();
+    let kinds: Vec<(u64, &str, usize)> = events.iter().map(|(s, k, r)| (*s, k.as_str(), r.len())).collect();
+    assert_eq!(kinds, [(30, "remove", 4), (60, "fail", 3), (90, "add", 5), (120, "restore", 4)]);
+    assert_eq!(events[2].2, [16, 17, 18, 19, 20]);
+
+    // robots.csv's event columns name the same robots.
+    let robots_csv = read(tmp.path().join("rec/robots.csv"));
+    let mut lines = robots_csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    for ((step, _, robots), column) in events.iter().zip(["removed_at", "failed_at", "added_at", "restored_at"]) {
+        let c = col(column);
+        let from_csv: Vec<u64> =
+            rows.iter().filter(|r| r[c] == step.to_string()).map(|r| r[col("robot")].parse().unwrap()).collect();
+        assert_eq!(&from_csv, robots, "{column}");
+    }
+
+    // The status stream: 9-byte records (step u32, robot u32, status u8), every robot active
+    // until a record says otherwise.
+    let bytes = unbase64(rec["status_data"].as_str().unwrap());
+    assert_eq!(bytes.len(), rec["status_changes"].as_u64().unwrap() as usize * 9);
+    let changes: Vec<(u64, usize, u8)> =
+        bytes.chunks_exact(9).map(|c| (u64::from(u32_at(c, 0)), u32_at(c, 4) as usize, c[8])).collect();
+    assert_eq!(
+        changes.iter().filter(|c| c.0 == 0).map(|c| (c.1, c.2)).collect::<Vec<_>>(),
+        [(16, 3), (17, 3), (18, 3), (19, 3), (20, 3)]
+    );
+    let timeseries = read(tmp.path().join("rec/timeseries.csv"));
+    let mut lines = timeseries.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let active_col = header.iter().position(|h| *h == "active_robots").unwrap();
+    let mut status = [0u8; 21];
+    let mut next = changes.iter().peekable();
+    for (step, line) in lines.enumerate() {
+        while let Some(c) = next.next_if(|c| c.0 <= step as u64) {
+            status[c.1] = c.2;
+        }
+        let active = status.iter().filter(|&&s| s == 0).count();
+        assert_eq!(line.split(',').nth(active_col).unwrap(), active.to_string(), "step {step}");
+        if step == 100 {
+            assert_eq!(status.iter().filter(|&&s| s == 1).count(), 3, "failed at step {step}");
+            assert_eq!(status.iter().filter(|&&s| s == 2).count(), 4, "removed at step {step}");
+        }
+    }
+    assert!(next.next().is_none());
+    let html = read(tmp.path().join("rec/replay.html"));
+    assert!(html.contains("\"status_data\":\"") && html.contains("\"kind\":\"restore\""));
+
+    // The GIF export reads it too, and refuses a damaged status stream with exit 2.
+    let view = forage(tmp.path(), &["view", "rec", "--gif", "rec.gif", "--stride", "10"]);
+    assert_eq!(view.code(), 0, "{}", view.stderr());
+    let mut damaged = rec.clone();
+    damaged["status_changes"] = (bytes.len() / 9 + 1).into();
+    write(tmp.path(), "rec/recording.json", &damaged.to_string());
+    check_error(&forage(tmp.path(), &["view", "rec", "--gif", "rec.gif"]), 2, &["status changes are damaged"]);
+}

@@ -233,16 +233,20 @@ test("a replay with robot events: removed and not-yet-added robots are not drawn
   try {
     // One marker per event at its step, labelled with its kind and robot count, drawn in the
     // event colour on the chart's canvas.
-    const markers = await p.evaluate(() => window.forageReplay.markers.map(({ step, label, x, labelX, labelY }) => ({ step, label, x, labelX, labelY })));
+    const markers = await p.evaluate(() => window.forageReplay.markers.map(({ step, label, colour, x, labelX, labelY }) => ({ step, label, colour, x, labelX, labelY })));
     assert.deepEqual(markers.map((m) => [m.step, m.label]), [[60, "remove 4"], [120, "fail 3"], [180, "add 5"], [240, "restore 4"]]);
+    // In fig-events' colours: red a removal, purple a failure, blue an arrival.
+    assert.deepEqual(markers.map((m) => m.colour), ["#c81e1e", "#783ca0", "#1e78c8", "#1e78c8"]);
     const marked = await p.evaluate((markers) => {
-      const c = document.getElementById("chart"), want = window.forageReplay.eventColour;
+      const c = document.getElementById("chart");
       const d = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
-      const [r0, g0, b0] = [1, 3, 5].map((i) => parseInt(want.slice(i, i + 2), 16));
-      const near = (x, y) => { const i = 4 * (y * c.width + x); return Math.abs(d[i] - r0) < 40 && Math.abs(d[i + 1] - g0) < 40 && Math.abs(d[i + 2] - b0) < 40; };
-      const count = (x0, y0, w, h) => { let n = 0; for (let y = y0; y < y0 + h; y++) for (let x = x0; x < x0 + w; x++) if (near(x, y)) n++; return n; };
-      // The line's column above the chart's foot, and the label's box.
-      return markers.map((m) => ({ onLine: count(Math.floor(m.x) - 1, 120, 3, 80), onLabel: count(Math.floor(m.labelX), m.labelY - 9, 30, 11) }));
+      return markers.map((m) => {
+        const [r0, g0, b0] = [1, 3, 5].map((i) => parseInt(m.colour.slice(i, i + 2), 16));
+        const near = (x, y) => { const i = 4 * (y * c.width + x); return Math.abs(d[i] - r0) < 40 && Math.abs(d[i + 1] - g0) < 40 && Math.abs(d[i + 2] - b0) < 40; };
+        const count = (x0, y0, w, h) => { let n = 0; for (let y = y0; y < y0 + h; y++) for (let x = x0; x < x0 + w; x++) if (near(x, y)) n++; return n; };
+        // The line's column above the chart's foot, and the label's box.
+        return { onLine: count(Math.floor(m.x) - 1, 120, 3, 80), onLabel: count(Math.floor(m.labelX), m.labelY - 9, 30, 11) };
+      });
     }, markers);
     for (const [i, m] of marked.entries()) assert.ok(m.onLine > 20 && m.onLabel > 10, `${markers[i].label}: ${JSON.stringify(m)}`);
 

@@ -68,8 +68,10 @@ pub fn windows(scenario: &Scenario, variant: &Variant, seed: RunSeed, window_ste
         let red: Vec<f64> = present.iter().map(|(c, a)| f64::from(c[0]) / a).collect();
         let mean_red = red.iter().sum::<f64>() / n_present;
         let variance = red.iter().map(|r| (r - mean_red) * (r - mean_red)).sum::<f64>() / n_present;
-        let specialists =
-            present.iter().filter(|(c, a)| c[..n_tasks].iter().any(|&on| f64::from(on) >= SPECIALIST_SHARE * a)).count();
+        let specialists = present
+            .iter()
+            .filter(|(c, a)| c[..n_tasks].iter().any(|&on| f64::from(on) >= SPECIALIST_SHARE * a))
+            .count();
         let thresholds = sim.thresholds();
         let active: Vec<usize> = (0..sim.n_robots()).filter(|&r| sim.robot(r).status == Status::Active).collect();
         let saturated = active.iter().filter(|&&r| thresholds[r][..n_tasks].contains(&0.0)).count();

@@ -13,7 +13,7 @@ use forage::{RunResult, Scenario};
 
 use super::layout::{self, Drawn, Layout, LegendEntry};
 use super::style::{Dash, TARGET, VariantStyle};
-use super::{MAX_POINTS, Series, chart, draw_band, draw_line};
+use super::{MAX_POINTS, Series, draw_band, draw_line};
 
 const TARGET_DASH: Dash = Dash::Dashed { on: 8, off: 5 };
 const BAND_GREY: RGBColor = RGBColor(150, 150, 150);
@@ -101,14 +101,8 @@ fn entries(data: &EventsData) -> Vec<LegendEntry> {
     entries
 }
 
-fn grid(data: &EventsData) -> (usize, usize) {
-    let cols = data.variants.len().clamp(1, 3);
-    (data.variants.len().div_ceil(cols), cols)
-}
-
 pub(super) fn layout(data: &EventsData) -> Layout {
-    let (rows, cols) = grid(data);
-    layout::grid((500 * cols as u32).max(1000), 1, (rows, cols), 300, &entries(data))
+    super::variant_panels(data.variants.len(), 300, &entries(data))
 }
 
 pub(super) fn draw<DB: DrawingBackend>(
@@ -126,19 +120,8 @@ pub(super) fn draw<DB: DrawingBackend>(
     layout::draw_title(root, layout, &title, &[subtitle])?;
     for (v, rect) in data.variants.iter().zip(&layout.panels) {
         let area = layout::area(root, *rect);
-        let y_format = super::number_format(1.0);
-        let x_format = |x: &f64| format!("{x:.0}");
         let y_label = format!("on {} / active robots (share)", data.first_task);
-        let mut chart = chart(
-            &area,
-            drawn,
-            &v.name,
-            (0.0..data.total_steps, 0.0..1.0),
-            ("time (steps)", &y_label),
-            &x_format,
-            &y_format,
-            (36, 56),
-        )?;
+        let mut chart = super::share_chart(&area, drawn, &v.name, data.total_steps, &y_label)?;
         draw_band(&mut chart, &v.share, v.style.colour)?;
         for &(step, kind) in &v.events {
             draw_line(&mut chart, vec![(step, 0.0), (step, 1.0)], kind_colour(kind), 2, Dash::Solid)?;

@@ -454,6 +454,27 @@ fn chart<'a, DB: DrawingBackend>(
     Ok(chart)
 }
 
+/// The layout of a figure of one panel per variant (fig-ratio, fig-tasks, fig-events): up to
+/// three columns of 500 px, the figure at least 1000 px wide, one subtitle line, panels
+/// `panel_height` px high.
+fn variant_panels(n_variants: usize, panel_height: u32, entries: &[layout::LegendEntry]) -> layout::Layout {
+    let cols = n_variants.clamp(1, 3);
+    layout::grid((500 * cols as u32).max(1000), 1, (n_variants.div_ceil(cols), cols), panel_height, entries)
+}
+
+/// A variant's panel of a share over the run's steps (0 to 1 against time), captioned `name`.
+fn share_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    drawn: &mut Drawn,
+    name: &str,
+    total_steps: f64,
+    y_label: &str,
+) -> Result<Chart<'a, DB>> {
+    let time_format = |x: &f64| format!("{x:.0}");
+    let y_format = number_format(1.0);
+    chart(area, drawn, name, (0.0..total_steps, 0.0..1.0), ("time (steps)", y_label), &time_format, &y_format, (36, 56))
+}
+
 /// Draws `points` as a line of `colour`, `width` and `dash`.
 fn draw_line<DB: DrawingBackend, I>(
     chart: &mut Chart<'_, DB>,

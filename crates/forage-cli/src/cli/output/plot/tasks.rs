@@ -144,14 +144,8 @@ fn entries(data: &TaskData) -> Vec<LegendEntry> {
     entries
 }
 
-fn grid(data: &TaskData) -> (usize, usize) {
-    let cols = data.variants.len().clamp(1, 3);
-    (data.variants.len().div_ceil(cols), cols)
-}
-
 pub(super) fn layout(data: &TaskData) -> Layout {
-    let (rows, cols) = grid(data);
-    layout::grid((500 * cols as u32).max(1000), 1, (rows, cols), 320, &entries(data))
+    super::variant_panels(data.variants.len(), 320, &entries(data))
 }
 
 pub(super) fn draw<DB: DrawingBackend>(
@@ -168,17 +162,8 @@ pub(super) fn draw<DB: DrawingBackend>(
     layout::draw_title(root, layout, &title, &[subtitle])?;
     for (v, rect) in data.variants.iter().zip(&layout.panels) {
         let area = layout::area(root, *rect);
-        let y_format = super::number_format(1.0);
-        let mut chart = chart(
-            &area,
-            drawn,
-            &v.name,
-            (0.0..data.total_steps, 0.0..1.0),
-            ("time (steps)", "robots on the task / all robots (share)"),
-            &time_format,
-            &y_format,
-            (36, 56),
-        )?;
+        let mut chart =
+            super::share_chart(&area, drawn, &v.name, data.total_steps, "robots on the task / all robots (share)")?;
         for (series, (_, colour)) in v.on_task.iter().zip(&data.tasks) {
             draw_band(&mut chart, series, *colour)?;
         }

@@ -163,14 +163,8 @@ fn ratio_entries(data: &FigureData) -> Vec<LegendEntry> {
     entries
 }
 
-fn ratio_grid(data: &FigureData) -> (usize, usize) {
-    let cols = data.variants.len().clamp(1, 3);
-    (data.variants.len().div_ceil(cols), cols)
-}
-
 pub(super) fn ratio_layout(data: &FigureData) -> Layout {
-    let (rows, cols) = ratio_grid(data);
-    layout::grid((500 * cols as u32).max(1000), 1, (rows, cols), 300, &ratio_entries(data))
+    super::variant_panels(data.variants.len(), 300, &ratio_entries(data))
 }
 
 pub(super) fn draw_ratio<DB: DrawingBackend>(
@@ -187,17 +181,8 @@ pub(super) fn draw_ratio<DB: DrawingBackend>(
     layout::draw_title(root, layout, &title, &[subtitle])?;
     for (v, rect) in data.variants.iter().zip(&layout.panels) {
         let area = layout::area(root, *rect);
-        let y_format = super::number_format(1.0);
-        let mut chart = chart(
-            &area,
-            drawn,
-            &v.name,
-            (0.0..data.total_steps, 0.0..1.0),
-            ("time (steps)", "robots on red / all robots (share)"),
-            &time_format,
-            &y_format,
-            (36, 56),
-        )?;
+        let mut chart =
+            super::share_chart(&area, drawn, &v.name, data.total_steps, "robots on red / all robots (share)")?;
         draw_band(&mut chart, &v.red_robots, v.style.colour)?;
         draw_phase_lines(&mut chart, &data.phase_starts, 1.0)?;
         draw_line(&mut chart, v.puck_fraction.points(), TARGET, 2, TARGET_DASH)?;

@@ -115,7 +115,7 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf], quiet: bool, force: bool, forma
             .filter(|result| (result.steps.len(), result.robots.len(), result.phases.len()) == expect)
             .ok_or_else(|| {
                 UsageError(format!(
-                    "cannot merge: the file of variant \"{}\" run {r} in {} is damaged or of another size; rerun that shard",
+                    "cannot merge: the file of variant \"{}\" run {r} in {} is damaged, of another size or written by another version of forage; rerun that shard",
                     variant.name,
                     dir.display()
                 ))

@@ -52,7 +52,7 @@ pub fn execute(args: Args) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Plot { dir } => {
-            let (scenario, results) = output::load::load_job(&dir)?;
+            let (scenario, results) = output::load::load_job(&dir, output::load::Phases::Optional)?;
             let summary = forage::experiment::summary::summarise(&scenario, &results);
             let mut staged = output::Staged::new(&dir);
             output::plot::draw_all(&mut staged, &scenario, &results, &summary)?;

@@ -210,7 +210,7 @@ fn run_experiment(
     shared: &SharedRuns,
 ) -> Result<(Summary, Vec<Vec<RunResult>>)> {
     if args.resume
-        && let Ok((stored, results)) = output::load::load_job(dir)
+        && let Ok((stored, results)) = output::load::load_job(dir, output::load::Phases::Required)
         && store::scenario_hash(&stored) == store::scenario_hash(scenario)
     {
         progress.inc(results.iter().map(|r| r.len() as u64).sum());

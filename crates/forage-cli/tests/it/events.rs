@@ -122,53 +122,45 @@ fn every_event_kind_runs_to_the_same_bytes_on_one_and_two_threads() {
     assert_eq!(read(tmp.path().join("again/timeseries.csv")), read(tmp.path().join("1/timeseries.csv")));
 }
 
-/// Gorelick et al.'s indices and Gautrais et al.'s F of each run of the job in `dir`,
-/// computed here from its robots.csv alone (by the formulas of docs/model.md, with the standard
-/// library's logarithm), by (variant, run).
-fn indices_of_robots_csv(dir: &Path) -> BTreeMap<(String, String), [f64; 4]> {
+/// Each robot's counts in robots.csv of the job in `dir`, by (variant, run): its robot-steps on
+/// red and on green, its decisions and its switches.
+fn robot_counts(dir: &Path) -> BTreeMap<(String, String), Vec<[f64; 4]>> {
     let (header, robots) = table(&dir.join("robots.csv"));
-    let (on_red, on_green) = (column(&header, "steps_on_red"), column(&header, "steps_on_green"));
-    let (decisions, to_red, to_green) =
-        (column(&header, "decisions"), column(&header, "switches_to_red"), column(&header, "switches_to_green"));
-    let mut runs: BTreeMap<(String, String), Vec<&Vec<String>>> = BTreeMap::new();
+    let columns = ["steps_on_red", "steps_on_green", "decisions", "switches_to_red", "switches_to_green"]
+        .map(|name| column(&header, name));
+    let mut runs: BTreeMap<(String, String), Vec<[f64; 4]>> = BTreeMap::new();
     for r in &robots {
-        runs.entry((r[0].clone(), r[1].clone())).or_default().push(r);
+        let value = |k: usize| r[columns[k]].parse::<f64>().unwrap();
+        runs.entry((r[0].clone(), r[1].clone())).or_default().push([value(0), value(1), value(2), value(3) + value(4)]);
     }
-    let mut out = BTreeMap::new();
-    for (key, rows) in runs {
-        let n: Vec<[f64; 2]> =
-            rows.iter().map(|r| [r[on_red].parse().unwrap(), r[on_green].parse().unwrap()]).collect();
-        let total: f64 = n.iter().map(|c| c[0] + c[1]).sum();
-        let p_robot: Vec<f64> = n.iter().map(|c| (c[0] + c[1]) / total).collect();
-        let p_task = [n.iter().map(|c| c[0]).sum::<f64>() / total, n.iter().map(|c| c[1]).sum::<f64>() / total];
-        let h = |p: &mut dyn Iterator<Item = f64>| -> f64 { -p.filter(|&x| x > 0.0).map(|x| x * x.ln()).sum::<f64>() };
-        let (h_robots, h_tasks) = (h(&mut p_robot.iter().copied()), h(&mut p_task.iter().copied()));
-        let mut info = 0.0;
-        for (c, pr) in n.iter().zip(&p_robot) {
-            for t in 0..2 {
-                if c[t] > 0.0 {
-                    let p = c[t] / total;
-                    info += p * (p / (pr * p_task[t])).ln();
-                }
+    runs
+}
+
+/// Gorelick et al.'s indices and Gautrais et al.'s F of robots with these counts (as
+/// [`robot_counts`] gives them), by the formulas of docs/model.md, with the standard library's
+/// logarithm.
+fn indices_of_counts(robots: &[[f64; 4]]) -> [f64; 4] {
+    let total: f64 = robots.iter().map(|c| c[0] + c[1]).sum();
+    let p_robot: Vec<f64> = robots.iter().map(|c| (c[0] + c[1]) / total).collect();
+    let p_task = [robots.iter().map(|c| c[0]).sum::<f64>() / total, robots.iter().map(|c| c[1]).sum::<f64>() / total];
+    let h = |p: &mut dyn Iterator<Item = f64>| -> f64 { -p.filter(|&x| x > 0.0).map(|x| x * x.ln()).sum::<f64>() };
+    let (h_robots, h_tasks) = (h(&mut p_robot.iter().copied()), h(&mut p_task.iter().copied()));
+    let mut info = 0.0;
+    for (c, pr) in robots.iter().zip(&p_robot) {
+        for t in 0..2 {
+            if c[t] > 0.0 {
+                let p = c[t] / total;
+                info += p * (p / (pr * p_task[t])).ln();
             }
         }
-        let f: Vec<f64> = rows
-            .iter()
-            .filter(|r| r[decisions] != "0")
-            .map(|r| {
-                let switches: f64 = r[to_red].parse::<f64>().unwrap() + r[to_green].parse::<f64>().unwrap();
-                1.0 - 2.0 * switches / r[decisions].parse::<f64>().unwrap()
-            })
-            .collect();
-        let indices = [
-            info / h_tasks,
-            info / h_robots,
-            info / (h_robots * h_tasks).sqrt(),
-            f.iter().sum::<f64>() / f.len() as f64,
-        ];
-        out.insert(key, indices);
     }
-    out
+    let f: Vec<f64> = robots.iter().filter(|c| c[2] > 0.0).map(|c| 1.0 - 2.0 * c[3] / c[2]).collect();
+    [info / h_tasks, info / h_robots, info / (h_robots * h_tasks).sqrt(), f.iter().sum::<f64>() / f.len() as f64]
+}
+
+/// The indices of each run of the job in `dir`, computed here from its robots.csv alone.
+fn indices_of_robots_csv(dir: &Path) -> BTreeMap<(String, String), [f64; 4]> {
+    robot_counts(dir).into_iter().map(|(key, robots)| (key, indices_of_counts(&robots))).collect()
 }
 
 const INDEX_KEYS: [&str; 4] = ["dol_robots_to_tasks", "dol_tasks_to_robots", "dol_symmetric", "specialisation_f"];
@@ -211,9 +203,10 @@ fn the_indices_in_summary_json_are_those_of_robots_csv() {
 }
 
 /// phases.csv has a row per variant, run and phase with the indices of the steps within the
-/// phase; summary.json's per-phase indices are their means over runs. The first phase's are
-/// those robots.csv gives, computed independently, for the same job cut short at its end (the
-/// steps of a phase do not depend on what follows it).
+/// phase; summary.json's per-phase indices are their means over runs. Both phases' are checked
+/// against robots.csv, computed independently: the first phase's are the whole-run indices of
+/// the same job cut short at its end (the steps of a phase do not depend on what follows it),
+/// the second's those of each robot's counts in the whole job's robots.csv less the cut job's.
 #[test]
 fn each_phase_has_its_indices_in_phases_csv_and_summary_json() {
     let tmp = tempfile::tempdir().unwrap();
@@ -236,6 +229,17 @@ fn each_phase_has_its_indices_in_phases_csv_and_summary_json() {
     assert_eq!(rows.len(), 3 * 2 * 2, "a row per variant, run and phase");
     let summary: serde_json::Value = serde_json::from_str(&read(tmp.path().join("out/summary.json"))).unwrap();
     let first_phase = indices_of_robots_csv(&tmp.path().join("cut"));
+    let at_cut = robot_counts(&tmp.path().join("cut"));
+    let second_phase: BTreeMap<(String, String), [f64; 4]> = robot_counts(&tmp.path().join("out"))
+        .into_iter()
+        .map(|(key, whole)| {
+            let cut = &at_cut[&key];
+            assert_eq!(whole.len(), cut.len(), "{key:?}: the same robot slots");
+            let within: Vec<[f64; 4]> =
+                whole.iter().zip(cut).map(|(w, c)| std::array::from_fn(|k| w[k] - c[k])).collect();
+            (key, indices_of_counts(&within))
+        })
+        .collect();
     for variant in summary["variants"].as_array().unwrap() {
         let name = variant["name"].as_str().unwrap();
         for (phase_idx, phase) in variant["phases"].as_array().unwrap().iter().enumerate() {
@@ -249,10 +253,12 @@ fn each_phase_has_its_indices_in_phases_csv_and_summary_json() {
                 let mean = mine.iter().map(|r| r[5 + k].parse::<f64>().unwrap()).sum::<f64>() / 2.0;
                 let reported = phase[key]["mean"].as_f64().unwrap();
                 assert!((reported - mean).abs() < 1e-12, "{name} phase {phase_idx} {key}: {reported} vs {mean}");
-                if phase_idx == 0 {
-                    let want = variant_means(&first_phase, name)[k];
-                    assert!((reported - want).abs() < 1e-9, "{name} first phase {key}: {reported}, cut run {want}");
-                }
+                let independent = if phase_idx == 0 { &first_phase } else { &second_phase };
+                let want = variant_means(independent, name)[k];
+                assert!(
+                    (reported - want).abs() < 1e-9,
+                    "{name} phase {phase_idx} {key}: {reported}, robots.csv {want}"
+                );
             }
         }
     }

@@ -26,17 +26,20 @@ pub struct Window {
     /// (red): near 0 when every robot mixes tasks alike, near √(p(1 − p)) when each robot is a
     /// specialist.
     pub spread: f64,
-    /// The mean share of the swarm on task 0 over the window.
+    /// The mean over the window's robots of each one's share of its steps on task 0: without
+    /// events, the swarm's mean share on task 0 over the window.
     pub red_share: f64,
-    /// The share of robots, at the window's end, with some task's threshold at 0: a saturated
-    /// specialist, which no estimate of that task can fall below.
+    /// The share of the robots active at the window's end with some task's threshold at 0: a
+    /// saturated specialist, which no estimate of that task can fall below.
     pub saturated: f64,
 }
 
 /// The windows of `window_steps` steps of run `seed` of `variant` (a last, shorter window takes
-/// what is left). With events, a window is over the robots active in at least one of its steps,
-/// each robot's shares of the steps it was active in; without, every robot is active at every
-/// step and the shares are of the window's steps.
+/// what is left). With events, `specialists`, `spread` and `red_share` are over the robots active
+/// in at least one of the window's steps, each robot's shares of the steps it was active in (a
+/// robot there for one step weighs as much as one there throughout), and `saturated` over the
+/// robots active at its end; without events every robot is active at every step and the shares
+/// are of the window's steps.
 pub fn windows(scenario: &Scenario, variant: &Variant, seed: RunSeed, window_steps: u64) -> Vec<Window> {
     // Invariant: a window holds at least one step.
     assert!(window_steps >= 1, "a window of no steps");

@@ -5,16 +5,28 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 
-use forage::model::measure::{self, Field};
+use forage::model::measure::{self, Field, PhaseIndices};
 use forage::{RunResult, Scenario, config};
 
 use super::{PHASES_FILE, ROBOTS_FILE, SCENARIO_FILE, SUMMARY_FILE, TIMESERIES_FILE};
 use crate::cli::UsageError;
 
+/// Whether a folder must hold `phases.csv`, the last table to come: `forage reproduce --resume`
+/// needs every measure (it rewrites the summary), `forage plot` only what the figures draw.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phases {
+    /// Refuse a folder without it.
+    Required,
+    /// Without it, each run's phases are made up: a variant of one phase gets the whole run's
+    /// indices, which are that phase's, and the phases of a longer schedule get NaN, which no
+    /// figure draws.
+    Optional,
+}
+
 /// The scenario and results of the finished job in `dir`, results indexed [variant][run].
 /// Every measure is read back by its column name, so the results are those the job wrote and
 /// its summary can be recomputed from them, bit for bit.
-pub fn load_job(dir: &Path) -> Result<(Scenario, Vec<Vec<RunResult>>)> {
+pub fn load_job(dir: &Path, phases: Phases) -> Result<(Scenario, Vec<Vec<RunResult>>)> {
     super::expect_folder(dir, "plot")?;
     if !dir.join(SUMMARY_FILE).is_file() {
         return Err(UsageError(format!(
@@ -57,7 +69,27 @@ pub fn load_job(dir: &Path) -> Result<(Scenario, Vec<Vec<RunResult>>)> {
     })?;
     for_each_row(&dir.join(ROBOTS_FILE), &scenario, &mut results, 3, &robot_fields, |result, t| result.robots.push(t))?;
     let phases_path = dir.join(PHASES_FILE);
-    if !phases_path.is_file() {
+    if phases_path.is_file() {
+        for_each_row(&phases_path, &scenario, &mut results, 3, &measure::phase_fields(), |result, p| {
+            result.phases.push(p)
+        })?;
+    } else if phases == Phases::Optional {
+        for (variant, runs) in scenario.variants.iter().zip(&mut results) {
+            let n_tasks = variant.n_tasks();
+            for run in runs {
+                let whole = forage::experiment::dol::of_run(&run.robots, n_tasks);
+                let unknown = forage::experiment::dol::Indices {
+                    robots_to_tasks: f64::NAN,
+                    tasks_to_robots: f64::NAN,
+                    symmetric: f64::NAN,
+                    specialisation_f: f64::NAN,
+                };
+                let bounds = variant.phase_bounds();
+                let indices = if bounds.len() == 1 { whole } else { unknown };
+                run.phases = bounds.into_iter().map(|(start, end)| PhaseIndices { start, end, indices }).collect();
+            }
+        }
+    } else {
         return Err(UsageError(format!(
             "{} has no {PHASES_FILE}: it was written by an older forage, before the division-of-labour indices \
              of each phase; run the job again",
@@ -65,9 +97,6 @@ pub fn load_job(dir: &Path) -> Result<(Scenario, Vec<Vec<RunResult>>)> {
         ))
         .into());
     }
-    for_each_row(&phases_path, &scenario, &mut results, 3, &measure::phase_fields(), |result, p| {
-        result.phases.push(p)
-    })?;
     for (variant, runs) in scenario.variants.iter().zip(&results) {
         for (run_idx, run) in runs.iter().enumerate() {
             if run.steps.len() as u64 != variant.total_steps() + 1
@@ -187,11 +216,35 @@ mod tests {
             write_job(tmp.path(), &scenario, &results, crate::cli::output::Formats::CSV, &[], &|| true)
                 .unwrap()
                 .unwrap();
-            let (loaded_scenario, loaded) = load_job(tmp.path()).unwrap();
+            let (loaded_scenario, loaded) = load_job(tmp.path(), Phases::Required).unwrap();
             assert_eq!(loaded, results);
             let summary = forage::experiment::summary::summarise(&loaded_scenario, &loaded);
             let again = forage::experiment::summary::to_json(&summary);
             assert_eq!(again, std::fs::read_to_string(tmp.path().join(SUMMARY_FILE)).unwrap());
+        }
+    }
+
+    /// A folder written before phases.csv: `forage plot` reads it, with the whole run's indices
+    /// for a variant of one phase (exactly what the job computed) and NaN for longer schedules;
+    /// `reproduce --resume` refuses it, and so runs the experiment again.
+    #[test]
+    fn a_folder_without_phases_csv_is_plotted_but_not_resumed() {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let text = "runs = 2\n[[phase]]\nsteps = 60\nred_fraction = 0.3\n[[variant]]\nname = \"one\"\npolicy = \"history1\"\n\
+                    [[variant]]\nname = \"two\"\npolicy = \"history1\"\n[[variant.phase]]\nsteps = 30\nred_fraction = 0.3\n\
+                    [[variant.phase]]\nsteps = 30\nred_fraction = 0.7\n";
+        let scenario = config::parse(text, "t").unwrap();
+        let results = forage::experiment::job::run_all(&scenario, &pool);
+        let tmp = tempfile::tempdir().unwrap();
+        write_job(tmp.path(), &scenario, &results, crate::cli::output::Formats::CSV, &[], &|| true).unwrap().unwrap();
+        std::fs::remove_file(tmp.path().join(PHASES_FILE)).unwrap();
+        assert!(load_job(tmp.path(), Phases::Required).is_err());
+        let (_, loaded) = load_job(tmp.path(), Phases::Optional).unwrap();
+        assert_eq!(loaded[0], results[0], "one phase: the whole run's indices are the phase's");
+        for (got, want) in loaded[1].iter().zip(&results[1]) {
+            assert_eq!((&got.steps, &got.robots), (&want.steps, &want.robots));
+            assert_eq!(got.phases.len(), 2);
+            assert!(got.phases.iter().all(|p| p.indices.symmetric.is_nan()));
         }
     }
 }

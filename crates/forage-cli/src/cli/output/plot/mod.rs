@@ -284,7 +284,10 @@ impl Series {
 struct VariantSeries {
     name: String,
     style: VariantStyle,
+    /// The share of the active robots on red (all the robots, without events).
     red_robots: Series,
+    /// Whether the variant has robot events, so that its robots are not all active throughout.
+    has_events: bool,
     puck_fraction: Series,
     /// Cumulative pucks foraged, red then green.
     foraged: [Series; 2],
@@ -332,6 +335,7 @@ impl FigureData {
                     name: variant.name.clone(),
                     style,
                     red_robots: Series::of(runs, stride, |m| robot_share(m, 0, robots)),
+                    has_events: !variant.events.is_empty(),
                     puck_fraction: Series::of(runs, stride, |m| m.puck_share[0]),
                     foraged: [0, 1].map(|c| Series::of(runs, stride, |m| m.foraged[c] as f64)),
                     switches: [0, 1].map(|c| Series::of(runs, stride, |m| m.switches_to[c] as f64)),

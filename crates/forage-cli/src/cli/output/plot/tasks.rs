@@ -29,8 +29,10 @@ const PHASE_GREY: RGBColor = RGBColor(170, 170, 170);
 pub(super) struct TaskVariant {
     pub name: String,
     pub style: VariantStyle,
-    /// Per task, the share of robots on it.
+    /// Per task, the share of the active robots on it (all the robots, without events).
     on_task: Vec<Series>,
+    /// Whether the variant has robot events, so that its robots are not all active throughout.
+    has_events: bool,
     /// Per task, its share of the pucks.
     demand: Vec<Series>,
     /// Per task, the pucks of it foraged since step 0.
@@ -80,6 +82,7 @@ impl TaskData {
                     name: variant.name.clone(),
                     style,
                     on_task: per_task(&|m, t| robot_share(m, t, robots)),
+                    has_events: !variant.events.is_empty(),
                     demand: per_task(&|m, t| m.puck_share[t]),
                     foraged: per_task(&|m, t| m.foraged[t] as f64),
                     switches: per_task(&|m, t| m.switches_to[t] as f64),
@@ -162,8 +165,12 @@ pub(super) fn draw<DB: DrawingBackend>(
     layout::draw_title(root, layout, &title, &[subtitle])?;
     for (v, rect) in data.variants.iter().zip(&layout.panels) {
         let area = layout::area(root, *rect);
-        let mut chart =
-            super::share_chart(&area, drawn, &v.name, data.total_steps, "robots on the task / all robots (share)")?;
+        let y_label = if v.has_events {
+            "robots on the task / active robots (share)"
+        } else {
+            "robots on the task / all robots (share)"
+        };
+        let mut chart = super::share_chart(&area, drawn, &v.name, data.total_steps, y_label)?;
         for (series, (_, colour)) in v.on_task.iter().zip(&data.tasks) {
             draw_band(&mut chart, series, *colour)?;
         }

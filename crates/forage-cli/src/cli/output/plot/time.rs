@@ -181,8 +181,9 @@ pub(super) fn draw_ratio<DB: DrawingBackend>(
     layout::draw_title(root, layout, &title, &[subtitle])?;
     for (v, rect) in data.variants.iter().zip(&layout.panels) {
         let area = layout::area(root, *rect);
-        let mut chart =
-            super::share_chart(&area, drawn, &v.name, data.total_steps, "robots on red / all robots (share)")?;
+        let y_label =
+            if v.has_events { "robots on red / active robots (share)" } else { "robots on red / all robots (share)" };
+        let mut chart = super::share_chart(&area, drawn, &v.name, data.total_steps, y_label)?;
         draw_band(&mut chart, &v.red_robots, v.style.colour)?;
         draw_phase_lines(&mut chart, &data.phase_starts, 1.0)?;
         draw_line(&mut chart, v.puck_fraction.points(), TARGET, 2, TARGET_DASH)?;

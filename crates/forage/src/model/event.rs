@@ -1,7 +1,7 @@
 //! Events: changes to the swarm at a given step of a run (robots removed, failing, added or
 //! returned), validated by `config` so that the simulator can apply them without checking.
 
-use crate::model::scenario::TaskIdx;
+use crate::model::task::TaskIdx;
 
 /// Which robots an event that removes or fails robots takes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -6,3 +6,4 @@ pub mod dol;
 pub mod event;
 pub mod measure;
 pub mod scenario;
+pub mod task;

@@ -13,22 +13,7 @@ pub const MAX_TASKS: usize = 8;
 /// shell's override of it.
 pub const MAX_RUNS: u64 = 1_000_000;
 
-/// A task, which is also the colour of the pucks it forages: an index into `Scenario::tasks`.
-/// Task 0 and task 1 are `red` and `green` in every scenario that does not list its tasks.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct TaskIdx(pub u8);
-
-impl TaskIdx {
-    /// Task 0: red, in a scenario that does not list its tasks.
-    pub const RED: TaskIdx = TaskIdx(0);
-    /// Task 1: green, in a scenario that does not list its tasks.
-    pub const GREEN: TaskIdx = TaskIdx(1);
-
-    /// The task as an index into `Scenario::tasks` and the per-task arrays.
-    pub fn index(self) -> usize {
-        self.0 as usize
-    }
-}
+pub use crate::model::task::TaskIdx;
 
 /// A colour for figures and the viewer, as `#rrggbb` writes it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -5,6 +5,8 @@
 
 use std::f64::consts::PI;
 
+use crate::model::event::{Event, EventKind};
+
 /// At most this many tasks. Per-robot and per-step values are fixed arrays of this size, so
 /// that a step allocates nothing whatever the number of tasks.
 pub const MAX_TASKS: usize = 8;
@@ -387,7 +389,7 @@ pub struct Variant {
     pub phases: Vec<Phase>,
     /// Changes to the swarm during the run: the scenario's, unless the variant sets its own;
     /// empty for a swarm that keeps its robots.
-    pub events: Vec<crate::model::event::Event>,
+    pub events: Vec<Event>,
     /// Which `[world]`, `[robot]` and `[energy]` keys the variant set itself, so that the
     /// resolved scenario file writes them back as overrides.
     pub overridden: Vec<String>,
@@ -404,11 +406,8 @@ impl Variant {
     /// The robot slots of a run: the robots at the start and every robot an `add` event brings
     /// in (a run's tallies have one per slot).
     pub fn robot_slots(&self) -> usize {
-        let added: usize = self
-            .events
-            .iter()
-            .map(|e| if let crate::model::event::EventKind::Add { count } = e.kind { count } else { 0 })
-            .sum();
+        let added: usize =
+            self.events.iter().map(|e| if let EventKind::Add { count } = e.kind { count } else { 0 }).sum();
         self.world.robots + added
     }
 
@@ -535,7 +534,7 @@ pub struct Scenario {
     pub phases: Vec<Phase>,
     /// The scenario's `[[event]]`s, checked against its own schedule and world; each variant
     /// holds the ones it runs with.
-    pub events: Vec<crate::model::event::Event>,
+    pub events: Vec<Event>,
     /// The sweeps, outermost first; empty when the scenario has none.
     pub sweeps: Vec<Sweep>,
     /// The variants in job order, a swept variant expanded into one per point of its sweeps.

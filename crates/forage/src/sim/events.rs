@@ -73,10 +73,9 @@ pub(super) struct Swarm {
 }
 
 impl Swarm {
-    /// `n_robots` robots active from the start, and a slot for every robot `events` add.
-    pub(super) fn new(n_robots: usize, n_tasks: usize, events: &[Event]) -> Swarm {
-        let added: usize = events.iter().map(|e| if let EventKind::Add { count } = e.kind { count } else { 0 }).sum();
-        let slots = n_robots + added;
+    /// `n_robots` robots active from the start, of `slots` (`Variant::robot_slots`: a slot too
+    /// for every robot `events` add).
+    pub(super) fn new(n_robots: usize, slots: usize, n_tasks: usize, events: &[Event]) -> Swarm {
         let mut status = vec![Status::Active; n_robots];
         status.resize(slots, Status::Pending);
         Swarm {

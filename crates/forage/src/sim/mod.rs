@@ -206,7 +206,7 @@ impl<'a, P: Policy> Sim<'a, P> {
         // Robots that `add` events bring in have their slots from the start, after the first
         // `n_robots`, so that every per-robot buffer keeps its size; nothing is drawn for them
         // here, so the set-up's draws are those of a run without events.
-        let swarm = events::Swarm::new(n_robots, n_tasks, &variant.events);
+        let swarm = events::Swarm::new(n_robots, variant.robot_slots(), n_tasks, &variant.events);
         let slots = swarm.slots();
         let (mut position, mut heading, mut thresholds) = (position, heading, thresholds);
         position.resize(slots, Vec2::new(0.0, 0.0));

@@ -13,7 +13,7 @@ use forage::{RunResult, Scenario};
 
 use super::layout::{self, Drawn, Layout, LegendEntry};
 use super::style::{Dash, TARGET, VariantStyle};
-use super::{MAX_POINTS, Series, draw_band, draw_line};
+use super::{Series, draw_band, draw_line};
 
 const TARGET_DASH: Dash = Dash::Dashed { on: 8, off: 5 };
 const BAND_GREY: RGBColor = RGBColor(150, 150, 150);
@@ -45,8 +45,7 @@ impl EventsData {
         if scenario.variants.iter().all(|v| v.events.is_empty()) {
             return None;
         }
-        let total_steps = scenario.variants.iter().map(|v| v.total_steps()).max().unwrap_or(1).max(1);
-        let stride = (total_steps / MAX_POINTS).max(1) as usize;
+        let (total_steps, stride) = super::time_axis(scenario);
         let variants = scenario
             .variants
             .iter()

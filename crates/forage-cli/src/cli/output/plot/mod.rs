@@ -318,8 +318,7 @@ impl FigureData {
     /// the N-task data for more).
     fn new(scenario: &Scenario, results: &[Vec<RunResult>], styles: &[VariantStyle]) -> FigureData {
         assert_eq!(scenario.tasks.len(), 2, "the red and green figures are for two tasks");
-        let total_steps = scenario.variants.iter().map(|v| v.total_steps()).max().unwrap_or(1).max(1);
-        let stride = (total_steps / MAX_POINTS).max(1) as usize;
+        let (total_steps, stride) = time_axis(scenario);
         let variants = scenario
             .variants
             .iter()
@@ -456,6 +455,14 @@ fn chart<'a, DB: DrawingBackend>(
         .map_err(plot_error)?;
     drawn.chart(chart.plotting_area(), letter);
     Ok(chart)
+}
+
+/// The time axis of the figures over time: the longest of the variants' schedules (at least one
+/// step), and the stride between the steps drawn on it, so that a line has fewer than twice
+/// `MAX_POINTS` points.
+fn time_axis(scenario: &Scenario) -> (u64, usize) {
+    let total_steps = scenario.variants.iter().map(|v| v.total_steps()).max().unwrap_or(1).max(1);
+    (total_steps, (total_steps / MAX_POINTS).max(1) as usize)
 }
 
 /// The layout of a figure of one panel per variant (fig-ratio, fig-tasks, fig-events): up to

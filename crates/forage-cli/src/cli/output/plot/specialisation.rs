@@ -59,7 +59,7 @@ impl SpecialisationData {
         if !adapts || scenario.variants.iter().any(|v| cost(v) > MAX_ROBOT_STEPS) {
             return None;
         }
-        let total_steps = scenario.variants.iter().map(|v| v.total_steps()).max().unwrap_or(1).max(1);
+        let (total_steps, _) = super::time_axis(scenario);
         let variants = scenario
             .variants
             .par_iter()

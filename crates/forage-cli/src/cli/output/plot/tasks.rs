@@ -19,7 +19,7 @@ use forage::{RunResult, Scenario};
 
 use super::layout::{self, Drawn, Layout, LegendEntry};
 use super::style::{Dash, VariantStyle};
-use super::{MAX_POINTS, Series, chart, draw_band, draw_line, draw_phase_lines, nice_max};
+use super::{Series, chart, draw_band, draw_line, draw_phase_lines, nice_max};
 
 const DEMAND_DASH: Dash = Dash::Dashed { on: 6, off: 4 };
 const BAND_GREY: RGBColor = RGBColor(150, 150, 150);
@@ -65,8 +65,7 @@ pub(super) struct TaskData {
 
 impl TaskData {
     pub(super) fn new(scenario: &Scenario, results: &[Vec<RunResult>], styles: &[VariantStyle]) -> TaskData {
-        let total_steps = scenario.variants.iter().map(|v| v.total_steps()).max().unwrap_or(1).max(1);
-        let stride = (total_steps / MAX_POINTS).max(1) as usize;
+        let (total_steps, stride) = super::time_axis(scenario);
         let n_tasks = scenario.tasks.len();
         let variants = scenario
             .variants

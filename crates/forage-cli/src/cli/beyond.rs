@@ -12,6 +12,7 @@ use forage::experiment::nonspatial;
 use forage::experiment::specialisation as spread;
 use forage::experiment::specialisation::Window;
 use forage::experiment::summary::{PhaseSummary, Stat, Summary, VariantSummary};
+use forage::model::event::EventKind;
 use forage::model::scenario::PolicySpec;
 use forage::rng::RunSeed;
 use forage::{RunResult, Scenario};
@@ -230,7 +231,7 @@ fn removal_section(out: &mut String, scenario: &Scenario, summary: &Summary) {
     for (idx, v) in summary.variants.iter().enumerate() {
         let variant = &scenario.variants[idx];
         let shares: Vec<String> = v.phases.iter().map(|p| pm(p.robot_fraction[0], 3)).collect();
-        let restored = variant.events.iter().any(|e| e.kind.key() == "restore");
+        let restored = variant.events.iter().any(|e| e.kind == EventKind::Restore);
         let demand = &variant.phases[0].shares;
         let job = (scenario.seed, scenario.first_run, scenario.runs);
         let prediction = nonspatial::removal_prediction_of(variant, demand, 0, restored, job)

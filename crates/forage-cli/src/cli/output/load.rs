@@ -74,19 +74,21 @@ pub fn load_job(dir: &Path, phases: Phases) -> Result<(Scenario, Vec<Vec<RunResu
             result.phases.push(p)
         })?;
     } else if phases == Phases::Optional {
+        let unknown = forage::experiment::dol::Indices {
+            robots_to_tasks: f64::NAN,
+            tasks_to_robots: f64::NAN,
+            symmetric: f64::NAN,
+            specialisation_f: f64::NAN,
+        };
         for (variant, runs) in scenario.variants.iter().zip(&mut results) {
-            let n_tasks = variant.n_tasks();
+            let bounds = variant.phase_bounds();
             for run in runs {
-                let whole = forage::experiment::dol::of_run(&run.robots, n_tasks);
-                let unknown = forage::experiment::dol::Indices {
-                    robots_to_tasks: f64::NAN,
-                    tasks_to_robots: f64::NAN,
-                    symmetric: f64::NAN,
-                    specialisation_f: f64::NAN,
+                let indices = if bounds.len() == 1 {
+                    forage::experiment::dol::of_run(&run.robots, variant.n_tasks())
+                } else {
+                    unknown
                 };
-                let bounds = variant.phase_bounds();
-                let indices = if bounds.len() == 1 { whole } else { unknown };
-                run.phases = bounds.into_iter().map(|(start, end)| PhaseIndices { start, end, indices }).collect();
+                run.phases = bounds.iter().map(|&(start, end)| PhaseIndices { start, end, indices }).collect();
             }
         }
     } else {
